@@ -1,0 +1,1 @@
+"""Aerodynamics as small pure functions of floats or CasADi expressions."""

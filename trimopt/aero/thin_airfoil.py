@@ -1,0 +1,103 @@
+"""Thin-airfoil theory of a camber line with a plain trailing-edge flap.
+
+Conventions: chordwise coordinate x/c = (1 - cos(theta))/2 (thesis Eq. A.2), flap angle
+``delta`` positive trailing edge down, lift up, pitching moment nose up positive. The flap
+is a hinged flat plate: dz/dx = 0 ahead of the hinge and -delta behind it.
+
+Sources: Katz & Plotkin, *Low-Speed Aerodynamics*, Sec. 5.2-5.4; thesis App. A
+(Eqs. A.5-A.8), Eqs. 2.1-2.3 and 3.5-3.7. See ``docs/thin_airfoil.md`` for the forms used.
+"""
+
+from __future__ import annotations
+
+import math
+
+import casadi as ca
+
+__all__ = [
+    "hinge_angle",
+    "fourier_coefficients",
+    "lift_coefficient",
+    "cl_alpha",
+    "cl_delta",
+    "cm_c4_delta",
+    "cl_ideal_delta",
+    "alpha_ideal",
+    "cruise_flap_law",
+]
+
+
+def _cos(x):
+    return math.cos(x) if isinstance(x, (int, float)) else ca.cos(x)
+
+
+def _sin(x):
+    return math.sin(x) if isinstance(x, (int, float)) else ca.sin(x)
+
+
+def _acos(x):
+    return math.acos(x) if isinstance(x, (int, float)) else ca.acos(x)
+
+
+def hinge_angle(hinge_x_c):
+    """Angular hinge position theta_f = acos(1 - 2 x_f/c) (thesis Eq. 2.1), in rad.
+
+    Examples
+    --------
+    >>> round(hinge_angle(0.8), 4)
+    2.2143
+    """
+    return _acos(1 - 2 * hinge_x_c)
+
+
+def fourier_coefficients(alpha, delta, theta_f, n: int = 3):
+    """Fourier coefficients A0, A1..An of the vorticity of a flapped flat plate.
+
+    A0 = alpha + delta (pi - theta_f)/pi, An = 2 delta sin(n theta_f)/(n pi)
+    (thesis Eqs. A.5-A.6, with dz/dx = -delta behind the hinge).
+
+    Returns
+    -------
+    A0, [A1, ..., An]
+    """
+    A0 = alpha + delta * (math.pi - theta_f) / math.pi
+    An = [2 * delta * _sin(k * theta_f) / (k * math.pi) for k in range(1, n + 1)]
+    return A0, An
+
+
+def lift_coefficient(alpha, delta, theta_f):
+    """Cl = pi (2 A0 + A1) = 2 pi alpha + cl_delta(theta_f) delta (thesis Eq. A.7)."""
+    return cl_alpha() * alpha + cl_delta(theta_f) * delta
+
+
+def cl_alpha() -> float:
+    """Thin-airfoil lift slope, 2 pi per rad."""
+    return 2 * math.pi
+
+
+def cl_delta(theta_f):
+    """dCl/d delta = 2 (pi - theta_f) + 2 sin(theta_f) (thesis Eq. 2.2), per rad."""
+    return 2 * (math.pi - theta_f) + 2 * _sin(theta_f)
+
+
+def cm_c4_delta(theta_f):
+    """dCm_c/4 / d delta = (pi/4)(A2 - A1)/delta = sin(2 theta_f)/4 - sin(theta_f)/2
+    (thesis Eq. 2.3), per rad; negative (a trailing-edge-down flap pitches nose down)."""
+    return _sin(2 * theta_f) / 4 - _sin(theta_f) / 2
+
+
+def cl_ideal_delta(theta_f):
+    """d Cl_ideal / d delta = pi A1/delta = 2 sin(theta_f) (thesis Eq. 3.5), per rad."""
+    return 2 * _sin(theta_f)
+
+
+def alpha_ideal(delta, theta_f, alpha_ideal0=0.0):
+    """Angle of attack at which A0 = 0 (stagnation point at the leading edge):
+    alpha_ideal = alpha_ideal0 - delta (pi - theta_f)/pi (thesis Eq. 3.6), rad."""
+    return alpha_ideal0 - delta * (math.pi - theta_f) / math.pi
+
+
+def cruise_flap_law(CL, CL_ideal0, theta_f):
+    """The automated cruise-flap law delta = (CL - CL_ideal0)/(2 sin theta_f)
+    (thesis Eqs. 3.7 and 4.1), rad: the flap angle whose ideal lift equals ``CL``."""
+    return (CL - CL_ideal0) / cl_ideal_delta(theta_f)

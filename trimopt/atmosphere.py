@@ -1,0 +1,56 @@
+"""International Standard Atmosphere (troposphere and lower stratosphere) as CasADi-friendly
+pure functions of geometric altitude treated as geopotential (error < 0.05 % below 11 km).
+
+Source: ISO 2533:1975 / U.S. Standard Atmosphere 1976, layers 0-11 km and 11-20 km.
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+
+__all__ = ["isa", "T0", "P0", "RHO0", "R_AIR", "GAMMA_AIR", "G0", "ALTITUDE_RANGE"]
+
+T0 = 288.15  # K, sea-level temperature
+P0 = 101325.0  # Pa, sea-level pressure
+R_AIR = 287.05287  # J/(kg K), specific gas constant of dry air
+GAMMA_AIR = 1.4
+G0 = 9.80665  # m/s^2, standard gravity used by the ISA definition
+LAPSE = 0.0065  # K/m, troposphere lapse rate
+H_TROPO = 11000.0  # m
+RHO0 = P0 / (R_AIR * T0)  # 1.225 kg/m^3
+ALTITUDE_RANGE = (-500.0, 20000.0)  # m, where these two layers hold
+
+
+def isa(h):
+    """ISA temperature, pressure, density and speed of sound at altitude ``h``.
+
+    Parameters
+    ----------
+    h : float or casadi.SX or casadi.MX
+        Altitude in m, within ``ALTITUDE_RANGE``.
+
+    Returns
+    -------
+    T, p, rho, a : same type as ``h``
+        K, Pa, kg/m^3, m/s.
+
+    Examples
+    --------
+    >>> T, p, rho, a = isa(200.0)
+    >>> round(float(rho), 4)
+    1.2017
+    """
+    n = G0 / (R_AIR * LAPSE)  # 5.25588
+    T_trop = T0 - LAPSE * h
+    p_trop = P0 * (T_trop / T0) ** n
+    T11 = T0 - LAPSE * H_TROPO
+    p11 = P0 * (T11 / T0) ** n
+    p_strat = p11 * ca.exp(-G0 * (h - H_TROPO) / (R_AIR * T11))
+    if isinstance(h, (int, float)):
+        T, p = (T_trop, p_trop) if h <= H_TROPO else (T11, float(p_strat))
+    else:
+        T = ca.if_else(h <= H_TROPO, T_trop, T11)
+        p = ca.if_else(h <= H_TROPO, p_trop, p_strat)
+    rho = p / (R_AIR * T)
+    a = (GAMMA_AIR * R_AIR * T) ** 0.5
+    return T, p, rho, a

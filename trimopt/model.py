@@ -1,0 +1,132 @@
+"""The ``Model`` type: named states, inputs, parameters and outputs around CasADi Functions.
+
+A model knows nothing of solvers. ``f(x, u, p) -> xdot`` and ``g(x, u, p) -> y`` are CasADi
+Functions built from SX expressions, so every analysis (trim, linearisation, optimal
+control, batch sweeps) differentiates and maps the same equations.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Mapping, Sequence
+
+import casadi as ca
+import numpy as np
+
+from .errors import InputError
+
+__all__ = ["Model"]
+
+
+@dataclass(frozen=True)
+class Model:
+    """A dynamic system ``xdot = f(x, u, p)``, ``y = g(x, u, p)`` with names and units.
+
+    Attributes
+    ----------
+    name : str
+        Model name (the model file's ``model.name``).
+    states, inputs, params, outputs : tuple of str
+        Ordered names of the entries of ``x``, ``u``, ``p`` and ``y``.
+    f, g : casadi.Function
+        ``f(x, u, p) -> xdot`` and ``g(x, u, p) -> y``.
+    units : dict
+        Unit of every named quantity (SI, radians).
+    bounds : dict
+        ``name -> (lower, upper)`` for inputs (actuator limits) and any state or parameter
+        with a validity range.
+    nominal : dict
+        Typical magnitudes, used for scaling.
+    data : object
+        The parsed model-file data the equations were built from.
+    options : dict
+        The option choices the model was built with (``flap_aero``, ``drag``, ...).
+    constants : dict
+        Derived constants of the equations (for example the flap derivatives actually used).
+    source : str
+        The model file it came from.
+    """
+
+    name: str
+    states: tuple[str, ...]
+    inputs: tuple[str, ...]
+    params: tuple[str, ...]
+    outputs: tuple[str, ...]
+    f: ca.Function
+    g: ca.Function
+    units: Mapping[str, str] = field(default_factory=dict)
+    bounds: Mapping[str, tuple[float, float]] = field(default_factory=dict)
+    nominal: Mapping[str, float] = field(default_factory=dict)
+    data: Any = None
+    options: Mapping[str, str] = field(default_factory=dict)
+    constants: Mapping[str, float] = field(default_factory=dict)
+    source: str = ""
+
+    @property
+    def nx(self) -> int:
+        return len(self.states)
+
+    @property
+    def nu(self) -> int:
+        return len(self.inputs)
+
+    @property
+    def np(self) -> int:
+        return len(self.params)
+
+    @property
+    def ny(self) -> int:
+        return len(self.outputs)
+
+    def names(self, kind: str) -> tuple[str, ...]:
+        """The names of ``kind`` (``"states"``, ``"inputs"``, ``"params"``, ``"outputs"``)."""
+        try:
+            return getattr(self, kind)
+        except AttributeError:
+            raise InputError(
+                f"unknown kind {kind!r}; use states, inputs, params or outputs"
+            ) from None
+
+    def index(self, kind: str, name: str) -> int:
+        """Position of ``name`` among the model's ``kind``; a clear error if absent."""
+        names = self.names(kind)
+        if name not in names:
+            raise InputError(
+                f"model {self.name!r} has no {kind[:-1]} {name!r}; its {kind} are "
+                + ", ".join(names)
+            )
+        return names.index(name)
+
+    def indices(self, kind: str, names: Sequence[str]) -> list[int]:
+        """Positions of several names (see :meth:`index`)."""
+        return [self.index(kind, n) for n in names]
+
+    def vector(self, kind: str, values: Mapping[str, float], default: float = 0.0) -> np.ndarray:
+        """A numeric vector of ``kind`` from a ``name -> value`` mapping."""
+        names = self.names(kind)
+        unknown = [k for k in values if k not in names]
+        if unknown:
+            raise InputError(
+                f"model {self.name!r} has no {kind[:-1]} {unknown[0]!r}; its {kind} are "
+                + ", ".join(names)
+            )
+        return np.array([float(values.get(n, default)) for n in names])
+
+    def as_dict(self, kind: str, vector) -> dict[str, float]:
+        """``name -> value`` from a numeric vector of ``kind``."""
+        v = np.asarray(vector, dtype=float).ravel()
+        return dict(zip(self.names(kind), v.tolist()))
+
+    def symbols(self):
+        """Fresh SX symbols ``x, u, p`` of the model's sizes."""
+        return ca.SX.sym("x", self.nx), ca.SX.sym("u", self.nu), ca.SX.sym("p", self.np)
+
+    def xdot(self, x, u, p):
+        """Evaluate ``f``: numeric in, numpy out; symbolic in, symbolic out."""
+        r = self.f(x, u, p)
+        return np.array(r).ravel() if isinstance(r, ca.DM) else r
+
+    def y(self, x, u, p):
+        """Evaluate ``g`` (see :meth:`xdot`)."""
+        r = self.g(x, u, p)
+        return np.array(r).ravel() if isinstance(r, ca.DM) else r
