@@ -1,0 +1,516 @@
+"""Trim: steady wings-level flight, climbs, descents and steady symmetric pull-ups.
+
+The trim equations are the model's own dynamics ``f(x, u, p)`` with the rates that must
+vanish set to zero, plus the kinematic conditions of the manoeuvre::
+
+    dV/dt = 0,  dalpha/dt = 0,  dq/dt = 0,  (domega/dt = 0 with the engine)
+    theta - alpha - gamma = 0
+    q - q_c = 0,   q_c = 0 (straight flight) or g (n - cos(gamma))/V (pull-up at load factor n)
+
+Unknowns by default: ``alpha, q, theta, elevator`` and ``thrust``/``throttle`` (and ``omega``
+with the engine); speed and flap are fixed. Any variable can be fixed instead (``fix``) or
+freed (``free``). A square system is solved by Newton's method on exact CasADi Jacobians,
+vectorised over any number of points (:func:`solve_newton_batch`); a system with more
+unknowns than equations needs an objective and goes to Ipopt with the model's bounds.
+
+Every answer is re-checked by evaluating ``f`` at it (``TrimResult.residual``); a point
+outside a bound raises :class:`~trimopt.errors.TrimError` naming the bound.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Mapping, Sequence
+
+import casadi as ca
+import numpy as np
+
+from .errors import InputError, SolverError, TrimError
+from .model import Model
+
+__all__ = ["TrimProblem", "TrimResult", "trim", "solve_newton_batch", "CONDITIONS"]
+
+CONDITIONS = ("altitude", "gamma", "load_factor", "mass")
+DEG = 180 / math.pi
+
+
+@dataclass
+class TrimResult:
+    """A trimmed flight condition and its evidence.
+
+    Attributes
+    ----------
+    model : str
+        Model name.
+    conditions : dict
+        ``speed``, ``altitude``, ``gamma``, ``load_factor``, ``mass`` (SI, rad).
+    states, inputs, params, outputs : dict
+        Name -> value at the trim point (SI, rad).
+    x, u, p : numpy.ndarray
+        The same as vectors in model order (ready for ``linearize``).
+    residual : float
+        Largest absolute residual of the trim equations, re-evaluated from ``f``.
+    residuals : dict
+        Residual of each equation.
+    status : str
+        ``"converged"``, or why not (``"bound"``, ``"not converged"``, Ipopt's status).
+    iterations : int
+        Newton (or Ipopt) iterations.
+    solver : str
+        ``"newton"`` or ``"ipopt"``.
+    free : tuple of str
+        The unknowns that were solved for.
+    message : str
+        Human-readable summary (the reason when not converged).
+    """
+
+    model: str
+    conditions: dict
+    states: dict
+    inputs: dict
+    params: dict
+    outputs: dict
+    x: np.ndarray
+    u: np.ndarray
+    p: np.ndarray
+    residual: float
+    residuals: dict
+    status: str
+    iterations: int
+    solver: str
+    free: tuple
+    message: str = ""
+    units: dict = field(default_factory=dict)
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "converged"
+
+    def to_dict(self) -> dict:
+        """Flat JSON-ready dict; angles given in ``_rad`` and ``_deg``, units in the names."""
+        d: dict = {"model": self.model}
+        for k, v in self.conditions.items():
+            d.update(_with_units(k, v, _COND_UNITS[k]))
+        for k, v in {**self.states, **self.inputs, **self.params, **self.outputs}.items():
+            if k == "mass":
+                continue
+            d.update(_with_units(k, v, self.units.get(k, "-")))
+        d.update({"residual": self.residual, "status": self.status,
+                  "iterations": self.iterations, "solver": self.solver,
+                  "free": list(self.free), "message": self.message})
+        return d
+
+
+_COND_UNITS = {"speed": "m/s", "altitude": "m", "gamma": "rad", "load_factor": "-",
+               "mass": "kg"}
+_SUFFIX = {"m/s": "m_s", "m": "m", "rad/s": "rad_s", "N": "N", "kg": "kg", "kg/s": "kg_s",
+           "Pa": "Pa", "kg/m^3": "kg_m3", "W": "W", "rpm": "rpm", "kPa": "kPa"}
+
+
+def _with_units(name: str, value: float, unit: str) -> dict:
+    value = float(value)
+    if unit == "rad":
+        return {f"{name}_rad": value, f"{name}_deg": value * DEG}
+    if unit == "rad/s" and name != "omega":
+        return {f"{name}_rad_s": value, f"{name}_deg_s": value * DEG}
+    if unit in ("-", ""):
+        return {name: value}
+    return {f"{name}_{_SUFFIX.get(unit, unit)}": value}
+
+
+class TrimProblem:
+    """The trim equations of a model for one choice of fixed and free variables.
+
+    Parameters
+    ----------
+    model : Model
+        A longitudinal aircraft model (states ``V, alpha, q, theta, h, x`` ...).
+    fixed : sequence of str
+        Trim variables held at given values (default ``("V", "flap")``).
+    pullup : bool
+        Steady symmetric pull-up (``q = g (n - cos gamma)/V``) instead of straight flight.
+
+    Notes
+    -----
+    Trim variables are the states ``V, alpha, q, theta`` (``omega`` with the engine) and
+    every input. Conditions per point are ``altitude, gamma, load_factor, mass`` and the
+    values of the fixed variables, in that order (:attr:`cond_names`).
+    """
+
+    def __init__(self, model: Model, fixed: Sequence[str] = ("V", "flap"),
+                 pullup: bool = False):
+        self.model = model
+        self.pullup = bool(pullup)
+        engine = "omega" in model.states
+        self.variables = ["V", "alpha", "q", "theta"] + (["omega"] if engine else []) \
+            + list(model.inputs)
+        for name in fixed:
+            if name not in self.variables:
+                raise InputError(f"cannot fix {name!r}: trim variables of model "
+                                 f"{model.name!r} are " + ", ".join(self.variables))
+        self.fixed = list(fixed)
+        self.unknowns = [v for v in self.variables if v not in self.fixed]
+        self.equations = ["V_dot", "alpha_dot", "q_dot"] + (["omega_dot"] if engine else []) \
+            + ["gamma", "q"]
+        self.cond_names = list(CONDITIONS) + [f"fixed:{n}" for n in self.fixed]
+        self.g0 = model.data.sections["environment"]["g"]
+        self.m_empty = model.data.sections["mass"]["mass_empty"]
+
+        z = ca.SX.sym("z", len(self.unknowns))
+        c = ca.SX.sym("c", len(self.cond_names))
+        w = self._assemble(z, c)
+        x, u, p = self._xup(w, c)
+        xdot = model.f(x, u, p)
+        si = {n: i for i, n in enumerate(model.states)}
+        V, alpha, q, theta = w["V"], w["alpha"], w["q"], w["theta"]
+        gamma, n = c[1], c[2]
+        q_c = self.g0 * (n - ca.cos(gamma)) / V if self.pullup else 0
+        eqs = [xdot[si["V"]], xdot[si["alpha"]], xdot[si["q"]]]
+        if engine:
+            eqs.append(xdot[si["omega"]])
+        eqs += [theta - alpha - gamma, q - q_c]
+        F = ca.vertcat(*eqs)
+        self.n_eq = F.numel()
+        self.residual_fn = ca.Function("trim_residual", [z, c], [F], ["z", "c"], ["F"])
+        self.z_sym, self.c_sym, self.F_sym = z, c, F
+        self.xup_fn = ca.Function("trim_xup", [z, c], list(self._xup(w, c)),
+                                  ["z", "c"], ["x", "u", "p"])
+        if len(self.unknowns) == self.n_eq:
+            J = ca.jacobian(F, z)
+            dz = -ca.solve(J, F)
+            self.step_fn = ca.Function("newton_step", [z, c], [z + dz, F],
+                                       ["z", "c"], ["z_next", "F"])
+        else:
+            self.step_fn = None
+
+    # -- assembling model vectors from trim variables ---------------------------------
+    def _assemble(self, z, c) -> dict:
+        w = {}
+        for i, name in enumerate(self.unknowns):
+            w[name] = z[i]
+        for j, name in enumerate(self.fixed):
+            w[name] = c[len(CONDITIONS) + j]
+        return w
+
+    def _xup(self, w, c):
+        m = self.model
+        h, mass = c[0], c[3]
+        xs = []
+        for s in m.states:
+            if s in w:
+                xs.append(w[s])
+            elif s == "h":
+                xs.append(h)
+            elif s == "x":
+                xs.append(0)
+            elif s == "m_fuel":
+                xs.append(mass - self.m_empty)
+            else:
+                raise AssertionError(s)
+        us = [w[i] for i in m.inputs]
+        ps = [mass if pn == "mass" else 0 for pn in m.params]
+        return ca.vertcat(*xs), ca.vertcat(*us), ca.vertcat(*ps) if ps else ca.DM(0, 1)
+
+    # -- conditions and guesses ---------------------------------------------------------
+    def conditions(self, altitude, gamma, load_factor, mass, fixed: Mapping[str, float]):
+        """Condition vector(s) ``c``; scalars or equal-length arrays broadcast."""
+        missing = [n for n in self.fixed if n not in fixed]
+        if missing:
+            raise InputError(f"fixed variable {missing[0]!r} needs a value")
+        cols = [altitude, gamma, load_factor, mass] + [fixed[n] for n in self.fixed]
+        arrs = np.broadcast_arrays(*[np.asarray(v, float) for v in cols])
+        return np.vstack([a.ravel() for a in arrs])
+
+    def guess(self, c: np.ndarray) -> np.ndarray:
+        """A starting point for each column of ``c`` from a steady lift balance."""
+        m = self.model
+        a = m.data.sections["aero"]
+        geo = m.data.sections["geometry"]
+        from .atmosphere import isa
+
+        N = c.shape[1]
+        w = {n: np.zeros(N) for n in self.variables}
+        for j, name in enumerate(self.fixed):
+            w[name] = c[len(CONDITIONS) + j]
+        V = w["V"] if "V" in self.fixed else np.full(N, m.nominal["V"])
+        rho = np.array([float(isa(float(h))[2]) for h in c[0]])
+        qS = 0.5 * rho * V**2 * geo["S"]
+        W = c[3] * self.g0
+        CLdf = m.constants["CLdf"]
+        flap = w["flap"] if "flap" in self.fixed else 0.0
+        CL = W * c[2] / qS
+        alpha = (CL - a["CL0"] - CLdf * flap) / a["CLa"]
+        CD = a["CDmin"] + (CL - a["CLmind"]) ** 2 / (math.pi * a["osw"] * m.data.AR)
+        guess = {"V": V, "alpha": alpha, "theta": alpha + c[1], "q": np.zeros(N),
+                 "elevator": np.zeros(N), "flap": np.zeros(N) if "flap" not in self.fixed
+                 else flap, "thrust": qS * CD + W * np.sin(c[1]),
+                 "throttle": np.full(N, 0.6), "omega": np.full(N, 5000 * 2 * math.pi / 60)}
+        if self.pullup:
+            guess["q"] = self.g0 * (c[2] - np.cos(c[1])) / V
+        if "omega" in self.unknowns:
+            guess["omega"], guess["throttle"] = self._engine_guess(V, c[0], guess["thrust"])
+        return np.vstack([guess[n] for n in self.unknowns])
+
+    def _engine_guess(self, V, h, T_req):
+        """Shaft speed giving the required thrust, then the throttle balancing the power,
+        each picked on a grid (Newton from a lift-balance guess alone can leave the tables)."""
+        from .atmosphere import isa
+        from .propulsion import piston_engine, propeller, propulsion_tables
+
+        s = self.model.data.sections
+        tab = propulsion_tables(s["propeller"], s["engine"])
+        lo, hi = self.model.bounds["omega"]
+        om_grid = np.linspace(lo, hi, 111)
+        th_grid = np.linspace(0.0, 1.0, 101)
+        omegas, throttles = [], []
+        for Vi, hi_, Ti in zip(np.ravel(V) * np.ones_like(h), h, T_req):
+            Tst, pst, rho, _ = (float(v) for v in isa(float(hi_)))
+            T, Pp = zip(*(propeller(tab, Vi, om, rho) for om in om_grid))
+            T = np.array([float(t) for t in T])
+            k = int(np.argmin(np.abs(T - Ti)))
+            om = om_grid[k]
+            P_need = float(Pp[k])
+            P = np.array([float(piston_engine(tab, om, th, pst, Tst)[0]) for th in th_grid])
+            omegas.append(om)
+            throttles.append(th_grid[int(np.argmin(np.abs(P - P_need)))])
+        return np.array(omegas), np.array(throttles)
+
+
+def solve_newton_batch(problem: TrimProblem, c: np.ndarray, z0: np.ndarray,
+                       *, tol: float = 1e-10, max_iter: int = 30):
+    """Newton's method on many trim points at once.
+
+    Every iteration evaluates one mapped CasADi Function (Newton step with the exact
+    Jacobian) over all columns of ``c``; converged points stay put because their step is
+    zero to round-off.
+
+    Returns
+    -------
+    z : ndarray (n_unknowns, N)
+    F : ndarray (n_eq, N)
+        Residuals at ``z``.
+    iterations : ndarray of int (N,)
+        Iterations each point needed (``max_iter + 1`` where it did not converge).
+    """
+    if problem.step_fn is None:
+        raise InputError(f"{len(problem.unknowns)} unknowns but {problem.n_eq} equations: "
+                         "Newton needs a square system (fix more variables or give an "
+                         "objective)")
+    N = c.shape[1]
+    step = problem.step_fn.map(N) if N > 1 else problem.step_fn
+    z = np.array(z0, float)
+    iters = np.full(N, max_iter + 1)
+    done = np.zeros(N, bool)
+    for k in range(max_iter + 1):
+        z_next, F = step(z, c)
+        F = np.array(F)
+        ok = np.all(np.abs(F) < tol, axis=0) & np.all(np.isfinite(F), axis=0)
+        newly = ok & ~done
+        iters[newly] = k
+        done |= ok
+        if done.all():
+            break
+        z_next = np.array(z_next)
+        z = np.where(done[None, :], z, z_next)
+    F = np.array(problem.residual_fn.map(N)(z, c)) if N > 1 else \
+        np.array(problem.residual_fn(z, c))
+    return z, F, iters
+
+
+def _bound_violations(problem: TrimProblem, result_values: Mapping[str, float]) -> list[str]:
+    out = []
+    m = problem.model
+    for name, (lo, hi) in m.bounds.items():
+        if name not in result_values:
+            continue
+        v = result_values[name]
+        tol = 1e-9 * max(1.0, abs(lo), abs(hi))
+        if v < lo - tol or v > hi + tol:
+            unit = m.units.get(name, "-")
+            if unit == "rad":
+                desc = (f"{name} = {v * DEG:.3f} deg is outside its bound "
+                        f"[{lo * DEG:g}, {hi * DEG:g}] deg")
+            else:
+                desc = f"{name} = {v:.4g} {unit} is outside its bound [{lo:g}, {hi:g}] {unit}"
+            out.append(desc)
+    return out
+
+
+def _result(problem: TrimProblem, z, c, iters, solver="newton", status=None, message=""):
+    m = problem.model
+    x, u, p = (np.array(v).ravel() for v in problem.xup_fn(z, c))
+    xdot = m.xdot(x, u, p)
+    y = m.y(x, u, p)
+    F = np.array(problem.residual_fn(z, c)).ravel()
+    residuals = dict(zip(problem.equations, F.tolist()))
+    residual = float(np.max(np.abs(F))) if np.all(np.isfinite(F)) else float("inf")
+    # Independent re-check from f itself: the rates that must vanish.
+    si = {n: i for i, n in enumerate(m.states)}
+    recheck = [xdot[si[s]] for s in ("V", "alpha", "q", "omega") if s in si]
+    residual = max(residual, float(np.max(np.abs(recheck))))
+    cond = {"speed": float(x[si["V"]]), "altitude": float(c[0]), "gamma": float(c[1]),
+            "load_factor": float(c[2]), "mass": float(c[3])}
+    res = TrimResult(model=m.name, conditions=cond, states=m.as_dict("states", x),
+                     inputs=m.as_dict("inputs", u), params=m.as_dict("params", p),
+                     outputs=m.as_dict("outputs", y), x=x, u=u, p=p, residual=residual,
+                     residuals=residuals, status=status or "converged",
+                     iterations=int(iters), solver=solver, free=tuple(problem.unknowns),
+                     message=message, units=dict(m.units))
+    return res
+
+
+def check_point(problem: TrimProblem, res: TrimResult, tol: float) -> TrimResult:
+    """Mark ``res`` with the first reason it is not a valid trim (residual, bounds)."""
+    if not np.isfinite(res.residual) or res.residual > tol:
+        worst = max(res.residuals, key=lambda k: abs(res.residuals[k]))
+        res.status = "not converged"
+        res.message = (f"Newton did not converge in {res.iterations} iterations: residual "
+                       f"of equation {worst} is {res.residuals[worst]:.3g}")
+        return res
+    values = {**res.states, **res.inputs, "mass": res.conditions["mass"]}
+    bad = _bound_violations(problem, values)
+    if bad:
+        res.status = "bound"
+        res.message = "; ".join(bad)
+    return res
+
+
+def _validate_conditions(model: Model, speed, altitude, gamma, load_factor, mass):
+    from .atmosphere import ALTITUDE_RANGE
+
+    if speed is not None and not (np.isfinite(speed) and speed > 0):
+        raise InputError(f"speed = {speed} m/s: the airspeed must be a positive number")
+    if not (ALTITUDE_RANGE[0] <= altitude <= ALTITUDE_RANGE[1]):
+        raise InputError(f"altitude = {altitude} m is outside the atmosphere model's range "
+                         f"[{ALTITUDE_RANGE[0]:g}, {ALTITUDE_RANGE[1]:g}] m")
+    if not (-math.pi / 2 < gamma < math.pi / 2):
+        raise InputError(f"gamma = {gamma * DEG:g} deg: the flight-path angle must lie in "
+                         "(-90, 90) deg")
+    if load_factor is not None and not (0 < load_factor <= 10):
+        raise InputError(f"load_factor = {load_factor}: allowed range is (0, 10]")
+    lo, hi = model.bounds["mass"]
+    if not (lo <= mass <= hi):
+        raise InputError(f"mass = {mass} kg is outside the model's range [{lo:g}, {hi:g}] kg "
+                         "(empty to gross)")
+
+
+def trim(model: Model, speed: float | None, altitude: float = 0.0, *, gamma: float = 0.0,
+         load_factor: float | None = None, flap: float | None = 0.0, mass: float | None = None,
+         fix: Mapping[str, float] | None = None, objective: str | None = None,
+         guess: Mapping[str, float] | None = None, tol: float = 1e-10,
+         max_iter: int = 30, raise_on_failure: bool = True) -> TrimResult:
+    """Trim the model at one flight condition.
+
+    Parameters
+    ----------
+    model : Model
+        A longitudinal aircraft model.
+    speed : float or None
+        Airspeed in m/s; ``None`` leaves it free (then fix another variable).
+    altitude : float
+        Altitude in m (ISA).
+    gamma : float
+        Flight-path angle in rad (climb positive).
+    load_factor : float, optional
+        Load factor of a steady symmetric pull-up; ``None`` for straight flight.
+    flap : float or None
+        Flap angle in rad (trailing edge down positive); ``None`` leaves it free (needs
+        ``objective``).
+    mass : float, optional
+        Mass in kg, default the model's ``mass_default``.
+    fix : dict, optional
+        Further trim variables held fixed, e.g. ``{"elevator": 0.05}`` (with ``speed=None``
+        the speed is then solved for).
+    objective : str, optional
+        Output to minimise when there are more unknowns than equations (e.g. ``"drag"``,
+        ``"fuel_flow"``); solved with Ipopt within the model's bounds.
+    guess : dict, optional
+        Starting values of unknowns.
+    tol : float
+        Largest residual accepted in any trim equation.
+    raise_on_failure : bool
+        Raise :class:`TrimError` (default) or return the result marked with its status.
+
+    Returns
+    -------
+    TrimResult
+
+    Raises
+    ------
+    TrimError
+        If the point does not converge or lies outside a bound; the message names the
+        equation or bound.
+
+    Examples
+    --------
+    >>> from trimopt import load_model
+    >>> r = trim(load_model("aerosonde"), 30.0, 200.0, mass=11.0)
+    >>> round(r.states["alpha"] * 180 / 3.141592653589793, 2)
+    1.31
+    """
+    mass = model.nominal["mass"] if mass is None else float(mass)
+    _validate_conditions(model, speed, altitude, gamma, load_factor, mass)
+    fixed = dict(fix or {})
+    if speed is not None:
+        fixed["V"] = float(speed)
+    if flap is not None:
+        fixed["flap"] = float(flap)
+    problem = TrimProblem(model, fixed=tuple(fixed), pullup=load_factor is not None)
+    n = 1.0 if load_factor is None else float(load_factor)
+    c = problem.conditions(altitude, gamma, n, mass, fixed)
+    z0 = problem.guess(c)
+    for k, v in (guess or {}).items():
+        if k in problem.unknowns:
+            z0[problem.unknowns.index(k), 0] = v
+    if len(problem.unknowns) == problem.n_eq:
+        z, F, iters = solve_newton_batch(problem, c, z0, tol=tol, max_iter=max_iter)
+        res = check_point(problem, _result(problem, z[:, 0], c[:, 0], iters[0]), tol)
+    elif len(problem.unknowns) > problem.n_eq:
+        if objective is None:
+            raise InputError(f"{len(problem.unknowns)} unknowns ({', '.join(problem.unknowns)})"
+                             f" but {problem.n_eq} equations: fix "
+                             f"{len(problem.unknowns) - problem.n_eq} more or give an objective")
+        res = _trim_ipopt(problem, c[:, 0], z0[:, 0], objective, tol)
+    else:
+        raise InputError(f"{len(problem.unknowns)} unknowns but {problem.n_eq} equations: "
+                         "too many variables are fixed")
+    if raise_on_failure and not res.ok:
+        where = (f"at V = {res.conditions['speed']:g} m/s, h = {altitude:g} m, "
+                 f"gamma = {gamma * DEG:g} deg, mass = {mass:g} kg")
+        raise TrimError(f"cannot trim {model.name} {where}: {res.message}",
+                        reason=res.message, result=res)
+    return res
+
+
+def _trim_ipopt(problem: TrimProblem, c, z0, objective: str, tol: float) -> TrimResult:
+    """Trim with free variables and an objective: Ipopt within the model's bounds."""
+    m = problem.model
+    if objective not in m.outputs:
+        raise InputError(f"objective {objective!r} is not an output of {m.name}; outputs are "
+                         + ", ".join(m.outputs))
+    z, cs = problem.z_sym, problem.c_sym
+    x, u, p = problem.xup_fn(z, cs)
+    J = m.g(x, u, p)[m.outputs.index(objective)]
+    scale = np.array([max(abs(m.nominal.get(n, 1.0)), 1e-3) for n in problem.unknowns])
+    zs = ca.SX.sym("zs", len(problem.unknowns))
+    sub = lambda e: ca.substitute(e, z, zs * scale)  # noqa: E731
+    nlp = {"x": zs, "p": cs, "f": sub(J), "g": sub(problem.F_sym)}
+    solver = ca.nlpsol("trim_nlp", "ipopt", nlp, {
+        "ipopt.print_level": 0, "print_time": False, "ipopt.tol": 1e-12,
+        "ipopt.constr_viol_tol": tol * 0.1, "ipopt.sb": "yes"})
+    lb, ub = [], []
+    for n in problem.unknowns:
+        lo, hi = m.bounds.get(n, (-np.inf, np.inf))
+        lb.append(lo)
+        ub.append(hi)
+    sol = solver(x0=z0 / scale, p=c, lbx=np.array(lb) / scale, ubx=np.array(ub) / scale,
+                 lbg=0, ubg=0)
+    stats = solver.stats()
+    zopt = np.array(sol["x"]).ravel() * scale
+    res = _result(problem, zopt, c, stats.get("iter_count", 0), solver="ipopt")
+    if not stats.get("success", False):
+        res.status = stats.get("return_status", "failed")
+        res.message = f"Ipopt: {res.status}"
+        return res
+    return check_point(problem, res, tol)
