@@ -7,6 +7,7 @@ Source: ISO 2533:1975 / U.S. Standard Atmosphere 1976, layers 0-11 km and 11-20 
 from __future__ import annotations
 
 import casadi as ca
+import numpy as np
 
 __all__ = ["isa", "T0", "P0", "RHO0", "R_AIR", "GAMMA_AIR", "G0", "ALTITUDE_RANGE"]
 
@@ -26,7 +27,7 @@ def isa(h):
 
     Parameters
     ----------
-    h : float or casadi.SX or casadi.MX
+    h : float, numpy.ndarray, casadi.SX or casadi.MX
         Altitude in m, within ``ALTITUDE_RANGE``.
 
     Returns
@@ -46,8 +47,12 @@ def isa(h):
     T11 = T0 - LAPSE * H_TROPO
     p11 = P0 * (T11 / T0) ** n
     p_strat = p11 * ca.exp(-G0 * (h - H_TROPO) / (R_AIR * T11))
-    if isinstance(h, (int, float)):
+    if isinstance(h, (int, float, np.floating)):
         T, p = (T_trop, p_trop) if h <= H_TROPO else (T11, float(p_strat))
+    elif isinstance(h, np.ndarray):
+        p_strat = p11 * np.exp(-G0 * (h - H_TROPO) / (R_AIR * T11))
+        T = np.where(h <= H_TROPO, T_trop, T11)
+        p = np.where(h <= H_TROPO, p_trop, p_strat)
     else:
         T = ca.if_else(h <= H_TROPO, T_trop, T11)
         p = ca.if_else(h <= H_TROPO, p_trop, p_strat)

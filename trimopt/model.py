@@ -18,7 +18,7 @@ from .errors import InputError
 __all__ = ["Model"]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Model:
     """A dynamic system ``xdot = f(x, u, p)``, ``y = g(x, u, p)`` with names and units.
 

@@ -150,9 +150,13 @@ class TrimProblem:
                 raise InputError(f"cannot fix {name!r}: trim variables of model "
                                  f"{model.name!r} are " + ", ".join(self.variables))
         self.fixed = list(fixed)
-        self.unknowns = [v for v in self.variables if v not in self.fixed]
+        # theta = alpha + gamma and q = q_c are kinematics: substituted, not solved for,
+        # unless the caller fixes one of them (then they are unknowns with an equation).
+        self.kinematic = "theta" not in self.fixed and "q" not in self.fixed
+        self.unknowns = [v for v in self.variables if v not in self.fixed
+                         and not (self.kinematic and v in ("theta", "q"))]
         self.equations = ["V_dot", "alpha_dot", "q_dot"] + (["omega_dot"] if engine else []) \
-            + ["gamma", "q"]
+            + ([] if self.kinematic else ["gamma", "q"])
         self.cond_names = list(CONDITIONS) + [f"fixed:{n}" for n in self.fixed]
         self.g0 = model.data.sections["environment"]["g"]
         self.m_empty = model.data.sections["mass"]["mass_empty"]
@@ -160,16 +164,19 @@ class TrimProblem:
         z = ca.SX.sym("z", len(self.unknowns))
         c = ca.SX.sym("c", len(self.cond_names))
         w = self._assemble(z, c)
+        gamma, n = c[1], c[2]
+        q_c = self.g0 * (n - ca.cos(gamma)) / w["V"] if self.pullup else ca.SX(0)
+        if self.kinematic:
+            w["theta"] = w["alpha"] + gamma
+            w["q"] = q_c
         x, u, p = self._xup(w, c)
         xdot = model.f(x, u, p)
         si = {n: i for i, n in enumerate(model.states)}
-        V, alpha, q, theta = w["V"], w["alpha"], w["q"], w["theta"]
-        gamma, n = c[1], c[2]
-        q_c = self.g0 * (n - ca.cos(gamma)) / V if self.pullup else 0
         eqs = [xdot[si["V"]], xdot[si["alpha"]], xdot[si["q"]]]
         if engine:
             eqs.append(xdot[si["omega"]])
-        eqs += [theta - alpha - gamma, q - q_c]
+        if not self.kinematic:
+            eqs += [w["theta"] - w["alpha"] - gamma, w["q"] - q_c]
         F = ca.vertcat(*eqs)
         self.n_eq = F.numel()
         self.residual_fn = ca.Function("trim_residual", [z, c], [F], ["z", "c"], ["F"])
@@ -183,6 +190,46 @@ class TrimProblem:
                                        ["z", "c"], ["z_next", "F"])
         else:
             self.step_fn = None
+
+    def batch_fn(self, iterations: int = 6, jit: bool | None = None) -> ca.Function:
+        """One Function doing ``iterations`` Newton steps and evaluating the answer.
+
+        ``(z0, c) -> (z, F, x, u, p, xdot, y, norms)`` where ``norms[k]`` is the largest
+        residual after ``k`` steps (to count iterations). With ``jit`` (default: when a C
+        compiler is found) it is compiled once per problem and cached; tables then cost
+        the compiled arithmetic only.
+        """
+        key = (iterations, jit)
+        cache = self.__dict__.setdefault("_batch_cache", {})
+        if key in cache:
+            return cache[key]
+        if self.step_fn is None:
+            raise InputError("a batch Newton solve needs as many unknowns as equations")
+        z0, c = self.z_sym, self.c_sym
+        F_of = ca.Function("F", [self.z_sym, self.c_sym], [self.F_sym])
+        J_of = ca.Function("J", [self.z_sym, self.c_sym],
+                           [ca.jacobian(self.F_sym, self.z_sym)])
+        z = z0
+        norms = []
+        for _ in range(iterations):
+            F = F_of(z, c)
+            norms.append(ca.mmax(ca.fabs(F)))
+            z = z - ca.solve(J_of(z, c), F)
+        F = F_of(z, c)
+        norms.append(ca.mmax(ca.fabs(F)))
+        x, u, p = self.xup_fn(z, c)
+        m = self.model
+        outs = [z, F, x, u, p, m.f(x, u, p), m.g(x, u, p), ca.vertcat(*norms)]
+        names = ["z", "F", "x", "u", "p", "xdot", "y", "norms"]
+        opts = {}
+        if jit is None:
+            jit = _compiler_available()
+        if jit:
+            opts = {"jit": True, "compiler": "shell",
+                    "jit_options": {"flags": ["-O1"], "verbose": False}}
+        fn = ca.Function("trim_batch", [z0, c], outs, ["z0", "c"], names, opts)
+        cache[key] = fn
+        return fn
 
     # -- assembling model vectors from trim variables ---------------------------------
     def _assemble(self, z, c) -> dict:
@@ -234,7 +281,7 @@ class TrimProblem:
         for j, name in enumerate(self.fixed):
             w[name] = c[len(CONDITIONS) + j]
         V = w["V"] if "V" in self.fixed else np.full(N, m.nominal["V"])
-        rho = np.array([float(isa(float(h))[2]) for h in c[0]])
+        rho = isa(np.asarray(c[0], float))[2]
         qS = 0.5 * rho * V**2 * geo["S"]
         W = c[3] * self.g0
         CLdf = m.constants["CLdf"]
@@ -275,6 +322,28 @@ class TrimProblem:
             omegas.append(om)
             throttles.append(th_grid[int(np.argmin(np.abs(P - P_need)))])
         return np.array(omegas), np.array(throttles)
+
+
+_COMPILER: list = []
+
+
+def _compiler_available() -> bool:
+    """Whether CasADi's JIT can compile here (a C compiler on PATH, tried once)."""
+    if not _COMPILER:
+        import shutil
+
+        ok = shutil.which("gcc") is not None or shutil.which("cc") is not None
+        if ok:
+            try:
+                xs = ca.SX.sym("x")
+                f = ca.Function("jit_probe", [xs], [2 * xs],
+                                {"jit": True, "compiler": "shell",
+                                 "jit_options": {"verbose": False}})
+                ok = float(f(1.5)) == 3.0
+            except Exception:  # noqa: BLE001 - any failure means: do not JIT
+                ok = False
+        _COMPILER.append(ok)
+    return _COMPILER[0]
 
 
 def solve_newton_batch(problem: TrimProblem, c: np.ndarray, z0: np.ndarray,

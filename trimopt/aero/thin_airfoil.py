@@ -4,6 +4,10 @@ Conventions: chordwise coordinate x/c = (1 - cos(theta))/2 (thesis Eq. A.2), fla
 ``delta`` positive trailing edge down, lift up, pitching moment nose up positive. The flap
 is a hinged flat plate: dz/dx = 0 ahead of the hinge and -delta behind it.
 
+Hinge moments are Theodorsen's (pressure on the flap only, about the hinge, positive in the
+sense of ``delta``) normalised by ``q c^2`` with the whole chord ``c``; multiply by
+``(c/c_f)^2`` for the flap-chord normalisation some texts use.
+
 Sources: Katz & Plotkin, *Low-Speed Aerodynamics*, Sec. 5.2-5.4; thesis App. A
 (Eqs. A.5-A.8), Eqs. 2.1-2.3 and 3.5-3.7. See ``docs/thin_airfoil.md`` for the forms used.
 """
@@ -24,6 +28,10 @@ __all__ = [
     "cl_ideal_delta",
     "alpha_ideal",
     "cruise_flap_law",
+    "moment_coefficient_c4",
+    "ch_alpha",
+    "ch_delta",
+    "hinge_moment_coefficient",
 ]
 
 
@@ -101,3 +109,48 @@ def cruise_flap_law(CL, CL_ideal0, theta_f):
     """The automated cruise-flap law delta = (CL - CL_ideal0)/(2 sin theta_f)
     (thesis Eqs. 3.7 and 4.1), rad: the flap angle whose ideal lift equals ``CL``."""
     return (CL - CL_ideal0) / cl_ideal_delta(theta_f)
+
+
+def moment_coefficient_c4(alpha, delta, theta_f):
+    """Cm about the quarter chord, (pi/4)(A2 - A1) = cm_c4_delta(theta_f) delta
+    (thesis Eq. A.8); independent of ``alpha`` for a flat plate."""
+    return 0 * alpha + cm_c4_delta(theta_f) * delta
+
+
+def _hinge_terms(theta_f):
+    # Theodorsen's hinge position c = x_h/b = -cos(theta_f), arccos(c) = pi - theta_f
+    cT = -_cos(theta_f)
+    s = _sin(theta_f)
+    ph = math.pi - theta_f
+    T4 = -ph + cT * s  # Theodorsen 1935, T4
+    T5 = -(1 - cT**2) - ph**2 + 2 * cT * s * ph  # T5
+    T10 = s + ph  # T10
+    T12 = s * (2 + cT) - ph * (2 * cT + 1)  # T12
+    return T4, T5, T10, T12
+
+
+def ch_alpha(theta_f):
+    """d C_H / d alpha = -T12/2 per rad (steady thin-airfoil hinge moment, C_H = M_h/(q c^2)).
+
+    The load of the whole plate at incidence, acting on the flap behind the hinge; negative
+    (it pushes the trailing edge up). Theodorsen 1935: the steady part of M_beta is
+    ``-rho U^2 b^2 T12 alpha``.
+    """
+    _, _, _, T12 = _hinge_terms(theta_f)
+    return -T12 / 2
+
+
+def ch_delta(theta_f):
+    """d C_H / d delta = -(T5 - T4 T10 + T10 T12)/(2 pi) per rad (steady, C_H = M_h/(q c^2)).
+
+    Theodorsen 1935: the steady parts of M_beta from beta are
+    ``-rho U^2 b^2 [(T5 - T4 T10)/pi + T12 T10/pi] beta``.
+    """
+    T4, T5, T10, T12 = _hinge_terms(theta_f)
+    return -(T5 - T4 * T10 + T10 * T12) / (2 * math.pi)
+
+
+def hinge_moment_coefficient(alpha, delta, theta_f):
+    """Steady hinge-moment coefficient C_H = ch_alpha alpha + ch_delta delta (about the hinge,
+    positive trailing edge down, normalised by q c^2)."""
+    return ch_alpha(theta_f) * alpha + ch_delta(theta_f) * delta
