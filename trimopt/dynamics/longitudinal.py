@@ -34,7 +34,7 @@ from ..atmosphere import isa
 from ..model import Model
 from ..propulsion import piston_engine, propeller, propulsion_tables, shaft_accel
 
-__all__ = ["longitudinal_model", "STATE_UNITS"]
+__all__ = ["longitudinal_model", "aero_loads", "STATE_UNITS"]
 
 STATE_UNITS = {"V": "m/s", "alpha": "rad", "q": "rad/s", "theta": "rad", "h": "m", "x": "m",
                "omega": "rad/s", "m_fuel": "kg"}
@@ -54,6 +54,55 @@ def _mass_properties(m_sec: dict, mass):
     z_cg = ce[2] + frac * (cg[2] - ce[2])
     Jy = m_sec["Jy_empty"] + frac * (m_sec["Jy_gross"] - m_sec["Jy_empty"])
     return x_cg, z_cg, Jy
+
+
+def aero_loads(data, flap_d: dict, V, alpha, q, alpha_dot, h, elevator, flap, thrust, mass):
+    """Aerodynamic coefficients, forces and the pitching moment about the CG.
+
+    Pure function of floats or CasADi expressions; ``alpha_dot`` is an argument so that
+    the static-stability analysis can evaluate it at zero and the equations of motion at
+    the exactly solved rate.
+
+    Returns
+    -------
+    dict
+        ``CL, CD, Cm`` (about ``r_ac``), ``lift, drag`` (N), ``M_cg`` (N m, nose up, with
+        the moment transfer of the aerodynamic force from ``r_ac`` and of the thrust from
+        ``r_hub``), ``Cm_cg`` = M_cg/(qbar S c), ``qbar``, ``mach``.
+    """
+    s = data.sections
+    geo, a = s["geometry"], s["aero"]
+    S, c = geo["S"], geo["c"]
+    _, _, rho, asound = isa(h)
+    qbar = 0.5 * rho * V**2
+    mach = V / asound
+    qhat = q * c / (2 * V)
+    adhat = alpha_dot * c / (2 * V)
+    de, df = elevator, flap
+    CL = coef.lift_coefficient(a, flap_d["CLdf"], alpha, de, df, qhat, adhat, mach)
+    Cm = coef.moment_coefficient(a, flap_d["Cmdf"], alpha, de, df, qhat, adhat, mach)
+    if data.options["drag"] == "aerosim":
+        CD = dragmod.drag_aerosim(CL, de, df, CDmin=a["CDmin"], CLmind=a["CLmind"],
+                                  osw=a["osw"], AR=data.AR, CDdf=a["CDdf"], CDde=a["CDde"],
+                                  CDM=a["CDM"], mach=mach)
+    else:
+        fp = s["flap_polar"]
+        CD = dragmod.drag_flap_polar(CL, de, df, CD0=fp["CD0"], CD_fus=fp["CD_fus"],
+                                     K2D=fp["K2D"], k_induced=fp["k_induced"],
+                                     CL_ideal0=fp["CL_ideal0"],
+                                     theta_f=ta.hinge_angle(fp["hinge_x_c"]), CDde=a["CDde"],
+                                     CDM=a["CDM"], mach=mach)
+    L = qbar * S * CL
+    D = qbar * S * CD
+    cos, sin = (ca.cos, ca.sin) if not isinstance(alpha, (int, float)) else (math.cos, math.sin)
+    Fx = -D * cos(alpha) + L * sin(alpha)  # body axes, x forward
+    Fz = -D * sin(alpha) - L * cos(alpha)  # z down
+    x_cg, z_cg, _ = _mass_properties(s["mass"], mass)
+    rx, rz = geo["r_ac"][0] - x_cg, geo["r_ac"][2] - z_cg
+    hz = geo["r_hub"][2] - z_cg
+    M_cg = qbar * S * c * Cm + (rz * Fx - rx * Fz) + hz * thrust  # (r x F)_y = r_z F_x - r_x F_z
+    return {"CL": CL, "CD": CD, "Cm": Cm, "lift": L, "drag": D, "M_cg": M_cg,
+            "Cm_cg": M_cg / (qbar * S * c), "qbar": qbar, "mach": mach}
 
 
 def longitudinal_model(data) -> Model:
@@ -103,32 +152,12 @@ def longitudinal_model(data) -> Model:
 
     x_cg, z_cg, Jy = _mass_properties(msec, mass)
     # Lift without the alpha_dot term, then alpha_dot solved exactly (see module docstring).
-    qhat = q * c / (2 * V)
-    CL0 = coef.lift_coefficient(a, flap_d["CLdf"], alpha, de, df, qhat, 0.0, mach)
+    CL0 = aero_loads(data, flap_d, V, alpha, q, 0.0, h, de, df, T, mass)["CL"]
     num = mass * V * q - qbar * S * CL0 - T * ca.sin(alpha) + mass * g0 * ca.cos(gamma)
     den = mass * V + qbar * S * c * a["CLalphadot"] / (2 * V)
     alpha_dot = num / den
-    adhat = alpha_dot * c / (2 * V)
-    CL = CL0 + a["CLalphadot"] * adhat
-    Cm = coef.moment_coefficient(a, flap_d["Cmdf"], alpha, de, df, qhat, adhat, mach)
-    if data.options["drag"] == "aerosim":
-        CD = dragmod.drag_aerosim(CL, de, df, CDmin=a["CDmin"], CLmind=a["CLmind"],
-                                  osw=a["osw"], AR=data.AR, CDdf=a["CDdf"], CDde=a["CDde"],
-                                  CDM=a["CDM"], mach=mach)
-    else:
-        fp = s["flap_polar"]
-        CD = dragmod.drag_flap_polar(CL, de, df, CD0=fp["CD0"], CD_fus=fp["CD_fus"],
-                                     K2D=fp["K2D"], k_induced=fp["k_induced"],
-                                     CL_ideal0=fp["CL_ideal0"],
-                                     theta_f=ta.hinge_angle(fp["hinge_x_c"]), CDde=a["CDde"],
-                                     CDM=a["CDM"], mach=mach)
-    L = qbar * S * CL
-    D = qbar * S * CD
-    Fx = -D * ca.cos(alpha) + L * ca.sin(alpha)  # body axes, x forward
-    Fz = -D * ca.sin(alpha) - L * ca.cos(alpha)  # z down
-    rx, rz = geo["r_ac"][0] - x_cg, geo["r_ac"][2] - z_cg
-    hx, hz = geo["r_hub"][0] - x_cg, geo["r_hub"][2] - z_cg
-    M_cg = qbar * S * c * Cm + (rz * Fx - rx * Fz) + hz * T  # (r x F)_y = r_z F_x - r_x F_z
+    loads = aero_loads(data, flap_d, V, alpha, q, alpha_dot, h, de, df, T, mass)
+    CL, CD, Cm, L, D, M_cg = (loads[k] for k in ("CL", "CD", "Cm", "lift", "drag", "M_cg"))
 
     V_dot = (T * ca.cos(alpha) - D - mass * g0 * ca.sin(gamma)) / mass
     q_dot = M_cg / Jy

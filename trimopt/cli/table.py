@@ -1,0 +1,40 @@
+"""``trimopt table PROBLEM.toml --out DIR``: a trim table to CSV, JSON and a plot."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+from ..catalog import load_model
+from ..plots import plot_trim_table
+from ..sweep import trim_table
+from ..table_problem import read_table_problem
+from .common import write_atomic
+
+
+def register(sub) -> None:
+    p = sub.add_parser("table", help="trim table from a problem file (CSV, JSON, plot)")
+    p.add_argument("problem", help="problem file (kind trim_table) or embedded problem name")
+    p.add_argument("--out", required=True, help="output folder")
+    p.add_argument("--no-plot", action="store_true", help="skip the figure")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    prob = read_table_problem(args.problem)
+    model = load_model(prob.model, propulsion=prob.propulsion)
+    t0 = time.perf_counter()
+    table = trim_table(model, load_factor=prob.load_factor, **prob.grid)
+    dt = time.perf_counter() - t0
+    out = Path(args.out)
+    write_atomic(out / f"{prob.name}.csv", table.to_csv())
+    write_atomic(out / f"{prob.name}.json", table.to_json())
+    msg = [f"{prob.name}: {table.n} points {table.shape} in {dt:.2f} s: "
+           f"{int(table.ok.sum())} trimmed, {int((table.status == 'bound').sum())} outside a "
+           f"bound, {int((table.status == 'not converged').sum())} not converged"]
+    msg.append(f"  wrote {out / (prob.name + '.csv')} and {out / (prob.name + '.json')}")
+    if not args.no_plot and "speed" in table.axes:
+        fig = plot_trim_table(table, out / f"{prob.name}.png")
+        msg.append(f"  wrote {fig}")
+    print("\n".join(msg))
+    return 0

@@ -1,0 +1,102 @@
+"""Figures of trim tables and static stability (matplotlib, Agg backend).
+
+Each function takes a result object and a path, draws one figure and saves it as PNG.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["plot_trim_table", "plot_static_stability"]
+
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _save(fig, path) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")
+    fig.savefig(tmp, dpi=110, bbox_inches="tight")
+    tmp.replace(path)
+    _plt().close(fig)
+    return path
+
+
+def plot_trim_table(table, path, *, curves: str | None = None) -> Path:
+    """alpha, elevator, thrust/throttle and CD against speed; one line per value of the
+    second axis (``curves``, default the first varying axis other than speed). Points that
+    are not valid trims are left out of the lines and marked with an x."""
+    plt = _plt()
+    if "speed" not in table.axes:
+        raise ValueError("plot_trim_table needs speed as an axis of the table")
+    other = [k for k in table.axes if k != "speed"]
+    curves = curves or (other[0] if other else None)
+    cols = table.columns
+    power = "thrust" if "thrust" in table.inputs else "throttle"
+    panels = [("alpha", "alpha [deg]", np.degrees), ("elevator", "elevator [deg]", np.degrees),
+              (power, "thrust [N]" if power == "thrust" else "throttle [-]", lambda v: v),
+              ("CD", "CD [-]", lambda v: v)]
+    fig, axs = plt.subplots(2, 2, figsize=(10, 7), sharex=True)
+    # other axes than speed and `curves` are held at their first value
+    sel = np.ones(table.n, bool)
+    for k in other:
+        if k != curves:
+            sel &= cols[k] == table.axes[k][0]
+    values = table.axes[curves] if curves else [None]
+    cmap = plt.get_cmap("viridis")
+    for j, val in enumerate(values):
+        m = sel if val is None else sel & (cols[curves] == val)
+        V = cols["speed"][m]
+        ok = table.ok[m]
+        label = None
+        if curves:
+            unit = table.units.get(curves, "")
+            shown = np.degrees(val) if unit == "rad" else val
+            label = f"{curves} = {shown:g} {'deg' if unit == 'rad' else unit}"
+        color = cmap(j / max(1, len(values) - 1))
+        for ax, (name, ylabel, tf) in zip(axs.flat, panels):
+            y = tf(cols[name][m])
+            ax.plot(V[ok], y[ok], "-", color=color, label=label)
+            if (~ok).any():
+                ax.plot(V[~ok], y[~ok], "x", color=color, alpha=0.5)
+            ax.set_ylabel(ylabel)
+            ax.grid(True, alpha=0.3)
+    for ax in axs[1]:
+        ax.set_xlabel("airspeed [m/s]")
+    if curves:
+        axs[0, 0].legend(fontsize=7)
+    fig.suptitle(f"Trim table, {table.model} (x: outside a bound or not converged)")
+    return _save(fig, path)
+
+
+def plot_static_stability(st, path) -> Path:
+    """Cm_cg against alpha at fixed elevator, one line per flap, trim alphas marked
+    (thesis Fig. 3.1)."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(7, 5))
+    for i, fl in enumerate(st.flaps):
+        line, = ax.plot(np.degrees(st.alpha), st.Cm_cg[i],
+                        label=f"flap {np.degrees(fl):g} deg")
+        if np.isfinite(st.alpha_trim[i]):
+            ax.plot(np.degrees(st.alpha_trim[i]), 0, "o", color=line.get_color())
+            ax.annotate(f"{np.degrees(st.alpha_trim[i]):.2f} deg",
+                        (np.degrees(st.alpha_trim[i]), 0), textcoords="offset points",
+                        xytext=(5, 8 + 12 * i), color=line.get_color())
+    ax.axhline(0, color="k", lw=0.8)
+    ax.set_xlabel("alpha [deg]")
+    ax.set_ylabel("Cm about the CG [-]")
+    r = st.reference
+    ax.set_title(f"Static stability at fixed elevator {np.degrees(st.elevator):.2f} deg "
+                 f"(trim at {r['speed_m_s']:g} m/s, {r['altitude_m']:g} m)")
+    ax.grid(True, alpha=0.3)
+    ax.legend()
+    return _save(fig, path)

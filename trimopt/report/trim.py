@@ -1,0 +1,67 @@
+"""Report section: the thesis trim, trim tables of both embedded Aerosonde models and the
+static-stability curves (thesis Fig. 3.1)."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from ..catalog import load_model
+from ..cli.common import write_atomic
+from ..plots import plot_static_stability, plot_trim_table
+from ..stability import static_stability
+from ..sweep import trim_table
+from ..table_problem import read_table_problem
+from ..trim import trim
+from . import Section
+
+DEG = 180 / math.pi
+
+
+def section(outdir: Path) -> Section:
+    figs = []
+    md = ["### The thesis trim (Vosburg 2004, App. B)", "",
+          "30 m/s, ISA 200 m (rho = 1.2017 kg/m^3), 11 kg, zero flap, level flight.", "",
+          "| model | propulsion | alpha [deg] | elevator [rad] | thrust [N] | throttle | "
+          "CL | CD | residual |", "|---|---|---|---|---|---|---|---|---|"]
+    for name, prop in (("aerosonde", "thrust"), ("aerosonde", "engine"),
+                       ("aerosonde-adaptive", "thrust")):
+        m = load_model(name, propulsion=prop)
+        r = trim(m, 30.0, 200.0, mass=11.0)
+        thr = f"{r.inputs['throttle']:.4f}" if "throttle" in r.inputs else "-"
+        md.append(f"| {name} | {prop} | {r.states['alpha'] * DEG:.4f} | "
+                  f"{r.inputs['elevator']:.5f} | {r.outputs['thrust']:.3f} | {thr} | "
+                  f"{r.outputs['CL']:.4f} | {r.outputs['CD']:.5f} | {r.residual:.1e} |")
+    md += ["", "Thesis: alpha = 1.31 deg, elevator = 0.0404 rad.", ""]
+    md += ["### Trim tables", ""]
+    for prob_name in ("aerosonde_table", "aerosonde_adaptive_table"):
+        prob = read_table_problem(prob_name)
+        model = load_model(prob.model, propulsion=prob.propulsion)
+        table = trim_table(model, load_factor=prob.load_factor, **prob.grid)
+        fig = plot_trim_table(table, outdir / "figures" / f"{prob.name}.png")
+        figs.append(str(fig))
+        write_atomic(outdir / f"{prob.name}.csv", table.to_csv())
+        md += [f"**{prob.description}** ({table.n} points: {int(table.ok.sum())} trimmed, "
+               f"{int((table.status == 'bound').sum())} outside a bound, "
+               f"largest residual of a trimmed point "
+               f"{np.max(table.residual[table.ok]):.1e}); data `{prob.name}.csv`.", "",
+               f"![{prob.name}](figures/{fig.name})", ""]
+    md += ["### Static stability (thesis Fig. 3.1)", "",
+           "Cm about the CG against alpha at the elevator and thrust of the 30 m/s trim, "
+           "q = 0, alpha_dot = 0.", ""]
+    for name in ("aerosonde", "aerosonde-adaptive"):
+        md += ["| model | flap [deg] | trim alpha [deg] | dCm/dalpha [1/rad] | "
+               "static margin -dCm/dCL |", "|---|---|---|---|---|"]
+        st = static_stability(load_model(name), 30.0, 200.0, mass=11.0,
+                              flaps=np.radians([0.0, 5.0]))
+        fig = plot_static_stability(st, outdir / "figures" / f"static_stability_{name}.png")
+        figs.append(str(fig))
+        for i, fl in enumerate(st.flaps):
+            md.append(f"| {name} | {fl * DEG:g} | {st.alpha_trim[i] * DEG:.3f} | "
+                      f"{st.Cm_alpha[i]:.3f} | {st.static_margin[i]:.3f} |")
+        md.append("")
+        md.append(f"![static stability {name}](figures/{fig.name})")
+        md.append("")
+    return Section("Trim and static stability", "\n".join(md), figs)
