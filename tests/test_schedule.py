@@ -1,0 +1,173 @@
+"""Static flap schedule: optimality against independent trims, the Eq. 4.1 law, bad input."""
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from trimopt import load_model, load_model_data
+from trimopt.aero.thin_airfoil import cruise_flap_law
+from trimopt.dynamics.longitudinal import longitudinal_model
+from trimopt.errors import InputError
+from trimopt.schedule import ScheduleNLP, flap_schedule, law_constants
+from trimopt.trim import TrimProblem, solve_newton_batch
+
+H, MASS = 200.0, 11.0  # the thesis condition (rho = 1.2017 kg/m^3), W = 107.9 N
+SPEEDS = np.arange(20.0, 41.0, 2.0)
+
+
+@pytest.fixture(scope="module")
+def model():
+    return load_model("aerosonde-adaptive")
+
+
+@pytest.fixture(scope="module")
+def sched(model):
+    return flap_schedule(model, SPEEDS, H, mass=MASS, scan=161)
+
+
+def _trims_at_flap(model, V, flaps, output="drag"):
+    """Independent Newton trims at fixed speed and flap: (output values, elevator)."""
+    tp = TrimProblem(model, fixed=("V", "flap"))
+    C = tp.conditions(H, 0.0, 1.0, MASS, {"V": np.full(len(flaps), V), "flap": flaps})
+    z, F, _ = solve_newton_batch(tp, C, tp.guess(C))
+    assert np.all(np.abs(F) < 1e-9)
+    x, u, p = tp.xup_fn.map(len(flaps))(z, C)
+    y = np.array(model.g.map(len(flaps))(x, u, p))
+    return y[model.outputs.index(output)], np.array(u)[0], y
+
+
+def test_every_optimum_converged_and_trimmed(sched):
+    assert all(s == "Solve_Succeeded" for s in sched.status)
+    # Ipopt's scaled KKT error is below its tol (1e-10) at the kept branch
+    assert np.all(sched.inf_du <= 1e-9) and np.all(sched.inf_pr <= 1e-9)
+    # trim equations re-evaluated from f at the optimum
+    assert np.all(sched.residual < 1e-9)
+
+
+def test_no_worse_than_dense_scan_and_references(sched):
+    # The scan (161 flap angles, 0.25 deg apart) and the zero-flap / Eq. 4.1 trims are
+    # feasible points of the same NLP, so the optimum can only be lower; 1e-9 N allows for
+    # the Newton residuals (1e-10) of the references.
+    assert np.all(sched.value <= sched.scan_value + 1e-9)
+    assert np.all(sched.value <= sched.value_zero + 1e-9)
+    ok = np.isfinite(sched.value_law)
+    assert ok.sum() >= len(sched) - 1
+    assert np.all(sched.value[ok] <= sched.value_law[ok] + 1e-9)
+    # and the scan's best flap is within one grid step of the optimum
+    assert np.all(np.abs(sched.scan_flap - sched.flap) <= math.radians(0.25) + 1e-12)
+
+
+def test_local_optimality_by_independent_trims(model, sched):
+    # Trims 0.01 deg either side of the optimal flap are no better (to round-off, 1e-10 N).
+    for V, f, J in zip(sched.speed[::3], sched.flap[::3], sched.value[::3]):
+        h = math.radians(0.01)
+        vals, _, _ = _trims_at_flap(model, V, np.array([f - h, f, f + h]))
+        assert abs(vals[1] - J) < 1e-8
+        assert vals[0] >= J - 1e-10 and vals[2] >= J - 1e-10
+
+
+def _model_without_elevator_drag():
+    data = load_model_data("aerosonde-adaptive")
+    sections = {k: dict(v) for k, v in data.sections.items()}
+    sections["aero"]["CDde"] = 0.0
+    return longitudinal_model(dataclasses.replace(data, sections=sections))
+
+
+def test_optimum_is_the_eq41_law_without_trim_drag():
+    # Without the elevator's drag CDde|elevator| the flap only moves the drag bucket of
+    # Eq. 2.8: dCD/dflap = 2 K2D (CL - CL_ideal0 - 2 sin(theta_f) flap)(dCL/dflap - 2 sin
+    # theta_f) vanishes exactly on the law of Eq. 4.1 (dCL/dflap != 2 sin theta_f).
+    m = _model_without_elevator_drag()
+    s = flap_schedule(m, [22.0, 26.0, 30.0, 34.0, 38.0], H, mass=MASS, scan=0)
+    assert all(st == "Solve_Succeeded" for st in s.status)
+    CLi0, thf = law_constants(m)
+    law = cruise_flap_law(s.CL, CLi0, thf)
+    # both sides converge to 1e-10; 1e-7 rad (6e-6 deg) bounds the KKT-tolerance error
+    np.testing.assert_allclose(s.flap, law, atol=1e-7)
+    np.testing.assert_allclose(s.flap, s.flap_law, atol=1e-7)
+    np.testing.assert_allclose(s.value, s.value_law, rtol=1e-10)
+
+
+def test_difference_from_law_is_the_elevator_trim_drag(model, sched):
+    # Split the drag along the trim manifold into the Eq. 2.8 profile part P (minimal on the
+    # law) and the elevator's trim drag E = qbar S CDde |elevator|. At an interior optimum
+    # dP/dflap = -dE/dflap (central differences, h = 1e-4 rad: O(h^2) = 1e-8 relative);
+    # at an optimum on the elevator kink the one-sided total slopes bracket zero.
+    fp = model.data.sections["flap_polar"]
+    a = model.data.sections["aero"]
+    S = model.data.sections["geometry"]["S"]
+    CLi0, thf = law_constants(model)
+    h = 1e-4
+    n_interior = n_kink = 0
+    for V, f, act in zip(sched.speed, sched.flap, sched.active):
+        D, de, y = _trims_at_flap(model, V, np.array([f - h, f, f + h]))
+        qS = y[model.outputs.index("qbar")] * S
+        CL = y[model.outputs.index("CL")]
+        P = qS * fp["K2D"] * (CL - CLi0 - 2 * math.sin(thf) * np.array([f - h, f, f + h]))**2
+        E = qS * a["CDde"] * np.abs(de)
+        np.testing.assert_allclose(D - P - E, (D - P - E)[1], rtol=1e-10)  # rest is flat
+        if "elevator=0" in act:
+            n_kink += 1
+            assert (D[2] - D[1]) >= -1e-10 and (D[1] - D[0]) <= 1e-10
+        else:
+            n_interior += 1
+            dP = (P[2] - P[0]) / (2 * h)
+            dE = (E[2] - E[0]) / (2 * h)
+            assert abs(dP) > 0.1  # the profile drag alone would still move the flap
+            assert abs(dP + dE) < 1e-4 * abs(dP)
+    assert n_interior >= 2 and n_kink >= 2
+
+
+def test_savings_reported(sched):
+    # at 20 m/s the flap saves a large share of drag against zero flap (CL = 0.81 is far
+    # from the bucket centre 0.23 of Eq. 2.8); it never loses.
+    assert sched.saving_zero_pct[0] > 10
+    assert np.all(sched.saving_zero >= -1e-9)
+    d = sched.to_dict()
+    p = d["points"][0]
+    for k in ("speed_m_s", "flap_deg", "CD", "drag_N", "status", "saving_vs_zero_flap_pct",
+              "saving_vs_law_pct", "iterations", "active_bounds"):
+        assert k in p
+    assert isinstance(p["iterations"], int)
+    assert sched.to_csv().splitlines()[0].startswith("speed_m_s")
+
+
+def test_one_nlp_reused_and_order_independent(model, sched):
+    nlp = ScheduleNLP(model, "drag")
+    rev = flap_schedule(model, SPEEDS[::-1], H, mass=MASS, scan=0, nlp=nlp)
+    again = flap_schedule(model, SPEEDS[::-1], H, mass=MASS, scan=0, nlp=nlp)
+    # warm starts from the other direction converge to the same optima (KKT tol 1e-10)
+    np.testing.assert_allclose(rev.flap[::-1], sched.flap, atol=1e-7)
+    np.testing.assert_allclose(again.flap, rev.flap, atol=1e-7)
+    assert again.build_seconds == rev.build_seconds  # the same compiled NLP
+
+
+def test_interpolant_passes_through_optima(sched):
+    f = sched.interpolant()
+    np.testing.assert_allclose([float(f(v)) for v in sched.speed], sched.flap, atol=1e-9)
+
+
+def test_fuel_schedule_with_engine():
+    m = load_model("aerosonde-adaptive", propulsion="engine")
+    s = flap_schedule(m, [22.0, 28.0], H, mass=MASS, objective="fuel", scan=41)
+    assert all(st == "Solve_Succeeded" for st in s.status)
+    assert np.all(s.value <= s.scan_value + 1e-12)  # kg/s; fuel flow ~ 3e-5 kg/s
+    assert np.all(s.value <= s.value_zero + 1e-12)
+
+
+@pytest.mark.parametrize("kw, words", [
+    ({"objective": "lift"}, ["objective", "'lift'", "drag"]),
+    ({"objective": "fuel"}, ["fuel", "engine"]),
+    ({"speed": [30.0, 80.0]}, ["speed", "80", "50"]),
+    ({"mass": 20.0}, ["mass", "20", "13.5"]),
+    ({"stability": "D"}, ["category", "'D'", "A, B, C"]),
+    ({"flap_bounds": (0.2, 0.1)}, ["flap_bounds"]),
+], ids=["objective", "fuel-needs-engine", "speed", "mass", "category", "flap-bounds"])
+def test_bad_input_names_field(model, kw, words):
+    args = {"speed": [30.0], **kw}
+    with pytest.raises(InputError) as e:
+        flap_schedule(model, args.pop("speed"), H, **args)
+    for w in words:
+        assert w in str(e.value)

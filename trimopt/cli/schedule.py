@@ -1,0 +1,117 @@
+"""``trimopt schedule``: the minimum-drag (thrust, fuel-flow) flap schedule over a speed range.
+
+Either from flags (``--model NAME --speed 20:40:1 [--altitude H] [--objective ...]``, the
+condition options of ``trimopt trim`` apply) or from a problem file of kind ``schedule``
+(``trimopt schedule schedule_aerosonde_drag``). ``--json`` prints ``{"points": [...]}``;
+``--out DIR`` writes ``schedule.csv``, ``schedule.json`` and ``schedule_flap.png``.
+"""
+
+from __future__ import annotations
+
+import math
+
+from ..errors import InputError
+from .common import add_condition_options, dump_json, parse_range, write_atomic
+
+DEG = math.pi / 180
+
+
+def register(sub) -> None:
+    p = sub.add_parser("schedule", help="minimum-drag flap schedule over a speed range "
+                                        "(Ipopt, one NLP built once)")
+    p.add_argument("problem", nargs="?", default=None,
+                   help="problem file of kind 'schedule' (name or path) instead of flags")
+    add_condition_options(p, speed_help="airspeeds in m/s: start:stop:step (stop included), "
+                                        "a comma list or one number")
+    for action in p._actions:  # --speed may come from the problem file instead
+        if action.dest == "speed":
+            action.required = False
+    p.add_argument("--objective", choices=["drag", "thrust", "fuel"], default=None,
+                   help="what the flap minimises (default drag; fuel uses the engine model)")
+    p.add_argument("--stability", choices=["none", "A", "B", "C"], default=None,
+                   help="impose MIL-F-8785C Level 1 damping for this flight-phase category")
+    p.add_argument("--scan-points", type=int, default=None,
+                   help="flap angles of the dense cross-check scan (default 81, 0 = none)")
+    p.add_argument("--json", action="store_true", help="print one JSON object with 'points'")
+    p.add_argument("--out", default=None, help="folder for schedule.csv, .json and the plot")
+    p.set_defaults(func=run)
+
+
+def _settings(args) -> dict:
+    if args.problem is not None:
+        from ..schedule import read_schedule_problem
+
+        kw = read_schedule_problem(args.problem)
+        if args.speed is not None:
+            kw["speed"] = parse_range(args.speed, "--speed")
+        for name in ("objective", "stability"):
+            v = getattr(args, name)
+            if v is not None:
+                kw[name] = None if v == "none" else v
+        if args.propulsion is not None:
+            kw["propulsion"] = args.propulsion
+        if args.mass is not None:
+            kw["mass"] = args.mass
+        if args.scan_points is not None:
+            kw["scan"] = args.scan_points
+        return kw
+    if args.speed is None:
+        raise InputError("give --speed (e.g. 20:40:1) or a schedule problem file")
+    return {"model": args.model, "propulsion": args.propulsion,
+            "speed": parse_range(args.speed, "--speed"), "altitude": args.altitude,
+            "mass": args.mass, "gamma": args.gamma_deg * DEG,
+            "objective": args.objective or "drag",
+            "stability": None if args.stability in (None, "none") else args.stability,
+            "flap_bounds": None, "scan": 81 if args.scan_points is None else args.scan_points}
+
+
+def run(args) -> int:
+    from ..catalog import load_model
+    from ..schedule import flap_schedule
+
+    if args.load_factor != 1.0:
+        raise InputError(f"--load-factor {args.load_factor:g}: the flap schedule is for "
+                         "straight flight; only 1 is allowed")
+    if args.flap_deg.strip().lower() not in ("0", "free"):
+        raise InputError(f"--flap-deg {args.flap_deg!r}: the schedule optimises the flap; "
+                         "leave --flap-deg out (or give 'free')")
+    kw = _settings(args)
+    if kw["scan"] < 0:
+        raise InputError(f"--scan-points {kw['scan']}: must be >= 0")
+    propulsion = kw.pop("propulsion")
+    if kw["objective"] == "fuel" and propulsion is None:
+        propulsion = "engine"  # fuel flow exists only with the engine model
+    model = load_model(kw.pop("model"), propulsion=propulsion)
+    sched = flap_schedule(model, kw.pop("speed"), kw.pop("altitude"), **kw)
+    d = sched.to_dict()
+    if args.out:
+        from pathlib import Path
+
+        from ..report.schedule import plot_schedule
+
+        out = Path(args.out)
+        write_atomic(out / "schedule.json", dump_json(d))
+        write_atomic(out / "schedule.csv", sched.to_csv())
+        plot_schedule(sched, out / "schedule_flap.png")
+    if args.json:
+        print(dump_json(d))
+        return 0
+    unit = "g/h" if sched.objective == "fuel" else "N"
+    k = 3.6e6 if sched.objective == "fuel" else 1.0
+    print(f"{model.name}: minimum-{sched.objective} flap schedule, h = {sched.altitude[0]:g} m,"
+          f" NLP built in {sched.build_seconds:.3f} s, {len(sched)} points solved in "
+          f"{sched.solve_seconds:.3f} s")
+    print(f"  {'V m/s':>6} {'flap deg':>9} {'law deg':>8} {'elev deg':>9} {'CD':>8} "
+          f"{'obj ' + unit:>9} {'vs 0 %':>7} {'vs law %':>8} {'iter':>4}  status / active")
+    for p, i in zip(d["points"], range(len(sched))):
+        def f(v, fmt):
+            return format(v, fmt) if v is not None and math.isfinite(v) else \
+                "-".rjust(int(fmt.split(".")[0]))
+        print(f"  {p['speed_m_s']:>6.2f} {f(p['flap_deg'], '9.3f')} "
+              f"{f(p['flap_law_deg'], '8.3f')} {f(p['elevator_deg'], '9.3f')} "
+              f"{f(p['CD'], '8.5f')} {f(sched.value[i] * k, '9.4f')} "
+              f"{f(p['saving_vs_zero_flap_pct'], '7.2f')} {f(p['saving_vs_law_pct'], '8.2f')} "
+              f"{p['iterations']:>4}  {p['status']} {' '.join(p['active_bounds'])}")
+    if args.out:
+        print(f"wrote {args.out}/schedule.csv, schedule.json, schedule_flap.png")
+    return 0
