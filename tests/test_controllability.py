@@ -1,0 +1,97 @@
+"""Scaled controllability/observability ranks, PBH measures and sensor sets."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from trimopt import load_model
+from trimopt.controllability import controllability, observability, resolve_sensors
+from trimopt.errors import InputError
+from trimopt.linearize import linearize
+from trimopt.trim import trim
+
+
+@pytest.fixture(scope="module")
+def aerosonde():
+    return load_model("aerosonde")
+
+
+@pytest.fixture(scope="module")
+def point(aerosonde):
+    return trim(aerosonde, 30.0, 200.0, mass=11.0)
+
+
+def test_thesis_condition_controllable_and_observable(aerosonde, point):
+    """The thesis (Sec. 4.1) states the aircraft is controllable and observable."""
+    lin = linearize(aerosonde, point)
+    c = controllability(lin)
+    assert c.controllable and c.rank == 4
+    assert c.per_input_rank == {"elevator": 4, "flap": 4, "thrust": 4}
+    # PBH: every mode reachable from every input (cosines well above round-off)
+    for mode, d in c.pbh.items():
+        assert min(d.values()) > 1e-4, mode
+    o = observability(lin, "all_states")
+    assert o.observable and o.singular_values[-1] > 0.5  # C = I: well conditioned
+    for s in ("airspeed_pitch_rate", "pitch_rate", "airspeed"):
+        assert observability(lin, s).observable, s
+
+
+def test_flap_excites_the_phugoid_more_than_elevator(aerosonde, point):
+    """Flap changes lift directly (the path into the flight-path/speed exchange), the
+    elevator mainly through pitch: in scaled units (flap 0.1 rad, elevator 0.05 rad) the
+    flap's PBH cosine for the phugoid is the larger one, and elevator is the weakest."""
+    c = controllability(linearize(aerosonde, point))
+    assert c.pbh["phugoid"]["flap"] > c.pbh["phugoid"]["elevator"]
+    assert c.weakest["phugoid"] == "elevator"
+
+
+def test_pbh_against_a_constructed_uncontrollable_system(aerosonde, point):
+    """Remove the input path to one mode: rank drops by its order and its cosine is 0."""
+    lin = linearize(aerosonde, point, inputs="elevator")
+    # make B lie in the span of the short-period right eigenvectors only
+    ev, V = np.linalg.eig(lin.A)
+    k = int(np.argmax(np.abs(ev)))
+    lin.B = np.real(V[:, [k]] + np.conj(V[:, [k]]))
+    c = controllability(lin)
+    assert c.rank == 2
+    assert c.pbh["phugoid"]["elevator"] < 1e-12
+    assert c.pbh_min_sv["phugoid"] < 1e-12
+
+
+def test_distance_is_not_observable_from_airspeed_and_pitch_rate(aerosonde, point):
+    lin = linearize(aerosonde, point, states="V,alpha,q,theta,h,x",
+                    outputs="V,alpha,q,theta,h,x")
+    o = observability(lin, "airspeed_pitch_rate")
+    assert not o.observable and o.rank < 6
+    assert any(n.startswith("distance") for n in o.unobservable_modes)
+    assert observability(lin, "V,alpha,q,theta,h,x").observable
+
+
+def test_rank_is_independent_of_units(aerosonde, point):
+    """Expressing alpha and theta in degrees changes the raw matrices but not the scaled
+    singular values' rank."""
+    lin = linearize(aerosonde, point)
+    c1 = controllability(lin)
+    T = np.diag([1.0, 180 / np.pi, 180 / np.pi, 180 / np.pi])
+    lin.A, lin.B = T @ lin.A @ np.linalg.inv(T), T @ lin.B
+    assert controllability(lin).rank == c1.rank == 4
+
+
+@pytest.mark.parametrize("sensors, words", [
+    ("foo,bar", ["names nothing that exists", "V, alpha, q, theta"]),
+    ("V,foo", ["unknown sensor 'foo'"]),
+    ("imu", ["needs", "load_factor"]),
+])
+def test_sensor_set_errors(aerosonde, point, sensors, words):
+    lin = linearize(aerosonde, point)
+    with pytest.raises(InputError) as exc:
+        observability(lin, sensors)
+    for w in words:
+        assert w in str(exc.value)
+
+
+def test_sensor_presets_resolve():
+    assert resolve_sensors("airspeed_pitch_rate", ("V", "alpha", "q", "theta")) == \
+        ("airspeed_pitch_rate", ("V", "q"))
+    assert resolve_sensors(["q"], ("q",)) == ("q", ("q",))

@@ -1,0 +1,266 @@
+"""Controllability and observability with numbers: scaled ranks, singular values, PBH.
+
+Rank tests on raw flight-dynamics matrices are ill-posed: speeds in m/s, angles in rad and
+eigenvalues from 0.05 to 15 rad/s make the Kalman matrix ``[B, AB, A^2 B, ...]`` span
+many decades. So every measure here is computed on the *scaled* system (Skogestad &
+Postlethwaite Sec. 1.4)::
+
+    x = Dx xs,  u = Du us,  y = Dy ys,  t = ts / w0
+    As = Dx^-1 A Dx / w0,   Bs = Dx^-1 B Du / w0,   Cs = Dy^-1 C Dx
+
+with ``Dx, Du, Dy`` the typical magnitudes of the model (``Model.nominal``: 30 m/s,
+0.05 rad, 0.1 rad/s, ... ; elevator 0.05 rad, flap 0.1 rad, thrust 15 N) and ``w0`` the
+spectral radius of ``A`` (time in units of the fastest mode). Rank is counted with the
+tolerance ``max(size) eps sigma_max``; the singular values themselves are reported.
+
+The Popov-Belevitch-Hautus test per mode: mode ``lambda`` is controllable from input j
+when ``w^H b_j != 0`` for its left eigenvector ``w``; the measure reported is the cosine
+``|w^H b_j| / (|w| |b_j|)`` in scaled coordinates (1: the input points along the mode,
+0: it cannot excite it), and the smallest singular value of ``[A - lambda I, B]``
+(relative to ``|A| + |B|``). Observability is the dual, with right eigenvectors ``v`` and
+sensor rows ``c_i``: ``|c_i v| / (|c_i| |v|)``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import InputError
+from .linearize import coordinate_nominal
+from .modes import modal_analysis
+
+__all__ = ["SENSOR_SETS", "ControllabilityReport", "ObservabilityReport",
+           "controllability", "observability", "resolve_sensors", "scaling"]
+
+EPS = np.finfo(float).eps
+
+# named sensor sets: name -> outputs (a state name is its own sensor)
+SENSOR_SETS = {
+    "all_states": ("V", "alpha", "q", "theta"),
+    "all_states_body": ("u", "w", "q", "theta"),
+    "airspeed_pitch_rate": ("V", "q"),
+    "airspeed_attitude": ("V", "theta"),
+    "pitch_rate": ("q",),
+    "airspeed": ("V",),
+    "attitude": ("theta",),
+    "air_data": ("V", "alpha"),
+    "imu": ("q", "theta", "load_factor"),
+}
+
+
+def scaling(lin, which: str) -> np.ndarray:
+    """Typical magnitudes of a linearisation's states, inputs or outputs."""
+    src = lin.source
+    names = {"states": lin.states, "inputs": lin.inputs, "outputs": lin.outputs}[which]
+    out = []
+    for n in names:
+        if src is not None and (n in src.nominal or n in ("u", "w")):
+            out.append(abs(coordinate_nominal(src, n)))
+        else:
+            y0 = abs(lin.point.get(n, 0.0)) if n in lin.point else 0.0
+            out.append(y0 if y0 > 0 else 1.0)
+    return np.array(out)
+
+
+def _scaled_system(lin):
+    Dx, Du, Dy = scaling(lin, "states"), scaling(lin, "inputs"), scaling(lin, "outputs")
+    w0 = max(float(np.max(np.abs(np.linalg.eigvals(lin.A)))), 1e-12)
+    As = (lin.A * Dx[None, :] / Dx[:, None]) / w0
+    Bs = (lin.B * Du[None, :] / Dx[:, None]) / w0
+    Cs = lin.C * Dx[None, :] / Dy[:, None]
+    return As, Bs, Cs, w0
+
+
+def _rank(M):
+    s = np.linalg.svd(M, compute_uv=False)
+    tol = max(M.shape) * EPS * (s[0] if s.size else 0.0)
+    return int(np.sum(s > tol)), s
+
+
+@dataclass
+class ControllabilityReport:
+    """Controllability of (A, B) in scaled coordinates.
+
+    Attributes
+    ----------
+    rank : int
+        Rank of the scaled controllability matrix (n is full).
+    n : int
+    singular_values : ndarray
+        Of the scaled controllability matrix, descending.
+    condition : float
+        sigma_max / sigma_min (large: some direction is hard to reach).
+    per_input_rank : dict
+        Rank from each input alone.
+    pbh : dict
+        ``mode name -> {input -> cosine}`` (see module docstring).
+    pbh_min_sv : dict
+        ``mode name -> sigma_min([A - lambda I, B]) / (|A| + |B|)``.
+    weakest : dict
+        ``mode name -> input with the smallest cosine``.
+    """
+
+    rank: int
+    n: int
+    singular_values: np.ndarray
+    condition: float
+    per_input_rank: dict
+    pbh: dict = field(default_factory=dict)
+    pbh_min_sv: dict = field(default_factory=dict)
+    weakest: dict = field(default_factory=dict)
+
+    @property
+    def controllable(self) -> bool:
+        return self.rank == self.n
+
+    def to_dict(self) -> dict:
+        return {"controllable": self.controllable, "rank": self.rank, "n": self.n,
+                "singular_values": [float(s) for s in self.singular_values],
+                "condition": float(self.condition) if np.isfinite(self.condition) else None,
+                "per_input_rank": self.per_input_rank,
+                "pbh": {m: {k: float(v) for k, v in d.items()} for m, d in self.pbh.items()},
+                "pbh_min_sv": {k: float(v) for k, v in self.pbh_min_sv.items()},
+                "weakest_input": self.weakest}
+
+
+@dataclass
+class ObservabilityReport:
+    """Observability of (A, C_sensors) in scaled coordinates (see ControllabilityReport)."""
+
+    sensors: tuple
+    sensor_set: str
+    rank: int
+    n: int
+    singular_values: np.ndarray
+    condition: float
+    pbh: dict = field(default_factory=dict)
+    pbh_min_sv: dict = field(default_factory=dict)
+    unobservable_modes: list = field(default_factory=list)
+
+    @property
+    def observable(self) -> bool:
+        return self.rank == self.n
+
+    def to_dict(self) -> dict:
+        return {"observable": self.observable, "sensor_set": self.sensor_set,
+                "sensors": list(self.sensors), "rank": self.rank, "n": self.n,
+                "singular_values": [float(s) for s in self.singular_values],
+                "condition": float(self.condition) if np.isfinite(self.condition) else None,
+                "pbh": {m: {k: float(v) for k, v in d.items()} for m, d in self.pbh.items()},
+                "pbh_min_sv": {k: float(v) for k, v in self.pbh_min_sv.items()},
+                "unobservable_modes": self.unobservable_modes}
+
+
+def _mode_roots(lin):
+    ms = modal_analysis(lin)
+    return [(m.name, m.roots) for m in ms.modes]
+
+
+def controllability(lin) -> ControllabilityReport:
+    """Scaled controllability measures of a :class:`~trimopt.linearize.Linearization`."""
+    As, Bs, _, _ = _scaled_system(lin)
+    n = As.shape[0]
+    K = np.hstack([np.linalg.matrix_power(As, k) @ Bs for k in range(n)])
+    rank, s = _rank(K)
+    per_input = {}
+    for j, name in enumerate(lin.inputs):
+        Kj = np.hstack([np.linalg.matrix_power(As, k) @ Bs[:, [j]] for k in range(n)])
+        per_input[name] = _rank(Kj)[0]
+    ev, W = np.linalg.eig(As.T)  # left eigenvectors of As: columns of W (conjugated)
+    pbh, pbh_sv, weakest = {}, {}, {}
+    normAB = np.linalg.norm(As, 2) + np.linalg.norm(Bs, 2)
+    w0 = max(float(np.max(np.abs(np.linalg.eigvals(lin.A)))), 1e-12)
+    for name, roots in _mode_roots(lin):
+        lam = roots[0] / w0
+        k = int(np.argmin(np.abs(ev - lam)))
+        w = W[:, k]
+        cos = {inp: float(abs(w @ Bs[:, j]) / (np.linalg.norm(w) * max(np.linalg.norm(Bs[:, j]),
+                                                                         1e-300)))
+               for j, inp in enumerate(lin.inputs)}
+        pbh[name] = cos
+        M = np.hstack([As - lam * np.eye(n), Bs])
+        pbh_sv[name] = float(np.linalg.svd(M, compute_uv=False)[-1] / normAB)
+        weakest[name] = min(cos, key=cos.get)
+    cond = float(s[0] / s[-1]) if s[-1] > 0 else float("inf")
+    return ControllabilityReport(rank=rank, n=n, singular_values=s, condition=cond,
+                                 per_input_rank=per_input, pbh=pbh, pbh_min_sv=pbh_sv,
+                                 weakest=weakest)
+
+
+def resolve_sensors(sensors, available) -> tuple[str, tuple]:
+    """``(set name, outputs)`` of a sensor set: a preset name or a comma list of outputs.
+
+    Raises
+    ------
+    InputError
+        If the set names nothing that exists, or names an unknown output.
+    """
+    available = tuple(available)
+    if sensors is None:
+        sensors = "all_states"
+    if isinstance(sensors, str):
+        key = sensors.strip()
+        if key in SENSOR_SETS:
+            names = SENSOR_SETS[key]
+            missing = [s for s in names if s not in available]
+            if missing:
+                raise InputError(f"sensor set {key!r} needs {', '.join(missing)}, which this "
+                                 "linearisation does not output; available outputs: "
+                                 + ", ".join(available))
+            return key, tuple(names)
+        names = tuple(s.strip() for s in key.split(",") if s.strip())
+        label = key
+    else:
+        names = tuple(sensors)
+        label = ",".join(names)
+    known = [s for s in names if s in available]
+    unknown = [s for s in names if s not in available]
+    if not known:
+        raise InputError(f"sensor set {label!r} names nothing that exists: available "
+                         f"outputs are {', '.join(available)}; preset sets are "
+                         + ", ".join(SENSOR_SETS))
+    if unknown:
+        raise InputError(f"sensor set {label!r}: unknown sensor {unknown[0]!r}; available "
+                         f"outputs are {', '.join(available)}; preset sets are "
+                         + ", ".join(SENSOR_SETS))
+    return label, names
+
+
+def observability(lin, sensors=None) -> ObservabilityReport:
+    """Scaled observability of ``lin`` from a sensor set (rows of ``lin.C`` by name).
+
+    Parameters
+    ----------
+    lin : Linearization
+        Must output the sensors (linearise with ``outputs`` including them).
+    sensors : str or sequence of str, optional
+        A preset of :data:`SENSOR_SETS` (default ``"all_states"``) or output names.
+    """
+    label, names = resolve_sensors(sensors, lin.outputs)
+    As, _, Cs_all, w0 = _scaled_system(lin)
+    rows = [lin.outputs.index(s) for s in names]
+    Cs = Cs_all[rows]
+    n = As.shape[0]
+    O = np.vstack([Cs @ np.linalg.matrix_power(As, k) for k in range(n)])
+    rank, s = _rank(O)
+    ev, V = np.linalg.eig(As)
+    pbh, pbh_sv, unobs = {}, {}, []
+    normAC = np.linalg.norm(As, 2) + np.linalg.norm(Cs, 2)
+    for name, roots in _mode_roots(lin):
+        lam = roots[0] / w0
+        k = int(np.argmin(np.abs(ev - lam)))
+        v = V[:, k]
+        cos = {sn: float(abs(Cs[i] @ v) / (max(np.linalg.norm(Cs[i]), 1e-300)
+                                           * np.linalg.norm(v)))
+               for i, sn in enumerate(names)}
+        pbh[name] = cos
+        M = np.vstack([As - lam * np.eye(n), Cs])
+        pbh_sv[name] = float(np.linalg.svd(M, compute_uv=False)[-1] / normAC)
+        if max(cos.values()) < 1e3 * EPS:
+            unobs.append(name)
+    cond = float(s[0] / s[-1]) if s[-1] > 0 else float("inf")
+    return ObservabilityReport(sensors=names, sensor_set=label, rank=rank, n=n,
+                               singular_values=s, condition=cond, pbh=pbh, pbh_min_sv=pbh_sv,
+                               unobservable_modes=unobs)
