@@ -28,7 +28,7 @@ def test_thesis_condition_controllable_and_observable(aerosonde, point):
     c = controllability(lin)
     assert c.controllable and c.rank == 4
     assert c.per_input_rank == {"elevator": 4, "flap": 4, "thrust": 4}
-    # PBH: every mode reachable from every input (cosines well above round-off)
+    # PBH: every mode reachable from every input (gains well above round-off)
     for mode, d in c.pbh.items():
         assert min(d.values()) > 1e-4, mode
     o = observability(lin, "all_states")
@@ -37,13 +37,23 @@ def test_thesis_condition_controllable_and_observable(aerosonde, point):
         assert observability(lin, s).observable, s
 
 
-def test_flap_excites_the_phugoid_more_than_elevator(aerosonde, point):
-    """Flap changes lift directly (the path into the flight-path/speed exchange), the
-    elevator mainly through pitch: in scaled units (flap 0.1 rad, elevator 0.05 rad) the
-    flap's PBH cosine for the phugoid is the larger one, and elevator is the weakest."""
+def test_modal_gains_rank_the_inputs(aerosonde, point):
+    """The elevator is the strongest short-period input (it is a pitch-moment control);
+    for the phugoid the three inputs are within a factor of 1.5 and the flap is the
+    weakest: its lift change is largely absorbed by alpha through the short period."""
     c = controllability(linearize(aerosonde, point))
-    assert c.pbh["phugoid"]["flap"] > c.pbh["phugoid"]["elevator"]
-    assert c.weakest["phugoid"] == "elevator"
+    sp, ph = c.pbh["short_period"], c.pbh["phugoid"]
+    assert sp["elevator"] == max(sp.values())
+    assert c.weakest["phugoid"] == "flap"
+    assert max(ph.values()) / min(ph.values()) < 1.5
+    # the modal gain is |W B| with W = V^-1, V unit columns: check against that directly
+    lin = linearize(aerosonde, point)
+    from trimopt.controllability import _scaled_system
+    As, Bs, _, _ = _scaled_system(lin)
+    ev, V = np.linalg.eig(As)
+    V = V / np.linalg.norm(V, axis=0)
+    k = int(np.argmax(np.abs(ev)))
+    assert sp["elevator"] == pytest.approx(abs(np.linalg.inv(V)[k] @ Bs[:, 0]), rel=1e-10)
 
 
 def test_pbh_against_a_constructed_uncontrollable_system(aerosonde, point):

@@ -14,11 +14,14 @@ spectral radius of ``A`` (time in units of the fastest mode). Rank is counted wi
 tolerance ``max(size) eps sigma_max``; the singular values themselves are reported.
 
 The Popov-Belevitch-Hautus test per mode: mode ``lambda`` is controllable from input j
-when ``w^H b_j != 0`` for its left eigenvector ``w``; the measure reported is the cosine
-``|w^H b_j| / (|w| |b_j|)`` in scaled coordinates (1: the input points along the mode,
-0: it cannot excite it), and the smallest singular value of ``[A - lambda I, B]``
-(relative to ``|A| + |B|``). Observability is the dual, with right eigenvectors ``v`` and
-sensor rows ``c_i``: ``|c_i v| / (|c_i| |v|)``.
+when ``w^H b_j != 0`` for its left eigenvector ``w``. The measure reported is the *modal
+input gain* ``|w^H b_j|`` with right eigenvectors ``v`` of unit length and ``W = V^-1``
+(so ``w^H v = 1``), in scaled coordinates: the rate at which one typical unit of input j
+drives the mode's amplitude, in typical units of state per unit of scaled time (0: the
+input cannot excite the mode). Also reported: the smallest singular value of
+``[A - lambda I, B]`` relative to ``|A| + |B|`` (0 exactly when the mode is
+uncontrollable). Observability is the dual: the modal output gain ``|c_i v| / |c_i|`` of
+each sensor row ``c_i`` and ``sigma_min([A - lambda I; C])``.
 """
 
 from __future__ import annotations
@@ -95,11 +98,11 @@ class ControllabilityReport:
     per_input_rank : dict
         Rank from each input alone.
     pbh : dict
-        ``mode name -> {input -> cosine}`` (see module docstring).
+        ``mode name -> {input -> modal input gain}`` (see module docstring).
     pbh_min_sv : dict
         ``mode name -> sigma_min([A - lambda I, B]) / (|A| + |B|)``.
     weakest : dict
-        ``mode name -> input with the smallest cosine``.
+        ``mode name -> input with the smallest modal gain``.
     """
 
     rank: int
@@ -168,21 +171,21 @@ def controllability(lin) -> ControllabilityReport:
     for j, name in enumerate(lin.inputs):
         Kj = np.hstack([np.linalg.matrix_power(As, k) @ Bs[:, [j]] for k in range(n)])
         per_input[name] = _rank(Kj)[0]
-    ev, W = np.linalg.eig(As.T)  # left eigenvectors of As: columns of W (conjugated)
+    ev, V = np.linalg.eig(As)
+    V = V / np.linalg.norm(V, axis=0)
+    W = np.linalg.inv(V)  # rows are left eigenvectors with W V = I
+    G = np.abs(W @ Bs)    # modal input gains
     pbh, pbh_sv, weakest = {}, {}, {}
     normAB = np.linalg.norm(As, 2) + np.linalg.norm(Bs, 2)
     w0 = max(float(np.max(np.abs(np.linalg.eigvals(lin.A)))), 1e-12)
     for name, roots in _mode_roots(lin):
         lam = roots[0] / w0
         k = int(np.argmin(np.abs(ev - lam)))
-        w = W[:, k]
-        cos = {inp: float(abs(w @ Bs[:, j]) / (np.linalg.norm(w) * max(np.linalg.norm(Bs[:, j]),
-                                                                         1e-300)))
-               for j, inp in enumerate(lin.inputs)}
-        pbh[name] = cos
+        gains = {inp: float(G[k, j]) for j, inp in enumerate(lin.inputs)}
+        pbh[name] = gains
         M = np.hstack([As - lam * np.eye(n), Bs])
         pbh_sv[name] = float(np.linalg.svd(M, compute_uv=False)[-1] / normAB)
-        weakest[name] = min(cos, key=cos.get)
+        weakest[name] = min(gains, key=gains.get)
     cond = float(s[0] / s[-1]) if s[-1] > 0 else float("inf")
     return ControllabilityReport(rank=rank, n=n, singular_values=s, condition=cond,
                                  per_input_rank=per_input, pbh=pbh, pbh_min_sv=pbh_sv,

@@ -1,0 +1,251 @@
+"""``trimopt linearize``: trim, linearise and analyse one flight condition.
+
+Prints A, B, C, D with their names, the eigenvalues, the modes (short period, phugoid and
+any real modes), the MIL-F-8785C levels, controllability and observability, as text or as
+one JSON object (``--json``). The condition comes from the options of ``trimopt trim`` or
+from a problem file of kind ``linearize`` (``--problem FILE``); options given on the
+command line (values other than their defaults) override the file.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..errors import InputError, ProblemFileError
+from .common import add_condition_options, dump_json
+
+__all__ = ["register", "run", "analyse", "read_condition_problem", "CONDITION_KEYS",
+           "MODEL_KEYS"]
+
+DEG = math.pi / 180
+
+# problem-file [condition] key -> command-line dest ([model] name/propulsion as in the
+# trim-table problem files)
+CONDITION_KEYS = {"speed_m_s": "speed", "altitude_m": "altitude", "gamma_deg": "gamma_deg",
+                  "load_factor": "load_factor", "flap_deg": "flap_deg", "mass_kg": "mass"}
+MODEL_KEYS = {"name": "model", "propulsion": "propulsion"}
+LINEARIZE_KEYS = ("states", "inputs", "outputs", "sensors", "axes", "category")
+
+
+def register(sub) -> None:
+    p = sub.add_parser("linearize", help="linearise at a trimmed condition: A, B, C, D, modes, "
+                                         "handling qualities, controllability")
+    add_condition_options(p)
+    _speed_optional(p)
+    p.add_argument("--states", default=None,
+                   help="comma list of states (default V,alpha,q,theta; body axes u,w,q,theta)")
+    p.add_argument("--inputs", default=None, help="comma list of inputs (default all)")
+    p.add_argument("--outputs", default=None, help="comma list of outputs (default the states)")
+    p.add_argument("--sensors", default=None,
+                   help="sensor set for observability: a preset (all_states, "
+                        "airspeed_pitch_rate, pitch_rate, airspeed, ...) or a comma list "
+                        "(default all_states)")
+    p.add_argument("--axes", default=None, choices=["wind", "body", "stability"],
+                   help="state coordinates (default wind: V, alpha, q, theta)")
+    p.add_argument("--category", default=None, choices=["A", "B", "C"],
+                   help="MIL-F-8785C flight-phase category (default B)")
+    p.add_argument("--problem", default=None, metavar="FILE",
+                   help="problem file of kind 'linearize' (embedded name or path)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=run, _parser=p)
+
+
+def _speed_optional(p) -> None:
+    """--speed may come from a problem file instead (checked in ``run``)."""
+    for a in p._actions:  # argparse has no public way to relax 'required'
+        if a.dest == "speed":
+            a.required = False
+            a.default = None
+
+
+def _given(args, dest) -> bool:
+    """Whether an option was given a value other than its default."""
+    p = getattr(args, "_parser", None)
+    default = p.get_default(dest) if p is not None else None
+    return getattr(args, dest, None) != default
+
+
+def read_condition_problem(path_or_name: str, kind: str, extra: str, extra_keys):
+    """``(condition dict by CLI dest, extra section dict, path)`` of a problem file."""
+    from ..files import check_keys, take_value
+    from ..problem import read_problem
+
+    path, table = read_problem(path_or_name, kind)
+    check_keys(table, ("problem", "model", "condition", extra), file=path, where="",
+               error=ProblemFileError)
+    out = {}
+    msec = table.get("model", {})
+    if not isinstance(msec, dict):
+        raise ProblemFileError(f"{path}: [model] must be a table (name, propulsion)")
+    check_keys(msec, tuple(MODEL_KEYS), file=path, where="model", error=ProblemFileError)
+    if "name" in msec:
+        out["model"] = take_value(msec, "name", file=path, where="model",
+                                  error=ProblemFileError)
+    if "propulsion" in msec:
+        out["propulsion"] = take_value(msec, "propulsion", file=path, where="model",
+                                       choices=("thrust", "engine"), error=ProblemFileError)
+    cond = table.get("condition")
+    if not isinstance(cond, dict):
+        raise ProblemFileError(f"{path}: missing section [condition] (keys "
+                               + ", ".join(CONDITION_KEYS) + ")")
+    check_keys(cond, tuple(CONDITION_KEYS), file=path, where="condition",
+               error=ProblemFileError)
+    for key, dest in CONDITION_KEYS.items():
+        if key not in cond:
+            continue
+        if key == "flap_deg":
+            v = cond[key]
+            if isinstance(v, str) and v.strip().lower() == "free":
+                out[dest] = "free"
+            else:
+                out[dest] = str(take_value(cond, key, file=path, where="condition",
+                                           kind=float, error=ProblemFileError))
+        else:
+            val = take_value(cond, key, file=path, where="condition", kind=float,
+                             error=ProblemFileError)
+            out[dest] = str(val) if dest == "speed" else val
+    if "speed" not in out:
+        raise ProblemFileError(f"{path}: missing key condition.speed_m_s (airspeed in m/s)")
+    sec = table.get(extra, {})
+    if not isinstance(sec, dict):
+        raise ProblemFileError(f"{path}: [{extra}] must be a table")
+    check_keys(sec, tuple(extra_keys), file=path, where=extra, error=ProblemFileError)
+    return out, dict(sec), path
+
+
+def _merge_problem(args, kind: str, extra: str, extra_keys) -> dict:
+    """Fill ``args`` from ``--problem`` (explicit options win); returns the extra section."""
+    sec: dict = {}
+    if args.problem:
+        cond, sec, path = read_condition_problem(args.problem, kind, extra, extra_keys)
+        for dest, val in cond.items():
+            if not _given(args, dest):
+                setattr(args, dest, val)
+        sec["_path"] = str(path)
+    if args.speed is None:
+        raise InputError("--speed is required (or give --problem FILE with "
+                         "condition.speed_m_s)")
+    return sec
+
+
+def _names(v, where: str):
+    if v is None:
+        return None
+    if isinstance(v, str):
+        return v
+    if isinstance(v, list) and all(isinstance(s, str) for s in v):
+        return ",".join(v)
+    raise ProblemFileError(f"{where} = {v!r} must be a list of names or a comma string")
+
+
+def analyse(model, point, *, states=None, inputs=None, outputs=None, sensors=None,
+            axes="wind", category="B") -> dict:
+    """Linearise and analyse one trim point; the JSON-ready result of the command."""
+    from ..controllability import controllability, observability, resolve_sensors
+    from ..handling import handling_qualities, n_alpha_from
+    from ..linearize import _jacobian_function, linearize
+    from ..modes import modal_analysis
+
+    lin = linearize(model, point, states=states, inputs=inputs, outputs=outputs, axes=axes)
+    # the analysis model also outputs what the sensors and n/alpha need
+    _, available = _jacobian_function(model, axes)  # every output that exists
+    label, sens = resolve_sensors(sensors, available)
+    outs = list(lin.states) + [s for s in (*sens, "load_factor") if s not in lin.states]
+    an = linearize(model, point, states=list(lin.states), inputs=inputs, axes=axes,
+                   outputs=outs, residualize=lin.residualized)
+    ms = modal_analysis(an)
+    hq = handling_qualities(ms, n_alpha_from(an), category)
+    ctrb = controllability(an)
+    obsv = observability(an, list(sens))
+    obsv.sensor_set = label
+    d = lin.to_dict()
+    d.update({
+        "stable": ms.stable,
+        "modes": ms.to_list(),
+        "handling_qualities": hq.to_dict(),
+        "controllability": ctrb.to_dict(),
+        "observability": obsv.to_dict(),
+    })
+    d["eigenvalues"] = [{"re": float(e.real), "im": float(e.imag)} for e in ms.eigenvalues]
+    return d
+
+
+def run(args) -> int:
+    from ..trim import trim
+    from .trim import condition_from_args
+
+    sec = _merge_problem(args, "linearize", "linearize", LINEARIZE_KEYS)
+    where = sec.get("_path", "")
+    opts = {}
+    for key in ("states", "inputs", "outputs", "sensors"):
+        cli = getattr(args, key)
+        opts[key] = cli if cli is not None else _names(sec.get(key), f"{where}: linearize.{key}")
+    opts["axes"] = args.axes or sec.get("axes", "wind")
+    opts["category"] = args.category or sec.get("category", "B")
+    model, kw = condition_from_args(args)
+    res = trim(model, kw.pop("speed"), kw.pop("altitude"), **kw)
+    d = analyse(model, res, **opts)
+    d["trim"] = res.to_dict()
+    if args.json:
+        print(dump_json(d))
+        return 0
+    _print_text(model, res, d)
+    return 0
+
+
+def _matrix(name, M, rows, cols) -> list[str]:
+    out = [f"{name} (rows {', '.join(rows)}; columns {', '.join(cols)}):"]
+    w = max([len(r) for r in rows] + [4])
+    out.append(" " * (w + 2) + "".join(f"{c:>13}" for c in cols))
+    for r, row in zip(rows, M):
+        out.append(f"  {r:<{w}}" + "".join(f"{v:>13.5g}" for v in row))
+    return out
+
+
+def _print_text(model, res, d) -> None:
+    c = res.conditions
+    lines = [f"{model.name}: linearised at V = {c['speed']:g} m/s, h = {c['altitude']:g} m, "
+             f"gamma = {c['gamma'] / DEG:g} deg, mass = {c['mass']:g} kg, flap = "
+             f"{res.inputs['flap'] / DEG:g} deg ({d['axes']} axes"
+             + (f"; residualised {', '.join(d['residualized'])}" if d["residualized"] else "")
+             + ")"]
+    A, B, C, D = (np.array(d[k]) for k in "ABCD")
+    lines += _matrix("A", A, d["states"], d["states"])
+    lines += _matrix("B", B, d["states"], d["inputs"])
+    lines += _matrix("C", C, d["outputs"], d["states"])
+    lines += _matrix("D", D, d["outputs"], d["inputs"])
+    lines.append("eigenvalues: " + ", ".join(f"{e['re']:.5g}{e['im']:+.5g}j"
+                                             for e in d["eigenvalues"]))
+    lines.append(f"modes ({'stable' if d['stable'] else 'UNSTABLE'}):")
+
+    def f(v, fmt):
+        return "-" if v is None else format(v, fmt)
+
+    for m in d["modes"]:
+        lines.append(f"  {m['name']:<20} wn {f(m['wn_rad_s'], '.4g'):>8} rad/s  zeta "
+                     f"{f(m['zeta'], '.4g'):>8}  period {f(m['period_s'], '.4g'):>8} s  "
+                     f"t_half {f(m['t_half_s'], '.4g'):>8} s  t_double "
+                     f"{f(m['t_double_s'], '.4g'):>6} s")
+    hq = d["handling_qualities"]
+    lines.append(f"handling qualities (MIL-F-8785C, Class I, Category {hq['category']}): "
+                 f"overall Level {hq['level']}")
+    for r in hq["requirements"]:
+        lines.append(f"  {r['name']:<22} {f(r['value'], '.4g'):>8}  Level {r['level']}  "
+                     f"({r['clause']}: {r['limits']})")
+    ct = d["controllability"]
+    lines.append(f"controllability: {'yes' if ct['controllable'] else 'NO'} (scaled rank "
+                 f"{ct['rank']}/{ct['n']}, singular values "
+                 + ", ".join(f"{s:.3g}" for s in ct["singular_values"]) + ")")
+    for mode, cos in ct["pbh"].items():
+        lines.append(f"  PBH {mode:<18} " + "  ".join(f"{k} {v:.3g}" for k, v in cos.items())
+                     + f"  (weakest: {ct['weakest_input'][mode]})")
+    ob = d["observability"]
+    lines.append(f"observability from {ob['sensor_set']} ({', '.join(ob['sensors'])}): "
+                 f"{'yes' if ob['observable'] else 'NO'} (scaled rank {ob['rank']}/{ob['n']}, "
+                 "singular values " + ", ".join(f"{s:.3g}" for s in ob["singular_values"])
+                 + ")")
+    for mode, cos in ob["pbh"].items():
+        lines.append(f"  PBH {mode:<18} " + "  ".join(f"{k} {v:.3g}" for k, v in cos.items()))
+    print("\n".join(lines))
