@@ -1,0 +1,67 @@
+"""The thesis's classical stability-derivative model (App. B) against the exact Jacobian."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from trimopt import load_model
+from trimopt.derivatives import compare_with_exact, completed_model, thesis_model
+from trimopt.modes import modal_analysis
+from trimopt.trim import trim
+
+STATES = ("u", "w", "q", "theta")
+
+
+@pytest.fixture(scope="module")
+def aerosonde():
+    return load_model("aerosonde")
+
+
+@pytest.mark.parametrize("V, flap_deg", [(30.0, 0.0), (22.0, 5.0), (40.0, -5.0)])
+def test_completed_classical_model_equals_exact_jacobian(aerosonde, V, flap_deg):
+    """With the omitted terms added (derivatives.py items 1-6) the hand-derived textbook
+    derivatives reproduce every entry of the exact stability-axis A and B to round-off
+    (1e-7 relative): two independent derivations of the same linear model."""
+    r = trim(aerosonde, V, 200.0, mass=11.0, flap=math.radians(flap_deg))
+    c = compare_with_exact(aerosonde, r)
+    for t in c["terms"]:
+        assert t["completed"] == pytest.approx(t["exact"], rel=1e-7, abs=1e-9), t["term"]
+
+
+def test_as_printed_modes_and_the_terms_that_explain_them(aerosonde):
+    """App. B as printed is 7 % low on both frequencies at the thesis condition. Two
+    documented omissions explain it: the CG transfer of lift in Mw (Cma is about the
+    reference point, the CG is 0.079 c ahead) for the short period, and the Mu of the
+    thrust line above the CG for the phugoid. Putting just those two entries back brings
+    both frequencies within 2 % of the exact model; the rest (1/(1 - Zwdot), Zq, the
+    CLmind polar) is the remainder."""
+    r = trim(aerosonde, 30.0, 200.0, mass=11.0)
+    c = compare_with_exact(aerosonde, r)
+    ex, pr = c["modes"]["exact"], c["modes"]["as_printed"]
+    for mode in ("short_period", "phugoid"):
+        rel = pr[mode]["wn"] / ex[mode]["wn"] - 1
+        assert -0.10 < rel < -0.04, (mode, rel)
+    A = thesis_model(aerosonde, r).A.copy()
+    Aco = completed_model(aerosonde, r).A
+    A[2, 0], A[2, 1] = Aco[2, 0], Aco[2, 1]  # Mu + Mwdot Zu, Mw + Mwdot Zw
+    ms = modal_analysis(A, STATES, 30.0)
+    for mode in ("short_period", "phugoid"):
+        assert ms[mode].wn == pytest.approx(ex[mode]["wn"], rel=0.02), mode
+    # and the thesis's own trim values enter: alpha = 1.31 deg vs ours 1.2914 deg
+    assert math.degrees(r.states["alpha"]) == pytest.approx(1.31, abs=0.02)
+
+
+def test_as_printed_formulas_by_hand(aerosonde):
+    """Spot checks of App. B's formulas evaluated by hand at the trim point."""
+    r = trim(aerosonde, 30.0, 200.0, mass=11.0)
+    d = thesis_model(aerosonde, r).derivatives
+    a = aerosonde.data.sections["aero"]
+    Q, S, c, m, U0 = r.outputs["qbar"], 0.55, 0.189941, 11.0, 30.0
+    Iy = 1.122 + 0.5 * (1.135 - 1.122)
+    assert d["Mq"] == pytest.approx(a["Cmq"] * c * Q * S * c / (2 * U0 * Iy), rel=1e-12)
+    assert d["Zq"] == pytest.approx(-a["CLq"] * c * Q * S / (2 * U0 * m), rel=1e-12)
+    assert d["Z_elevator"] == pytest.approx(-a["CLde"] * Q * S / m, rel=1e-12)
+    assert d["X_thrust"] == 0.0
