@@ -104,3 +104,39 @@ def test_problem_file_errors(capsys, tmp_path):
     assert code == 2 and "'trim_table'" in err and "'linearize'" in err
     code, _, err = run(capsys, ["linearize", "--model", "aerosonde"])
     assert code == 2 and "--speed is required" in err
+
+
+def test_step_writes_data_and_plot(capsys, tmp_path):
+    out = tmp_path / "step"
+    code, text, _ = run(capsys, ["step", "--model", "aerosonde", "--input", "flap",
+                                 "--amplitude-deg", "2", "--speed", "30", "--altitude", "200",
+                                 "--mass", "11", "--duration", "60", "--samples", "121",
+                                 "--out", str(out)])
+    assert code == 0 and "nonlinear" in text
+    d = json.loads((out / "step.json").read_text())
+    assert d["input"] == "flap" and d["amplitude_deg"] == pytest.approx(2.0)
+    assert d["static_status"] == "converged"
+    lines = (out / "step.csv").read_text().splitlines()
+    assert len(lines) == 122 and lines[0].startswith("t_s,V_m_s_nonlinear")
+    assert (out / "step.png").stat().st_size > 10_000
+
+
+def test_step_problem_file(capsys, tmp_path):
+    code, text, _ = run(capsys, ["step", "--problem", "step_flap_thesis", "--duration", "30",
+                                 "--out", str(tmp_path), "--json"])
+    d = json.loads(text)
+    assert code == 0 and d["amplitude_deg"] == pytest.approx(5.0) and d["duration_s"] == 30.0
+
+
+@pytest.mark.parametrize("extra, words", [
+    (["--amplitude-deg", "30"], ["30 deg", "[-20, 20] deg"]),
+    (["--input", "aileron", "--amplitude-deg", "1"], ["'aileron'", "elevator, flap"]),
+    (["--input", "thrust", "--amplitude-deg", "1"], ["--amplitude is required"]),
+    (["--speed", "5", "--amplitude-deg", "1"], ["cannot trim"]),
+])
+def test_step_bad_input(capsys, tmp_path, extra, words):
+    args = ["step", "--speed", "30", "--out", str(tmp_path)] + extra
+    code, out, err = run(capsys, args)
+    assert code == 2 and len(err.strip().splitlines()) == 1
+    for w in words:
+        assert w in err

@@ -1,0 +1,107 @@
+"""``trimopt step``: open-loop response to a control step, nonlinear vs linear vs static.
+
+Trims the condition (the options of ``trimopt trim``, or ``--problem FILE`` of kind
+``step``), steps one input (``--input flap`` by default) by ``--amplitude-deg`` (surfaces)
+or ``--amplitude`` (thrust in N, throttle 0..1) with the other inputs held, and writes to
+``--out DIR``: ``step.csv`` (time histories), ``step.json`` (summary) and ``step.png``
+(thesis Fig. 4.3).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+from ..errors import InputError, ProblemFileError
+from .common import add_condition_options, dump_json, finite_float, write_atomic
+from .linearize import _given, _merge_problem, _speed_optional
+
+__all__ = ["register", "run", "STEP_KEYS"]
+
+DEG = math.pi / 180
+STEP_KEYS = ("input", "amplitude_deg", "amplitude", "duration_s", "samples")
+
+
+def register(sub) -> None:
+    p = sub.add_parser("step", help="open-loop step response: nonlinear, linear and static")
+    add_condition_options(p)
+    _speed_optional(p)
+    p.add_argument("--input", default="flap",
+                   help="input to step: flap (default), elevator, thrust or throttle")
+    p.add_argument("--amplitude-deg", type=finite_float, default=None,
+                   help="step of a control surface in deg")
+    p.add_argument("--amplitude", type=finite_float, default=None,
+                   help="step of thrust (N) or throttle (0..1)")
+    p.add_argument("--duration", type=finite_float, default=300.0,
+                   help="simulated time in s (default 300)")
+    p.add_argument("--samples", type=int, default=601, help="output samples (default 601)")
+    p.add_argument("--out", default=None, help="output folder (required)")
+    p.add_argument("--problem", default=None, metavar="FILE",
+                   help="problem file of kind 'step' (embedded name or path)")
+    p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    p.set_defaults(func=run, _parser=p)
+
+
+def run(args) -> int:
+    from ..simulate import step_response
+    from ..trim import trim
+    from .trim import condition_from_args
+
+    sec = _merge_problem(args, "step", "step", STEP_KEYS)
+    where = sec.get("_path", "")
+    for key, dest in (("input", "input"), ("amplitude_deg", "amplitude_deg"),
+                      ("amplitude", "amplitude"), ("duration_s", "duration"),
+                      ("samples", "samples")):
+        if key in sec and not _given(args, dest):
+            v = sec[key]
+            ok = isinstance(v, str) if key == "input" else \
+                isinstance(v, (int, float)) and not isinstance(v, bool)
+            if not ok:
+                raise ProblemFileError(f"{where}: step.{key} = {v!r} has the wrong type")
+            setattr(args, dest, v)
+    if args.out is None:
+        raise InputError("--out DIR is required (the folder for step.csv, step.json, "
+                         "step.png)")
+    model, kw = condition_from_args(args)
+    if args.input not in model.inputs:
+        raise InputError(f"--input {args.input!r} is not an input of model {model.name!r}; "
+                         "its inputs are " + ", ".join(model.inputs))
+    unit = model.units.get(args.input, "-")
+    if unit == "rad":
+        if args.amplitude_deg is None:
+            raise InputError(f"--amplitude-deg is required for the {args.input} (a control "
+                             "surface, in deg)")
+        amp = float(args.amplitude_deg) * DEG
+    else:
+        if args.amplitude is None:
+            raise InputError(f"--amplitude is required for the {args.input} (in {unit}); "
+                             "--amplitude-deg is for control surfaces")
+        amp = float(args.amplitude)
+    res = trim(model, kw.pop("speed"), kw.pop("altitude"), **kw)
+    s = step_response(model, res, input=args.input, amplitude=amp, duration=args.duration,
+                      samples=args.samples)
+    out = Path(args.out)
+    from ..report.stability import plot_step
+
+    write_atomic(out / "step.csv", s.to_csv())
+    summary = s.to_dict()
+    summary["trim"] = res.to_dict()
+    write_atomic(out / "step.json", dump_json(summary))
+    plot_step(s, out / "step.png")
+    if args.json:
+        print(dump_json(summary))
+        return 0
+    k = 1 / DEG
+    print(f"{model.name}: {args.input} step of "
+          + (f"{amp * k:g} deg" if unit == "rad" else f"{amp:g} {unit}")
+          + f" at V = {res.conditions['speed']:g} m/s, h = {res.conditions['altitude']:g} m,"
+          f" {args.duration:g} s")
+    print(f"  {'':<10}{'initial':>12}{'nonlinear':>12}{'linear':>12}{'static':>12}")
+    for n, lab, f in (("V", "V [m/s]", 1.0), ("alpha", "alpha [deg]", k),
+                      ("gamma", "gamma [deg]", k), ("h", "h [m]", 1.0)):
+        print(f"  {lab:<10}{s.initial[n] * f:>12.5g}{s.nonlinear[n][-1] * f:>12.5g}"
+              f"{s.linear[n][-1] * f:>12.5g}{s.static[n] * f:>12.5g}")
+    print(f"  largest |nonlinear - linear|: V {s.difference('V'):.3g} m/s, alpha "
+          f"{s.difference('alpha') * k:.3g} deg")
+    print(f"  wrote {out / 'step.csv'}, {out / 'step.json'}, {out / 'step.png'}")
+    return 0
