@@ -100,7 +100,7 @@ def check_keys(
     unknown = [k for k in table if k not in allowed]
     if unknown:
         raise error(
-            f"{file}: unknown key {where + '.' if where else ''}{unknown[0]!r}; "
+            f"{file}: unknown key {where + '.' if where else ''}{unknown[0]}; "
             f"allowed keys{' in [' + where + ']' if where else ''}: {', '.join(sorted(allowed))}"
         )
 

@@ -234,8 +234,20 @@ def trim_table(model: Model, *, speed, altitude=0.0, gamma=0.0, flap=0.0, mass=N
     iters = np.argmax(ev["norms"] < tol, axis=0)
     iters[~conv] = problem_iterations(ev) + 1
     if not conv.all():
-        z, conv2, it2 = _warm_start_from_neighbours(problem, c, ev["z"].copy(), conv,
-                                                    iters.copy(), shape, tol, max_iter)
+        # first more Newton iterations from where the fused pass stopped, then warm starts
+        # from converged neighbours for what is left
+        z = ev["z"].copy()
+        it2 = iters.copy()
+        rest = np.flatnonzero(~conv)
+        zr, Fr, itr = solve_newton_batch(problem, c[:, rest], z[:, rest], tol=tol,
+                                         max_iter=max_iter)
+        okr = np.all(np.abs(Fr) < tol, axis=0)
+        z[:, rest[okr]] = zr[:, okr]
+        it2[rest[okr]] += itr[okr]
+        conv2 = conv.copy()
+        conv2[rest[okr]] = True
+        z, conv2, it2 = _warm_start_from_neighbours(problem, c, z, conv2, it2, shape, tol,
+                                                    max_iter)
         redo = np.flatnonzero(conv2 & ~conv)
         if redo.size:
             sub = _evaluate(problem, z[:, redo], c[:, redo], parallel)
@@ -288,6 +300,13 @@ def _evaluate(problem: TrimProblem, z0, c, parallel: int = 1) -> dict:
         res.append(r)
     f_eval()
     return {k: r.T for k, r in zip(names, res)}
+
+
+def _nan_hint(problem: TrimProblem, F) -> str:
+    if np.all(np.isfinite(F)) or "omega" not in problem.unknowns:
+        return ""
+    return (" (the iteration left the propeller/engine tables: the condition probably "
+            "needs more power than the engine gives)")
 
 
 def _warm_start_from_neighbours(problem, c, z, conv, iters, shape, tol, max_iter):
@@ -349,7 +368,7 @@ def _assemble_table(model, problem, ev, c, iters, axes, fixed, shape, cols, n, t
         status[i] = "not converged"
         reason[i] = (f"Newton did not converge (from the lift-balance start and from "
                      f"converged neighbours): residual of {problem.equations[k]} is "
-                     f"{F[k, i]:.3g}")
+                     f"{F[k, i]:.3g}{_nan_hint(problem, F[:, i])}")
     values = {n_: x[:, j] for j, n_ in enumerate(model.states)}
     values.update({n_: u[:, j] for j, n_ in enumerate(model.inputs)})
     values["mass"] = cols["mass"]
@@ -365,7 +384,8 @@ def _assemble_table(model, problem, ev, c, iters, axes, fixed, shape, cols, n, t
                 msg = (f"{name} = {v[i] * DEG:.3f} deg is outside its bound "
                        f"[{lo * DEG:g}, {hi * DEG:g}] deg")
             else:
-                msg = f"{name} = {v[i]:.4g} {unit} is outside its bound [{lo:g}, {hi:g}] {unit}"
+                u_ = "" if unit == "-" else f" {unit}"
+                msg = f"{name} = {v[i]:.4g}{u_} is outside its bound [{lo:g}, {hi:g}]{u_}"
             status[i] = "bound"
             reason[i] = msg if not reason[i] else reason[i] + "; " + msg
     conditions = {"speed": cols["speed"], "altitude": cols["altitude"], "gamma": cols["gamma"],

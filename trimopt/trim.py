@@ -130,6 +130,9 @@ class TrimProblem:
         Trim variables held at given values (default ``("V", "flap")``).
     pullup : bool
         Steady symmetric pull-up (``q = g (n - cos gamma)/V``) instead of straight flight.
+    free_gamma : bool
+        Solve for the flight-path angle (for example a glide with the thrust fixed at 0);
+        the condition ``gamma`` is then ignored.
 
     Notes
     -----
@@ -139,12 +142,13 @@ class TrimProblem:
     """
 
     def __init__(self, model: Model, fixed: Sequence[str] = ("V", "flap"),
-                 pullup: bool = False):
+                 pullup: bool = False, free_gamma: bool = False):
         self.model = model
         self.pullup = bool(pullup)
+        self.free_gamma = bool(free_gamma)
         engine = "omega" in model.states
         self.variables = ["V", "alpha", "q", "theta"] + (["omega"] if engine else []) \
-            + list(model.inputs)
+            + list(model.inputs) + (["gamma"] if free_gamma else [])
         for name in fixed:
             if name not in self.variables:
                 raise InputError(f"cannot fix {name!r}: trim variables of model "
@@ -164,7 +168,8 @@ class TrimProblem:
         z = ca.SX.sym("z", len(self.unknowns))
         c = ca.SX.sym("c", len(self.cond_names))
         w = self._assemble(z, c)
-        gamma, n = c[1], c[2]
+        gamma = w["gamma"] if self.free_gamma else c[1]
+        n = c[2]
         q_c = self.g0 * (n - ca.cos(gamma)) / w["V"] if self.pullup else ca.SX(0)
         if self.kinematic:
             w["theta"] = w["alpha"] + gamma
@@ -290,6 +295,7 @@ class TrimProblem:
         alpha = (CL - a["CL0"] - CLdf * flap) / a["CLa"]
         CD = a["CDmin"] + (CL - a["CLmind"]) ** 2 / (math.pi * a["osw"] * m.data.AR)
         guess = {"V": V, "alpha": alpha, "theta": alpha + c[1], "q": np.zeros(N),
+                 "gamma": -CD / np.maximum(CL, 0.05),
                  "elevator": np.zeros(N), "flap": np.zeros(N) if "flap" not in self.fixed
                  else flap, "thrust": qS * CD + W * np.sin(c[1]),
                  "throttle": np.full(N, 0.6), "omega": np.full(N, 5000 * 2 * math.pi / 60)}
@@ -401,7 +407,8 @@ def _bound_violations(problem: TrimProblem, result_values: Mapping[str, float]) 
                 desc = (f"{name} = {v * DEG:.3f} deg is outside its bound "
                         f"[{lo * DEG:g}, {hi * DEG:g}] deg")
             else:
-                desc = f"{name} = {v:.4g} {unit} is outside its bound [{lo:g}, {hi:g}] {unit}"
+                u_ = "" if unit == "-" else f" {unit}"
+                desc = f"{name} = {v:.4g}{u_} is outside its bound [{lo:g}, {hi:g}]{u_}"
             out.append(desc)
     return out
 
@@ -418,7 +425,8 @@ def _result(problem: TrimProblem, z, c, iters, solver="newton", status=None, mes
     si = {n: i for i, n in enumerate(m.states)}
     recheck = [xdot[si[s]] for s in ("V", "alpha", "q", "omega") if s in si]
     residual = max(residual, float(np.max(np.abs(recheck))))
-    cond = {"speed": float(x[si["V"]]), "altitude": float(c[0]), "gamma": float(c[1]),
+    gamma = float(x[si["theta"]] - x[si["alpha"]])
+    cond = {"speed": float(x[si["V"]]), "altitude": float(c[0]), "gamma": gamma,
             "load_factor": float(c[2]), "mass": float(c[3])}
     res = TrimResult(model=m.name, conditions=cond, states=m.as_dict("states", x),
                      inputs=m.as_dict("inputs", u), params=m.as_dict("params", p),
@@ -434,8 +442,11 @@ def check_point(problem: TrimProblem, res: TrimResult, tol: float) -> TrimResult
     if not np.isfinite(res.residual) or res.residual > tol:
         worst = max(res.residuals, key=lambda k: abs(res.residuals[k]))
         res.status = "not converged"
+        from .sweep import _nan_hint
+
         res.message = (f"Newton did not converge in {res.iterations} iterations: residual "
-                       f"of equation {worst} is {res.residuals[worst]:.3g}")
+                       f"of equation {worst} is {res.residuals[worst]:.3g}"
+                       f"{_nan_hint(problem, np.array(list(res.residuals.values())))}")
         return res
     values = {**res.states, **res.inputs, "mass": res.conditions["mass"]}
     bad = _bound_violations(problem, values)
@@ -464,7 +475,8 @@ def _validate_conditions(model: Model, speed, altitude, gamma, load_factor, mass
                          "(empty to gross)")
 
 
-def trim(model: Model, speed: float | None, altitude: float = 0.0, *, gamma: float = 0.0,
+def trim(model: Model, speed: float | None, altitude: float = 0.0, *,
+         gamma: float | None = 0.0,
          load_factor: float | None = None, flap: float | None = 0.0, mass: float | None = None,
          fix: Mapping[str, float] | None = None, objective: str | None = None,
          guess: Mapping[str, float] | None = None, tol: float = 1e-10,
@@ -479,8 +491,9 @@ def trim(model: Model, speed: float | None, altitude: float = 0.0, *, gamma: flo
         Airspeed in m/s; ``None`` leaves it free (then fix another variable).
     altitude : float
         Altitude in m (ISA).
-    gamma : float
-        Flight-path angle in rad (climb positive).
+    gamma : float or None
+        Flight-path angle in rad (climb positive); ``None`` solves for it (then fix
+        another variable, e.g. ``fix={"thrust": 0.0}`` for a glide).
     load_factor : float, optional
         Load factor of a steady symmetric pull-up; ``None`` for straight flight.
     flap : float or None
@@ -519,13 +532,16 @@ def trim(model: Model, speed: float | None, altitude: float = 0.0, *, gamma: flo
     1.31
     """
     mass = model.nominal["mass"] if mass is None else float(mass)
+    free_gamma = gamma is None
+    gamma = 0.0 if gamma is None else float(gamma)
     _validate_conditions(model, speed, altitude, gamma, load_factor, mass)
     fixed = dict(fix or {})
     if speed is not None:
         fixed["V"] = float(speed)
     if flap is not None:
         fixed["flap"] = float(flap)
-    problem = TrimProblem(model, fixed=tuple(fixed), pullup=load_factor is not None)
+    problem = TrimProblem(model, fixed=tuple(fixed), pullup=load_factor is not None,
+                          free_gamma=free_gamma)
     n = 1.0 if load_factor is None else float(load_factor)
     c = problem.conditions(altitude, gamma, n, mass, fixed)
     z0 = problem.guess(c)

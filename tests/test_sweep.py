@@ -1,0 +1,107 @@
+"""Trim tables: point-by-point agreement with single trims, residuals, marking, export."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from trimopt.sweep import _evaluate, _problem, _warm_start_from_neighbours, trim_table
+from trimopt.trim import trim
+
+DEG = math.pi / 180
+
+
+@pytest.fixture(scope="module")
+def table(aerosonde):
+    return trim_table(aerosonde, speed=np.linspace(16, 40, 13), altitude=[0.0, 1500.0, 3000.0],
+                      flap=np.radians([-10.0, 0.0, 10.0]), mass=11.0)
+
+
+def test_table_agrees_point_by_point_with_single_trims(aerosonde, table):
+    cols = table.columns
+    for i in range(0, table.n, 7):
+        r = trim(aerosonde, cols["speed"][i], cols["altitude"][i], flap=cols["flap"][i],
+                 mass=11.0, raise_on_failure=False)
+        assert r.status == table.status[i]
+        # both satisfy the residual tolerance 1e-10; with |J^-1| ~ 10 (rad, N per unit
+        # residual) the two solutions may differ by ~1e-9
+        np.testing.assert_allclose(table.x[i], r.x, rtol=1e-9, atol=1e-9)
+        np.testing.assert_allclose(table.u[i], r.u, rtol=1e-9, atol=1e-9)
+
+
+def test_every_trimmed_point_has_residual_below_1e9_in_every_equation(aerosonde, table):
+    assert table.ok.sum() > 0.8 * table.n
+    # re-evaluate f at every trimmed point: each rate that must vanish, separately
+    for i in np.flatnonzero(table.ok):
+        xdot = aerosonde.xdot(table.x[i], table.u[i], table.p[i])
+        assert np.all(np.abs(xdot[:3]) < 1e-9)
+        assert table.x[i, 2] == 0.0 and table.x[i, 3] == table.x[i, 1]  # q = 0, theta = alpha
+
+
+def test_infeasible_points_stay_marked_with_their_reason(table):
+    bad = ~table.ok
+    assert bad.any()
+    assert all("outside its bound" in r for r in table.reason[bad])
+    assert all(r == "" for r in table.reason[table.ok])
+    # the slow, heavy, high corner needs more than the elevator can give
+    i = np.flatnonzero((table.columns["speed"] == 16) & (table.columns["flap"] < 0))
+    assert set(table.status[i]) == {"bound"}
+
+
+def test_warm_start_from_neighbours_recovers_points(aerosonde):
+    prob = _problem(aerosonde, False)
+    V = np.linspace(20, 30, 6)
+    c = prob.conditions(np.zeros(6), 0.0, 1.0, 11.0, {"V": V, "flap": np.zeros(6)})
+    ev = _evaluate(prob, prob.guess(c), c)
+    z = ev["z"].copy()
+    conv = np.ones(6, bool)
+    z[:, [2, 3]] = np.nan  # two points "failed"
+    conv[[2, 3]] = False
+    z2, conv2, _ = _warm_start_from_neighbours(prob, c, z, conv, np.zeros(6, int), (6,),
+                                               1e-10, 30)
+    assert conv2.all()
+    np.testing.assert_allclose(z2, ev["z"], rtol=1e-10, atol=1e-13)
+
+
+def test_exports(table, tmp_path):
+    csv = table.to_csv().splitlines()
+    head = csv[0].split(",")
+    for col in ("speed_m_s", "altitude_m", "flap_deg", "alpha_deg", "elevator_deg", "thrust_N",
+                "CL", "CD", "residual", "status", "reason"):
+        assert col in head
+    assert len(csv) == table.n + 1
+    doc = json.loads(table.to_json())
+    assert doc["shape"] == list(table.shape) and len(doc["points"]) == table.n
+    assert table.grid("alpha").shape == table.shape
+
+
+def test_pandas_and_xarray_when_installed(table):
+    pd = pytest.importorskip("pandas")
+    df = table.to_pandas()
+    assert isinstance(df, pd.DataFrame) and len(df) == table.n
+    xr = pytest.importorskip("xarray")
+    ds = table.to_xarray()
+    assert isinstance(ds, xr.Dataset) and ds["alpha"].shape == table.shape
+
+
+def test_engine_table_and_pullup_table(aerosonde_engine, aerosonde):
+    t = trim_table(aerosonde_engine, speed=[22.0, 26.0, 30.0], altitude=[0.0, 600.0])
+    assert t.ok.all()
+    for i in range(t.n):
+        r = trim(aerosonde_engine, t.columns["speed"][i], t.columns["altitude"][i])
+        assert t.u[i, 2] == pytest.approx(r.inputs["throttle"], rel=1e-9)
+    p = trim_table(aerosonde, speed=[25.0, 35.0], load_factor=2.0)
+    np.testing.assert_allclose(p.columns["load_factor"], 2.0)
+    assert np.allclose(p.y[:, aerosonde.outputs.index("load_factor")], 2.0, atol=1e-12)
+
+
+def test_bad_table_input(aerosonde):
+    from trimopt import InputError
+
+    with pytest.raises(InputError, match="airspeed must be a positive"):
+        trim_table(aerosonde, speed=[20.0, -1.0])
+    with pytest.raises(InputError, match="mass = 20"):
+        trim_table(aerosonde, speed=[20.0], mass=[11.0, 20.0])
+    with pytest.raises(InputError, match="non-finite"):
+        trim_table(aerosonde, speed=[20.0, float("nan")])

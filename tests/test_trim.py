@@ -1,0 +1,170 @@
+"""Trim against the thesis, closed forms and an independent implementation."""
+
+import math
+
+import numpy as np
+import pytest
+
+from trimopt import InputError, TrimError
+from trimopt.trim import TrimProblem, trim
+
+DEG = math.pi / 180
+
+
+@pytest.mark.parametrize("fixture", ["aerosonde", "aerosonde_engine", "adaptive"])
+def test_thesis_trim_is_reproduced(request, fixture):
+    """Vosburg 2004 App. B: 30 m/s, rho = 1.2017 (ISA 200 m), 11 kg, zero flap, level:
+    alpha = 1.31 deg, elevator = 0.0404 rad (acceptance: 0.05 deg and 0.002 rad)."""
+    model = request.getfixturevalue(fixture)
+    r = trim(model, 30.0, 200.0, mass=11.0)
+    assert r.outputs["rho"] == pytest.approx(1.2017, abs=5e-5)
+    assert r.states["alpha"] / DEG == pytest.approx(1.31, abs=0.05)
+    assert r.inputs["elevator"] == pytest.approx(0.0404, abs=0.002)
+    assert r.residual < 1e-9
+    assert r.ok and r.status == "converged"
+
+
+def test_equations_match_an_independent_numpy_implementation(aerosonde, numpy_reference):
+    """model.f against benchmarks/aerosonde_numpy.py, written separately from the same
+    equations, at random states (including q and alpha_dot != 0): agreement to round-off."""
+    P = numpy_reference.params_from_data(aerosonde.data)
+    rng = np.random.default_rng(1)
+    for _ in range(50):
+        V, a, q, th = rng.uniform(15, 45), rng.uniform(-0.1, 0.25), rng.uniform(-0.5, 0.5), \
+            rng.uniform(-0.3, 0.3)
+        h, de, df, T, m = rng.uniform(0, 3000), rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3), \
+            rng.uniform(0, 40), rng.uniform(8.5, 13.5)
+        ours = aerosonde.xdot([V, a, q, th, h, 0.0], [de, df, T], [m])
+        ref = numpy_reference.rates(P, V, a, q, th, h, de, df, T, m)
+        np.testing.assert_allclose(ours[:3], ref, rtol=1e-11, atol=1e-12)
+        assert ours[3] == q
+        assert ours[4] == pytest.approx(V * np.sin(th - a), rel=1e-13, abs=1e-13)
+
+
+@pytest.mark.parametrize("V,h,m", [(18, 0, 8.5), (25, 500, 11), (35, 2500, 13.5)])
+def test_glider_trims_at_the_closed_form_CL_and_glide_angle(aerosonde, V, h, m):
+    """No thrust: L = W cos(gamma), D = -W sin(gamma), so CL = W cos(gamma)/(qbar S) and
+    tan(gamma) = -CD/CL, with CD from Eq. 2.7 at that CL and elevator."""
+    r = trim(aerosonde, V, h, gamma=None, mass=m, fix={"thrust": 0.0})
+    a = aerosonde.data.sections["aero"]
+    S = aerosonde.data.sections["geometry"]["S"]
+    g = aerosonde.data.sections["environment"]["g"]
+    gam = r.conditions["gamma"]
+    qbar = r.outputs["qbar"]
+    CL = m * g * math.cos(gam) / (qbar * S)
+    CD = a["CDmin"] + (CL - a["CLmind"]) ** 2 / (math.pi * a["osw"] * aerosonde.data.AR) \
+        + a["CDde"] * abs(r.inputs["elevator"])
+    assert r.outputs["CL"] == pytest.approx(CL, rel=1e-12)
+    assert math.tan(gam) == pytest.approx(-CD / CL, rel=1e-10)
+    assert gam < 0
+
+
+def test_best_glide_is_at_the_closed_form_max_L_over_D(tmp_path):
+    """Without elevator drag (CDde = 0 in a copy of the model file, elevator bounds widened)
+    the polar is CD = CDmin + k (CL - CLmind)^2, whose best L/D is at
+    CL* = sqrt(CLmind^2 + CDmin/k). The flattest glide over a speed grid, refined by a
+    parabola through the three best points, must trim there: the parabola's error is
+    O(dV^2) of the curvature, well below 1e-3 in CL for dV = 0.1 m/s."""
+    from trimopt import load_model
+    from trimopt.files import embedded_path
+
+    text = embedded_path("models", "aerosonde").read_text()
+    text = text.replace('CDde = { value = 0.0135', 'CDde = { value = 0.0')
+    text = text.replace("elevator_deg = { value = [-25.0, 25.0]",
+                        "elevator_deg = { value = [-80.0, 80.0]")
+    (tmp_path / "glider.toml").write_text(text)
+    m = load_model(tmp_path / "glider.toml")
+    a = m.data.sections["aero"]
+    k = 1 / (math.pi * a["osw"] * m.data.AR)
+    CLstar = math.sqrt(a["CLmind"] ** 2 + a["CDmin"] / k)
+    speeds = np.arange(14.0, 18.0, 0.1)
+    gam = np.array([trim(m, V, 0.0, gamma=None, fix={"thrust": 0.0},
+                         raise_on_failure=False).conditions["gamma"] for V in speeds])
+    i = int(np.argmax(gam))
+    c2, c1, _ = np.polyfit(speeds[i - 1:i + 2], gam[i - 1:i + 2], 2)
+    best = trim(m, -c1 / (2 * c2), 0.0, gamma=None, fix={"thrust": 0.0},
+                raise_on_failure=False)
+    assert best.residual < 1e-9
+    assert best.outputs["CL"] == pytest.approx(CLstar, rel=1e-3)
+    assert best.outputs["L_D"] == pytest.approx(CLstar / (a["CDmin"] + k * (CLstar - a["CLmind"]) ** 2), rel=1e-6)
+
+
+def test_climb_and_pullup_satisfy_their_kinematics(aerosonde):
+    r = trim(aerosonde, 28.0, 300.0, gamma=3 * DEG, mass=11.0)
+    g = aerosonde.data.sections["environment"]["g"]
+    assert r.states["theta"] - r.states["alpha"] == pytest.approx(3 * DEG, abs=1e-14)
+    T, D = r.outputs["thrust"], r.outputs["drag"]
+    # T cos(alpha) - D - W sin(gamma) = 0 (steady climb)
+    assert T * math.cos(r.states["alpha"]) - D == pytest.approx(11 * g * math.sin(3 * DEG),
+                                                                abs=1e-9)
+    p = trim(aerosonde, 30.0, 200.0, load_factor=2.5, mass=11.0)
+    assert p.outputs["load_factor"] == pytest.approx(2.5, abs=1e-12)
+    assert p.states["q"] == pytest.approx(g * 1.5 / 30.0, rel=1e-12)
+    assert p.inputs["elevator"] < r.inputs["elevator"]  # more nose-up elevator to pull
+
+
+def test_engine_and_thrust_models_agree_when_thrust_agrees(aerosonde, aerosonde_engine):
+    a = trim(aerosonde, 27.0, 800.0, mass=12.0)
+    b = trim(aerosonde_engine, 27.0, 800.0, mass=12.0)
+    assert b.outputs["thrust"] == pytest.approx(a.inputs["thrust"], rel=1e-9)
+    assert b.states["alpha"] == pytest.approx(a.states["alpha"], abs=1e-10)
+    assert 0 < b.inputs["throttle"] < 1
+    assert b.outputs["fuel_flow"] > 0
+
+
+def test_untrimmable_condition_names_the_bound(aerosonde):
+    with pytest.raises(TrimError) as exc:
+        trim(aerosonde, 16.0, 3000.0, mass=13.5, flap=-20 * DEG)
+    assert "elevator" in str(exc.value) and "outside its bound" in str(exc.value)
+    assert exc.value.result.status == "bound"
+    r = trim(aerosonde, 16.0, 3000.0, mass=13.5, flap=-20 * DEG, raise_on_failure=False)
+    assert not r.ok and r.residual < 1e-9  # solved, but not admissible
+
+
+def test_thrust_bound_is_reported(aerosonde):
+    with pytest.raises(TrimError, match="thrust = .* outside its bound"):
+        trim(aerosonde, 30.0, 0.0, gamma=25 * DEG)
+
+
+@pytest.mark.parametrize("kw,pattern", [
+    (dict(speed=-5.0), "airspeed must be a positive"),
+    (dict(speed=30.0, mass=40.0), r"mass = 40.0 kg is outside .*\[8.5, 13.5\]"),
+    (dict(speed=30.0, altitude=50000.0), "altitude = 50000"),
+    (dict(speed=30.0, gamma=2.0), "flight-path angle"),
+    (dict(speed=30.0, fix={"spoiler": 1.0}), "cannot fix 'spoiler'"),
+    (dict(speed=30.0, flap=None), "give an objective"),
+], ids=["negative speed", "mass above gross", "altitude", "gamma", "unknown variable",
+        "underdetermined"])
+def test_bad_trim_input(aerosonde, kw, pattern):
+    speed = kw.pop("speed")
+    with pytest.raises(InputError, match=pattern):
+        trim(aerosonde, speed, kw.pop("altitude", 0.0), **kw)
+
+
+def test_free_flap_minimum_drag_is_no_worse_than_a_dense_scan(adaptive):
+    """Ipopt with the flap free against trims on a 0.1 deg flap grid (adaptive model)."""
+    opt = trim(adaptive, 22.0, 200.0, mass=11.0, flap=None, objective="drag")
+    assert opt.ok and opt.solver == "ipopt"
+    flaps = np.arange(-20, 20.01, 0.1) * DEG
+    drags = []
+    for f in flaps:
+        r = trim(adaptive, 22.0, 200.0, mass=11.0, flap=f, raise_on_failure=False)
+        if r.ok:
+            drags.append(r.outputs["drag"])
+    assert opt.outputs["drag"] <= min(drags) + 1e-9
+    # the scan's best is within the drag change of half a grid step of the optimum
+    assert min(drags) - opt.outputs["drag"] < 1e-3
+
+
+def test_newton_batch_matches_single_trims(aerosonde):
+    from trimopt.trim import solve_newton_batch
+
+    prob = TrimProblem(aerosonde)
+    V = np.array([20.0, 30.0, 38.0])
+    c = prob.conditions(np.array([0.0, 1500.0, 3000.0]), 0.0, 1.0, 11.0,
+                        {"V": V, "flap": np.zeros(3)})
+    z, F, it = solve_newton_batch(prob, c, prob.guess(c))
+    for k in range(3):
+        r = trim(aerosonde, V[k], c[0, k], mass=11.0)
+        assert z[prob.unknowns.index("alpha"), k] == pytest.approx(r.states["alpha"], abs=1e-13)
+    assert np.all(it <= 6)  # quadratic convergence from the lift-balance start
