@@ -27,6 +27,7 @@ def _aircraft_data(table, path, **kw):
 # kind -> (builder of a Model or model object, reader of the plain data)
 MODEL_KINDS: dict[str, tuple[Callable, Callable]] = {
     "longitudinal_aircraft": (_aircraft, _aircraft_data),
+    "airfoil_flap": (lambda t, p, **kw: __import__("trimopt.aero.airfoil").aero.airfoil.build_model(t, p, **kw), lambda t, p, **kw: __import__("trimopt.aero.airfoil").aero.airfoil.read_airfoil(t, p)),  # noqa: E501
 }
 
 
