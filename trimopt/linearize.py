@@ -163,12 +163,55 @@ def _jacobian_function(model: Model, axes: str) -> tuple[ca.Function, tuple[str,
     y_parts.append(model.g(x, u, p))
     y_names += list(model.outputs)
     y = ca.vertcat(*y_parts)
+    # dense outputs: the batch path reads them through CasADi's buffer interface
     fn = ca.Function(f"linearize_{axes}", [xc, u, p, a0],
-                     [fc, y, ca.jacobian(fc, xc), ca.jacobian(fc, u), ca.jacobian(y, xc),
-                      ca.jacobian(y, u)],
+                     [fc, y] + [ca.densify(J) for J in
+                                (ca.jacobian(fc, xc), ca.jacobian(fc, u), ca.jacobian(y, xc),
+                                 ca.jacobian(y, u))],
                      ["xc", "u", "p", "a0"], ["fc", "y", "A", "B", "C", "D"])
     _CACHE[key] = (model, fn, tuple(y_names))
     return fn, tuple(y_names)
+
+
+def _selected_function(model: Model, axes: str, ik, ir, iu, iy) -> ca.Function:
+    """``(xc, u, p, a0) -> (fc_K, y_Y, A, B, C, D)`` over the selected (K then R) states,
+    inputs and outputs only: the batch path computes no Jacobian entry it throws away."""
+    key = (id(model), axes, tuple(ik), tuple(ir), tuple(iu), tuple(iy))
+    hit = _CACHE.get(key)
+    if hit is not None and hit[0] is model:
+        return hit[1]
+    xc = ca.SX.sym("xc", model.nx)
+    u = ca.SX.sym("u", model.nu)
+    p = ca.SX.sym("p", model.np)
+    a0 = ca.SX.sym("a0")
+    # rebuild the expressions (not a call of fn) so the Jacobians are of the subset only
+    x = _model_state_from_coords(model, xc, a0, axes)
+    f = model.f(x, u, p)
+    if axes != "wind":
+        iV, ia = model.index("states", "V"), model.index("states", "alpha")
+        V, al = x[iV], x[ia] - a0
+        parts = [f[i] for i in range(model.nx)]
+        parts[iV] = f[iV] * ca.cos(al) - V * ca.sin(al) * f[ia]
+        parts[ia] = f[iV] * ca.sin(al) + V * ca.cos(al) * f[ia]
+        f = ca.vertcat(*parts)
+    _, y_names = _jacobian_function(model, axes)
+    y_parts = [x]
+    if axes != "wind":
+        iV, ia = model.index("states", "V"), model.index("states", "alpha")
+        y_parts.append(ca.vertcat(xc[iV], xc[ia]))
+    y_parts.append(model.g(x, u, p))
+    y = ca.vertcat(*y_parts)
+    kk = list(ik) + list(ir)
+    xs = ca.vertcat(*[xc[i] for i in kk])
+    us = ca.vertcat(*[u[i] for i in iu])
+    fk = ca.vertcat(*[f[i] for i in kk])
+    yk = ca.vertcat(*[y[i] for i in iy]) if iy else ca.SX(0, 1)
+    outs = [fk, yk] + [ca.densify(J) for J in (ca.jacobian(fk, xs), ca.jacobian(fk, us),
+                                                ca.jacobian(yk, xs), ca.jacobian(yk, us))]
+    sel = ca.Function(f"linearize_{axes}_selected", [xc, u, p, a0], outs,
+                      ["xc", "u", "p", "a0"], ["fc", "y", "A", "B", "C", "D"])
+    _CACHE[key] = (model, sel)
+    return sel
 
 
 def _derivative_function(model: Model, axes: str) -> ca.Function:
@@ -658,34 +701,31 @@ def linearize_batch(model: Model, x, u, p=None, *, states=None, inputs=None, out
     status = np.array(["trimmed"] * N if status is None else list(status), dtype=object)
     st, ins, outs, res, coords, y_names = _select(model, axes, states, inputs, outputs,
                                                   residualize)
-    fn, _ = _jacobian_function(model, axes)
     ia = model.index("states", "alpha")
     a0 = x[:, ia] if axes == "stability" else np.zeros(N)
     xs = np.where(ok[:, None], x, _safe_point(model, x))  # NaN-free input to the map
     xc = _coords_from_model_state(model, xs, a0 * ok, axes)
     us = np.where(ok[:, None], u, np.nan_to_num(u))
     ps = np.nan_to_num(p)
-    nx, nu, ny = model.nx, model.nu, len(y_names)
     if N == 0:
         raise InputError("linearize_batch: no points")
-    mapped = fn.map(N) if N > 1 else fn
-    fc, y, Af, Bf, Cf, Df = (np.array(v) for v in
-                             mapped(xc.T, us.T, ps.T if model.np else np.zeros((0, N)), a0 * ok))
-    # mapped Jacobians are horizontally concatenated: (rows, N * cols)
-    Af = Af.reshape(nx, N, nx).transpose(1, 0, 2)
-    Bf = Bf.reshape(nx, N, nu).transpose(1, 0, 2)
-    Cf = Cf.reshape(ny, N, nx).transpose(1, 0, 2)
-    Df = Df.reshape(ny, N, nu).transpose(1, 0, 2)
-    fc, y = fc.T, y.T
     ik = [coords.index(s) for s in st]
     ir = [coords.index(s) for s in res]
     iu = [model.inputs.index(s) for s in ins]
     iy = [y_names.index(s) for s in outs]
-    A, B, C, D = _reduce(Af, Bf, Cf, Df, ik, ir, iu, iy)
+    sel = _selected_function(model, axes, ik, ir, iu, iy)
+    nk, nr, nus, nys = len(ik), len(ir), len(iu), len(iy)
+    n = nk + nr
+    fc, y, Af, Bf, Cf, Df = _evaluate_mapped(
+        sel, N, [xc, us, ps, (a0 * ok)[:, None]],
+        [(n,), (nys,), (n, n), (n, nus), (nys, n), (nys, nus)])
+    # in the selected function's order: K = 0..nk-1, R = nk..n-1
+    A, B, C, D = _reduce(Af, Bf, Cf, Df, list(range(nk)), list(range(nk, n)),
+                         list(range(nus)), list(range(nys)))
     bad = ~ok
     for M in (A, B, C, D):
         M[bad] = np.nan
-    xdot0, y0 = fc[:, ik], y[:, iy]
+    xdot0, y0 = fc[:, :nk].copy(), y.copy()
     xdot0[bad] = np.nan
     y0[bad] = np.nan
     return LinearizationBatch(model=model.name, axes=axes, A=A, B=B, C=C, D=D,
@@ -693,6 +733,42 @@ def linearize_batch(model: Model, x, u, p=None, *, states=None, inputs=None, out
                               residualized=tuple(res), units=_units(model, coords, y_names),
                               x0=x, u0=u, p0=p, xdot0=xdot0, y0=y0, ok=ok, status=status,
                               axes_values=dict(axes_values or {}), source=model)
+
+
+_MAP_CACHE: dict = {}
+
+
+def _evaluate_mapped(fn: ca.Function, N: int, args, shapes):
+    """Evaluate ``fn`` over N points in one mapped call, straight into numpy arrays.
+
+    ``args`` are (N, n) arrays; each output k comes back as (N, *shapes[k]). CasADi is
+    column-major, so the (n x N) input is a C-contiguous (N, n) array, and a mapped
+    (r x N c) Jacobian is, per point, an (c, r) block in C order (hence the transpose).
+    """
+    key = (id(fn), N)
+    hit = _MAP_CACHE.get(key)
+    if hit is None or hit[0] is not fn:
+        _MAP_CACHE.clear()  # one size at a time: tables are evaluated repeatedly
+        hit = (fn, fn.map(N) if N > 1 else fn)
+        _MAP_CACHE[key] = hit
+    mapped = hit[1]
+    buf, f_eval = mapped.buffer()
+    keep = []
+    for i, a in enumerate(args):
+        a = np.asarray(a, float)
+        a = np.ascontiguousarray(a.reshape(N, a.size // N if N else 0))
+        keep.append(a)
+        buf.set_arg(i, memoryview(a))
+    outs = []
+    for i, shp in enumerate(shapes):
+        r = np.empty((N, int(np.prod(shp))))
+        buf.set_res(i, memoryview(r))
+        outs.append(r)
+    f_eval()
+    res = []
+    for r, shp in zip(outs, shapes):
+        res.append(r if len(shp) == 1 else r.reshape(N, shp[1], shp[0]).transpose(0, 2, 1))
+    return res
 
 
 def _safe_point(model: Model, x):

@@ -84,7 +84,7 @@ def speed_study(model, speeds, altitude=200.0, mass=11.0, flap=0.0):
 def plot_roots(track, path, title="") -> Path:
     """Eigenvalues against airspeed in the complex plane (short period and phugoid)."""
     plt = _plt()
-    fig, ax = plt.subplots(1, 2, figsize=(10.0, 4.2))
+    fig, ax = plt.subplots(1, 2, figsize=(10.5, 4.2), constrained_layout=True)
     V = track.parameter
     for b, name in enumerate(track.branch_mode):
         ev = track.eigenvalues[:, b]

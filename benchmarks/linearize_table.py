@@ -1,0 +1,126 @@
+"""Benchmark: linearise a 10,000-point trim table in one batch vs python-control.
+
+Both linearise the same equations (the model's CasADi ``f``) at every trimmed point of a
+speed x altitude x flap table of the Aerosonde:
+
+* **trimopt**: :func:`trimopt.linearize.linearize_table`, exact Jacobians, one mapped
+  CasADi call over all points (all six states, all inputs);
+* **baseline**: ``control.linearize`` (forward differences, eps = 1e-6) on a
+  ``control.NonlinearIOSystem`` whose update function evaluates the same ``f``, point by
+  point.
+
+Timings are medians over repeats measured in this run; the ratio is baseline/trimopt.
+"cold" includes building and mapping the Jacobian Function (done once per model and
+table size), "warm" is a repeat on an already built Function. The Jacobian difference is
+``max |J_trimopt - J_control| / max |J_trimopt|`` per point (matrix-relative, because
+entries that are zero analytically are ~1e-9 in the differences), maximised over points.
+
+Run:  .venv/bin/python benchmarks/linearize_table.py [--speeds 100 --altitudes 10
+      --flaps 10] [--repeats 5] [--json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import time
+
+import numpy as np
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--speeds", type=int, default=100)
+    ap.add_argument("--altitudes", type=int, default=10)
+    ap.add_argument("--flaps", type=int, default=10)
+    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--baseline-chunks", type=int, default=5,
+                    help="the baseline is timed over this many equal chunks of the points")
+    ap.add_argument("--json", action="store_true")
+    args = ap.parse_args(argv)
+
+    import control
+
+    from trimopt import load_model
+    from trimopt.linearize import _CACHE, _MAP_CACHE, linearize_table
+    from trimopt.sweep import trim_table
+
+    model = load_model("aerosonde")
+    t0 = time.perf_counter()
+    table = trim_table(model, speed=np.linspace(18.0, 48.0, args.speeds),
+                       altitude=np.linspace(0.0, 3000.0, args.altitudes),
+                       flap=np.radians(np.linspace(-10.0, 10.0, args.flaps)), mass=11.0)
+    t_trim = time.perf_counter() - t0
+    ok = np.flatnonzero(table.ok)
+    states = list(model.states)
+
+    # -- trimopt: cold (fresh Function) then warm repeats ----------------------------------
+    cold = []
+    for _ in range(args.repeats):
+        _CACHE.clear()
+        _MAP_CACHE.clear()
+        t0 = time.perf_counter()
+        batch = linearize_table(model, table, states=states)
+        cold.append(time.perf_counter() - t0)
+    warm = []
+    for _ in range(args.repeats):
+        t0 = time.perf_counter()
+        batch = linearize_table(model, table, states=states)
+        warm.append(time.perf_counter() - t0)
+
+    # -- baseline: control.linearize on a NonlinearIOSystem of the same f ------------------
+    f = model.f
+
+    def updfcn(t, x, u, params):
+        return np.array(f(x, u, params["p"])).ravel()
+
+    sys = control.NonlinearIOSystem(updfcn, None, inputs=model.nu, outputs=model.nx,
+                                    states=model.nx, params={"p": table.p[ok[0]]},
+                                    name="aerosonde")
+    chunks = np.array_split(ok, args.baseline_chunks)
+    per_point, worst_rel, worst_entry = [], 0.0, 0.0
+    for chunk in chunks:
+        t0 = time.perf_counter()
+        mats = [control.linearize(sys, table.x[i], table.u[i], params={"p": table.p[i]})
+                for i in chunk]
+        per_point.append((time.perf_counter() - t0) / len(chunk))
+        for i, lin in zip(chunk, mats):
+            J = np.hstack([batch.A[i], batch.B[i]])
+            Jc = np.hstack([np.asarray(lin.A), np.asarray(lin.B)])
+            scale = np.max(np.abs(J))
+            worst_rel = max(worst_rel, float(np.max(np.abs(J - Jc)) / scale))
+            big = np.abs(J) > 1e-3 * scale
+            worst_entry = max(worst_entry,
+                              float(np.max(np.abs(J - Jc)[big] / np.abs(J[big]))))
+    t_base = statistics.median(per_point) * len(ok)
+    t_cold, t_warm = statistics.median(cold), statistics.median(warm)
+    out = {
+        "points": int(table.n), "trimmed_points": int(len(ok)),
+        "trim_table_s": t_trim,
+        "trimopt_batch_cold_s": t_cold, "trimopt_batch_warm_s": t_warm,
+        "control_linearize_s": t_base,
+        "control_linearize_per_point_us": statistics.median(per_point) * 1e6,
+        "speed_ratio_cold": t_base / t_cold, "speed_ratio_warm": t_base / t_warm,
+        "max_matrix_relative_difference": worst_rel,
+        "max_entry_relative_difference": worst_entry,
+        "repeats": args.repeats,
+    }
+    if args.json:
+        print(json.dumps(out, indent=2))
+        return 0
+    print(f"trim table: {out['points']} points ({out['trimmed_points']} trimmed) in "
+          f"{t_trim:.2f} s")
+    print(f"trimopt linearize_table: cold {t_cold * 1e3:.1f} ms, warm {t_warm * 1e3:.1f} ms "
+          f"(median of {args.repeats})")
+    print(f"control.linearize: {out['control_linearize_per_point_us']:.0f} us per point, "
+          f"{t_base:.2f} s for the table (median over {args.baseline_chunks} chunks)")
+    print(f"speed ratio: {out['speed_ratio_cold']:.0f}x cold, {out['speed_ratio_warm']:.0f}x "
+          "warm")
+    print(f"largest relative Jacobian difference: {worst_rel:.2e} of the matrix, "
+          f"{worst_entry:.2e} of an entry above 1e-3 of the matrix")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
