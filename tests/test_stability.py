@@ -1,0 +1,36 @@
+import math
+
+import numpy as np
+import pytest
+
+from trimopt import InputError
+from trimopt.stability import static_stability
+from trimopt.trim import trim
+
+DEG = math.pi / 180
+
+
+def test_static_curve_crosses_zero_at_the_trim_alpha(aerosonde):
+    """At the reference flap the held elevator and thrust are the trim's, and at trim
+    q = alpha_dot = 0, so Cm_cg = 0 exactly at the trimmed alpha."""
+    st = static_stability(aerosonde, 30.0, 200.0, mass=11.0, flaps=[0.0, 5 * DEG])
+    r = trim(aerosonde, 30.0, 200.0, mass=11.0)
+    assert st.alpha_trim[0] == pytest.approx(r.states["alpha"], abs=1e-12)
+    assert np.all(st.Cm_alpha < 0)  # statically stable, as the thesis finds (Sec. 3.1)
+    # AeroSim's Cmdf > 0: a trailing-edge-down flap trims at a larger alpha
+    assert st.alpha_trim[1] > st.alpha_trim[0]
+
+
+def test_slope_against_finite_differences_of_the_curve(aerosonde):
+    alpha = np.linspace(-0.05, 0.15, 401)
+    st = static_stability(aerosonde, 25.0, 0.0, flaps=[0.0], alpha=alpha)
+    i = int(np.argmin(np.abs(alpha - st.alpha_trim[0])))
+    fd = (st.Cm_cg[0, i + 1] - st.Cm_cg[0, i - 1]) / (alpha[i + 1] - alpha[i - 1])
+    # central difference with h = 5e-4 rad on a curve with |d3Cm/dalpha3| < 10: error < 1e-6
+    assert st.Cm_alpha[0] == pytest.approx(fd, abs=1e-3 * abs(fd))
+    assert st.static_margin[0] > 0
+
+
+def test_needs_thrust_input(aerosonde_engine):
+    with pytest.raises(InputError, match="propulsion='thrust'"):
+        static_stability(aerosonde_engine, 30.0)
