@@ -14,12 +14,12 @@ holds when the two modes lie close together or the short period is overdamped. E
 component is made comparable: speeds are divided by the trim speed (``dV/V0``), angles
 are kept in rad, rates are divided by ``|lambda|`` (a rate ``q`` of a mode with root
 ``lambda`` corresponds to an attitude ``q/|lambda|``), heights and distances by
-``V0/|lambda|`` (with ``|lambda|`` floored at 1 % of the fastest root, for neutral roots),
-the engine's shaft speed by its trim value. The short period is the mode (complex pair, or two real roots) whose
-scaled eigenvector is most angle-of-attack (``alpha`` or ``w``) dominated; the phugoid is
-the remaining mode most dominated by speed and attitude together (both roots, with speed
-taking part). Other real roots get descriptive names from
-their dominant component (``height``, ``shaft_speed``, ``speed_subsidence`` ...).
+``V0/|lambda|`` (``|lambda|`` floored at 1 % of the fastest root, for neutral roots),
+the engine's shaft speed by its trim value. The short period is the mode (complex pair,
+or two real roots) whose scaled eigenvector is most angle-of-attack (``alpha`` or ``w``)
+dominated; the phugoid is the remaining mode most dominated by speed and attitude
+together (both roots, with speed taking part). Other real roots get descriptive names
+from their dominant component (``height``, ``shaft_speed``, ``speed_subsidence`` ...).
 """
 
 from __future__ import annotations
