@@ -43,12 +43,37 @@ def condition_from_args(args):
     return model, kw
 
 
+def engine_equivalent(args, kw: dict) -> dict:
+    """With thrust as the input, the AeroSim engine's operating point that gives the same
+    thrust: the same condition trimmed with ``propulsion = "engine"`` (same equations, so
+    the same alpha and elevator). Empty when the model file has no engine data."""
+    from ..catalog import load_model_data
+    from ..trim import trim
+
+    data = load_model_data(args.model, propulsion="thrust")
+    if not (data.has("engine") and data.has("propeller")):
+        return {"throttle": None, "throttle_note": "the model file has no engine data"}
+    eng = load_model(args.model, propulsion="engine")
+    kw = dict(kw)
+    r = trim(eng, kw.pop("speed"), kw.pop("altitude"), raise_on_failure=False, **kw)
+    note = ("throttle of the AeroSim engine giving this thrust"
+            + ("" if r.ok else f" ({r.status}: {r.message})"))
+    ok = r.residual < 1e-9
+    return {"throttle": r.inputs["throttle"] if ok else None,
+            "engine_rpm": r.outputs["rpm"] if ok else None,
+            "fuel_flow_kg_s": r.outputs["fuel_flow"] if ok else None,
+            "throttle_note": note}
+
+
 def run(args) -> int:
     from ..trim import trim
 
     model, kw = condition_from_args(args)
-    res = trim(model, kw.pop("speed"), kw.pop("altitude"), **kw)
+    res = trim(model, kw["speed"], kw["altitude"],
+               **{k: v for k, v in kw.items() if k not in ("speed", "altitude")})
     d = res.to_dict()
+    if "throttle" not in d:
+        d.update(engine_equivalent(args, kw))
     if args.json:
         print(dump_json(d))
         return 0
@@ -58,12 +83,13 @@ def run(args) -> int:
     rows = [("alpha", "alpha_deg", "deg"), ("theta", "theta_deg", "deg"),
             ("elevator", "elevator_deg", "deg"), ("flap", "flap_deg", "deg")]
     rows += [("thrust", "thrust_N", "N")]
-    if "throttle" in d:
-        rows += [("throttle", "throttle", "-"), ("engine speed", "omega_rad_s", "rad/s"),
-                 ("fuel flow", "fuel_flow_kg_s", "kg/s")]
+    if d.get("throttle") is not None:
+        rows += [("throttle", "throttle", "-"), ("fuel flow", "fuel_flow_kg_s", "kg/s")]
     rows += [("CL", "CL", "-"), ("CD", "CD", "-"), ("L/D", "L_D", "-"),
              ("drag", "drag_N", "N"), ("load factor", "load_factor", "-")]
     for label, key, unit in rows:
-        if key in d:
+        if d.get(key) is not None:
             print(f"  {label:<13} {d[key]:>12.6g} {unit}")
+    if "throttle_note" in d:
+        print(f"  (throttle: {d['throttle_note']})")
     return 0
