@@ -58,7 +58,7 @@ INPUTS = ("elevator", "flap", "thrust")
 
 # why each term of the printed script differs from the exact Jacobian (docs table)
 DIFFERENCES = {
-    "Xu": "none for thrust held constant (T does not vary with u); equal",
+    "Xu": "drag of the alpha-dot lift (Xwdot Zu), omitted in App. B",
     "Xw": "thesis uses 2 CL CLa/(pi e AR); the polar is about CLmind: 2 (CL - CLmind) CLa/"
           "(pi e AR)",
     "Xq": "induced drag of the CLq q-hat and CLalphadot lift (omitted in App. B)",
@@ -73,8 +73,9 @@ DIFFERENCES = {
     "X_elevator": "induced drag of the elevator's lift 2 (CL - CLmind) CLde/(pi e AR)",
     "Z_elevator": "1/(1 - Zwdot)",
     "M_elevator": "Mwdot Z_elevator and the CG transfer of the elevator's lift",
-    "X_flap": "at zero flap the |flap| drag has a kink: the exact (symmetric) derivative "
-              "has no CDdf term, App. B takes the one-sided -CDdf Q S/m",
+    "X_flap": "induced drag of the flap's lift 2 (CL - CLmind) CLdf/(pi e AR); at zero flap "
+              "the CDdf |flap| drag has a kink, and both sides here use the one-sided "
+              "(positive-step) derivative -CDdf Q S/m (the symmetric exact Jacobian has none)",
     "Z_flap": "1/(1 - Zwdot)",
     "M_flap": "Mwdot Z_flap and the CG transfer of the flap's lift (0.74 x 1.7 cm vs "
               "Cmdf c: comparable)",

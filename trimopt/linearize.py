@@ -26,7 +26,7 @@ With the piston-engine model the shaft speed ``omega`` is by default *residualis
 shaft speed, so dropping ``omega`` would make throttle act on nothing. The shaft mode of
 the Aerosonde engine lies near -4 1/s, ten times faster than the phugoid and three times
 slower than the short period; residualising it preserves the steady-state gains exactly
-and moves the phugoid damping by about 5 % (keep ``omega`` among the states for the full
+and moves the phugoid damping by about 7 % (keep ``omega`` among the states for the full
 fifth-order model). Residualising state set R from K::
 
     A_red = A_KK - A_KR A_RR^-1 A_RK,   B_red = B_K - A_KR A_RR^-1 B_R
