@@ -60,6 +60,11 @@ __all__ = [
     "periodic_response",
     "frequency_response",
     "prandtl_glauert_factor",
+    "paper_motion",
+    "loads_case",
+    "PhaseScan",
+    "phase_scan",
+    "run_problem",
 ]
 
 INPUTS = ("U", "U_dot", "h_dot", "h_ddot", "alpha", "alpha_dot", "alpha_ddot",
@@ -712,3 +717,170 @@ def periodic_response(model: UnsteadyAirfoil, motion: HarmonicMotion, t, *, pg: 
     meta = {"method": "frequency domain", "approximation": approximation, "pg_factor": pg,
             "seconds": _time.perf_counter() - t0}
     return LoadsResult(t, alpha, delta, {n: Y[i] for i, n in enumerate(OUTPUTS)}, meta)
+
+
+# ----------------------------------------------------------------------------------------
+# the paper's study: harmonic pitch and flap motion at different frequencies
+# ----------------------------------------------------------------------------------------
+
+
+def _count(value, name: str, minimum: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
+        raise InputError(f"{name} = {value!r}: must be an integer >= {minimum}")
+    return int(value)
+
+
+def _model_for(model, approximation: str) -> UnsteadyAirfoil:
+    if isinstance(model, UnsteadyAirfoil):
+        if model.approximation != approximation:
+            return build_unsteady_model(model.data, approximation)
+        return model
+    if isinstance(model, AirfoilFlapData):
+        return build_unsteady_model(model, approximation)
+    from ..catalog import load_model
+
+    m = load_model(model, approximation=approximation)
+    if not isinstance(m, UnsteadyAirfoil):
+        raise InputError(f"model {model!r} is not an airfoil_flap model")
+    return m
+
+
+def paper_motion(data: AirfoilFlapData, *, mach: float, alpha0_deg: float, dalpha_deg: float,
+                 f_alpha: float, delta0_deg: float, ddelta_deg: float, f_delta: float,
+                 phase_deg: float) -> HarmonicMotion:
+    """The motion of paper Eq. 32 with the airfoil phase 0 and the flap phase equal to the
+    phase shift phi of Eq. 31, at ``U = M a`` (Mach number checked)."""
+    check_mach(mach)
+    r = math.radians
+    return HarmonicMotion(U=mach * data.speed_of_sound, alpha0=r(alpha0_deg),
+                          dalpha=r(dalpha_deg), f_alpha=f_alpha, delta0=r(delta0_deg),
+                          ddelta=r(ddelta_deg), f_delta=f_delta, phase_delta=r(phase_deg))
+
+
+def loads_case(model="naca0012_flap", *, mach: float, alpha0_deg: float, dalpha_deg: float,
+               f_alpha: float, delta0_deg: float, ddelta_deg: float, f_delta: float,
+               phase_deg: float, periods: int = 6, samples_per_period: int = 72,
+               approximation: str = "table1", prandtl_glauert: bool = False) -> LoadsResult:
+    """Loads over the last pitch period of the paper's harmonic pitch-and-flap motion.
+
+    The state-space approximations are simulated in time from rest-equilibrium for
+    ``periods`` pitch periods; ``"exact"`` uses the periodic response from the frequency
+    domain. Returns ``samples_per_period + 1`` samples of the last period (the loop closes).
+
+    Raises
+    ------
+    InputError
+        For a Mach number outside ``0 < M <= 0.7``, non-positive frequencies, fewer than one
+        period or two samples per period.
+    """
+    periods = _count(periods, "periods", 1)
+    samples_per_period = _count(samples_per_period, "samples per period", 2)
+    if approximation not in ("table1", "jones", "exact"):
+        raise InputError(f"approximation {approximation!r}: choose table1, jones or exact")
+    m = _model_for(model, approximation)
+    motion = paper_motion(m.data, mach=mach, alpha0_deg=alpha0_deg, dalpha_deg=dalpha_deg,
+                          f_alpha=f_alpha, delta0_deg=delta0_deg, ddelta_deg=ddelta_deg,
+                          f_delta=f_delta, phase_deg=phase_deg)
+    pg = prandtl_glauert_factor(mach) if prandtl_glauert else 1.0
+    T = motion.period
+    n = periods * samples_per_period
+    t = np.linspace(0.0, periods * T, n + 1)
+    if approximation == "exact":
+        res = periodic_response(m, motion, t[-samples_per_period - 1:], pg=pg)
+    else:
+        res = simulate(m, motion, t, pg=pg).last_period(T)
+        res.t = res.t - res.t[0]
+    res.meta.update({
+        "model": m.data.name, "mach": mach, "U_m_s": motion.U, "prandtl_glauert": prandtl_glauert,
+        "k_alpha": 2 * math.pi * f_alpha * m.data.b / motion.U,
+        "k_delta": 2 * math.pi * f_delta * m.data.b / motion.U,
+        "alpha0_deg": alpha0_deg, "dalpha_deg": dalpha_deg, "f_alpha_Hz": f_alpha,
+        "delta0_deg": delta0_deg, "ddelta_deg": ddelta_deg, "f_delta_Hz": f_delta,
+        "phase_deg": phase_deg, "periods": periods, "samples_per_period": samples_per_period,
+    })
+    if approximation == "exact":
+        res.t = res.t - res.t[0]
+    return res
+
+
+@dataclass
+class PhaseScan:
+    """Extremes of the loads over one pitch period against the phase shift phi.
+
+    Attributes
+    ----------
+    phase_deg : numpy.ndarray
+        Phase shifts, deg.
+    CL_max, CL_min, CM_max, CM_min : numpy.ndarray
+        Extremes of CL and CM about the quarter chord over the period.
+    meta : dict
+        Conditions.
+    """
+
+    phase_deg: np.ndarray
+    CL_max: np.ndarray
+    CL_min: np.ndarray
+    CM_max: np.ndarray
+    CM_min: np.ndarray
+    meta: dict = field(default_factory=dict)
+
+    def to_csv(self) -> str:
+        """CSV with columns ``phase_deg, CL_max, CL_min, CM_c4_max, CM_c4_min``."""
+        lines = ["phase_deg,CL_max,CL_min,CM_c4_max,CM_c4_min"]
+        for row in zip(self.phase_deg, self.CL_max, self.CL_min, self.CM_max, self.CM_min):
+            lines.append(",".join(f"{v:.8g}" for v in row))
+        return "\n".join(lines) + "\n"
+
+
+def phase_scan(model="naca0012_flap", *, phases_deg, mach: float, alpha0_deg: float,
+               dalpha_deg: float, f_alpha: float, delta0_deg: float, ddelta_deg: float,
+               f_delta: float, approximation: str = "table1", prandtl_glauert: bool = False,
+               samples_per_period: int = 720) -> PhaseScan:
+    """CL max and min (and CM) over the phase shift, from the periodic (after-transient)
+    response in the frequency domain; the frequency responses are computed once."""
+    samples_per_period = _count(samples_per_period, "samples per period", 2)
+    m = _model_for(model, approximation)
+    phases = np.asarray(list(phases_deg), float)
+    if phases.size == 0 or not np.all(np.isfinite(phases)):
+        raise InputError("phase shifts must be a non-empty list of finite numbers (deg)")
+    base = paper_motion(m.data, mach=mach, alpha0_deg=alpha0_deg, dalpha_deg=dalpha_deg,
+                        f_alpha=f_alpha, delta0_deg=delta0_deg, ddelta_deg=ddelta_deg,
+                        f_delta=f_delta, phase_deg=0.0)
+    pg = prandtl_glauert_factor(mach) if prandtl_glauert else 1.0
+    t = np.linspace(0, base.period, samples_per_period + 1)
+    cache = {}
+    out = np.zeros((4, phases.size))
+    for j, ph in enumerate(phases):
+        motion = HarmonicMotion(**{**base.__dict__, "phase_delta": math.radians(ph)})
+        Y = np.zeros((len(OUTPUTS), len(t)))
+        for omega, X in motion.components():
+            if omega not in cache:
+                cache[omega] = frequency_response(m, omega, motion.U, pg=pg)
+            Y += np.real(np.outer(cache[omega] @ X, np.exp(1j * omega * t)))
+        cl, cm = Y[OUTPUTS.index("CL")], Y[OUTPUTS.index("CM_c4")]
+        out[:, j] = cl.max(), cl.min(), cm.max(), cm.min()
+    meta = {"model": m.data.name, "mach": mach, "approximation": m.approximation,
+            "alpha0_deg": alpha0_deg, "dalpha_deg": dalpha_deg, "delta0_deg": delta0_deg,
+            "ddelta_deg": ddelta_deg, "f_alpha_Hz": f_alpha, "f_delta_Hz": f_delta,
+            "prandtl_glauert": prandtl_glauert}
+    return PhaseScan(phases, *out, meta=meta)
+
+
+def run_problem(problem) -> tuple[list[LoadsResult], PhaseScan | None]:
+    """Run an unsteady-load problem (:class:`trimopt.aero.airfoil.LoadsProblem`): one loop
+    per phase shift and, if the file asks for it, the phase scan."""
+    m = _model_for(problem.model, problem.approximation)
+    common = dict(mach=problem.mach, alpha0_deg=problem.alpha0_deg,
+                  dalpha_deg=problem.dalpha_deg, f_alpha=problem.f_alpha,
+                  delta0_deg=problem.delta0_deg, ddelta_deg=problem.ddelta_deg,
+                  f_delta=problem.f_delta, approximation=problem.approximation,
+                  prandtl_glauert=problem.prandtl_glauert)
+    loops = [loads_case(m, phase_deg=ph, periods=problem.periods,
+                        samples_per_period=problem.samples_per_period, **common)
+             for ph in problem.phases_deg]
+    scan = None
+    if problem.scan_phase_deg is not None:
+        a, b, s = problem.scan_phase_deg
+        phases = a + s * np.arange(int(math.floor((b - a) / s + 1e-9)) + 1)
+        scan = phase_scan(m, phases_deg=phases, **common)
+    return loops, scan
