@@ -201,3 +201,28 @@ def test_not_converged_point_is_refused(aerosonde):
 def test_batch_shape_errors(aerosonde):
     with pytest.raises(InputError):
         linearize_batch(aerosonde, np.zeros((3, 5)), np.zeros((3, 3)), np.zeros((3, 1)))
+
+
+def test_engine_model_jacobian_matches_central_differences():
+    """The propeller and engine tables are smooth interpolants, so the same FD bound holds
+    with the shaft speed as a state (engine limits leave some points untrimmed)."""
+    m = load_model("aerosonde", propulsion="engine")
+    tab = trim_table(m, speed=np.linspace(20, 40, 5), altitude=[0.0, 1000.0], mass=11.0)
+    assert tab.ok.sum() >= 4
+    batch = linearize_table(m, tab, states="V,alpha,q,theta,omega")
+    for i in np.flatnonzero(tab.ok):
+        chk = batch.point(i).finite_difference_check()
+        assert chk.ok, (i, chk.max_ratio)
+
+
+def test_select_is_a_sub_model(aerosonde, thesis_point):
+    full = linearize(aerosonde, thesis_point, states="V,alpha,q,theta,h",
+                     outputs="V,alpha,CL")
+    sub = full.select(states="alpha,q", inputs="elevator", outputs="CL")
+    direct = linearize(aerosonde, thesis_point, states="alpha,q", inputs="elevator",
+                       outputs="CL")
+    np.testing.assert_allclose(sub.A, direct.A, rtol=1e-14)
+    np.testing.assert_allclose(sub.B, direct.B, rtol=1e-14)
+    np.testing.assert_allclose(sub.C, direct.C, rtol=1e-14)
+    with pytest.raises(InputError, match="'theta' is not in this linearisation"):
+        sub.select(states="theta")
