@@ -62,6 +62,7 @@ __all__ = [
     "default_states",
     "coordinate_names",
     "coordinate_nominal",
+    "output_names",
 ]
 
 AXES = ("wind", "body", "stability")
@@ -93,6 +94,13 @@ def default_states(model: Model, axes: str = "wind") -> tuple[str, ...]:
     """``(V, alpha, q, theta)`` or ``(u, w, q, theta)``: the states of the longitudinal modes."""
     _check_axes(axes)
     return ("V", "alpha", "q", "theta") if axes == "wind" else ("u", "w", "q", "theta")
+
+
+def output_names(model: Model, axes: str = "wind") -> tuple[str, ...]:
+    """Every name usable as an output (or sensor): the model states, ``u, w`` (body or
+    stability axes) and the model outputs."""
+    _check_axes(axes)
+    return _jacobian_function(model, axes)[1]
 
 
 def _check_axes(axes: str) -> None:

@@ -145,12 +145,12 @@ def analyse(model, point, *, states=None, inputs=None, outputs=None, sensors=Non
     """Linearise and analyse one trim point; the JSON-ready result of the command."""
     from ..controllability import controllability, observability, resolve_sensors
     from ..handling import handling_qualities, n_alpha_from
-    from ..linearize import _jacobian_function, linearize
+    from ..linearize import linearize, output_names
     from ..modes import modal_analysis
 
     lin = linearize(model, point, states=states, inputs=inputs, outputs=outputs, axes=axes)
     # the analysis model also outputs what the sensors and n/alpha need
-    _, available = _jacobian_function(model, axes)  # every output that exists
+    available = output_names(model, axes)
     label, sens = resolve_sensors(sensors, available)
     outs = list(lin.states) + [s for s in (*sens, "load_factor") if s not in lin.states]
     an = linearize(model, point, states=list(lin.states), inputs=inputs, axes=axes,
@@ -239,7 +239,8 @@ def _print_text(model, res, d) -> None:
                  f"{ct['rank']}/{ct['n']}, singular values "
                  + ", ".join(f"{s:.3g}" for s in ct["singular_values"]) + ")")
     for mode, cos in ct["pbh"].items():
-        lines.append(f"  PBH {mode:<18} " + "  ".join(f"{k} {v:.3g}" for k, v in cos.items())
+        lines.append(f"  modal input gain {mode:<16} "
+                     + "  ".join(f"{k} {v:.3g}" for k, v in cos.items())
                      + f"  (weakest: {ct['weakest_input'][mode]})")
     ob = d["observability"]
     lines.append(f"observability from {ob['sensor_set']} ({', '.join(ob['sensors'])}): "
@@ -247,5 +248,6 @@ def _print_text(model, res, d) -> None:
                  "singular values " + ", ".join(f"{s:.3g}" for s in ob["singular_values"])
                  + ")")
     for mode, cos in ob["pbh"].items():
-        lines.append(f"  PBH {mode:<18} " + "  ".join(f"{k} {v:.3g}" for k, v in cos.items()))
+        lines.append(f"  modal output gain {mode:<15} "
+                     + "  ".join(f"{k} {v:.3g}" for k, v in cos.items()))
     print("\n".join(lines))
