@@ -38,14 +38,16 @@ def test_thesis_condition_controllable_and_observable(aerosonde, point):
 
 
 def test_modal_gains_rank_the_inputs(aerosonde, point):
-    """The elevator is the strongest short-period input (it is a pitch-moment control);
-    for the phugoid the three inputs are within a factor of 1.5 and the flap is the
-    weakest: its lift change is largely absorbed by alpha through the short period."""
+    """Per 0.05 rad of deflection the elevator (a pitch-moment control) drives both modes
+    hardest; the flap drives the short period at 1/6 and the phugoid at about half of the
+    elevator's rate (its direct lift is largely absorbed by alpha through the short
+    period); 1.5 N of thrust is the weakest."""
     c = controllability(linearize(aerosonde, point))
     sp, ph = c.pbh["short_period"], c.pbh["phugoid"]
-    assert sp["elevator"] == max(sp.values())
-    assert c.weakest["phugoid"] == "flap"
-    assert max(ph.values()) / min(ph.values()) < 1.5
+    assert sp["elevator"] == max(sp.values()) and ph["elevator"] == max(ph.values())
+    assert 0.1 < sp["flap"] / sp["elevator"] < 0.3
+    assert 0.3 < ph["flap"] / ph["elevator"] < 0.7
+    assert c.weakest == {"short_period": "thrust", "phugoid": "thrust"}
     # the modal gain is |W B| with W = V^-1, V unit columns: check against that directly
     lin = linearize(aerosonde, point)
     from trimopt.controllability import _scaled_system

@@ -8,9 +8,9 @@ Postlethwaite Sec. 1.4)::
     x = Dx xs,  u = Du us,  y = Dy ys,  t = ts / w0
     As = Dx^-1 A Dx / w0,   Bs = Dx^-1 B Du / w0,   Cs = Dy^-1 C Dx
 
-with ``Dx, Du, Dy`` the typical magnitudes of the model (``Model.nominal``: 30 m/s,
-0.05 rad, 0.1 rad/s, ... ; elevator 0.05 rad, flap 0.1 rad, thrust 15 N) and ``w0`` the
-spectral radius of ``A`` (time in units of the fastest mode). Rank is counted with the
+with ``Dx, Du, Dy`` typical perturbations (:data:`PERTURBATION`: 1.5 m/s, 0.05 rad,
+0.1 rad/s, ...; elevator and flap 0.05 rad, thrust 1.5 N) and ``w0`` the spectral radius
+of ``A`` (time in units of the fastest mode). Rank is counted with the
 tolerance ``max(size) eps sigma_max``; the singular values themselves are reported.
 
 The Popov-Belevitch-Hautus test per mode: mode ``lambda`` is controllable from input j
@@ -31,10 +31,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .errors import InputError
-from .linearize import coordinate_nominal
 from .modes import modal_analysis
 
-__all__ = ["SENSOR_SETS", "ControllabilityReport", "ObservabilityReport",
+__all__ = ["SENSOR_SETS", "PERTURBATION", "ControllabilityReport", "ObservabilityReport",
            "controllability", "observability", "resolve_sensors", "scaling"]
 
 EPS = np.finfo(float).eps
@@ -53,17 +52,29 @@ SENSOR_SETS = {
 }
 
 
+# typical *perturbations* (not values): the scaled system compares a 1.5 m/s speed change
+# (0.05 rad of alpha at 30 m/s) with 0.05 rad of alpha or theta, 0.1 rad/s of q, ...
+PERTURBATION = {"V": 1.5, "u": 1.5, "w": 1.5, "alpha": 0.05, "theta": 0.05, "q": 0.1,
+                "gamma": 0.05, "h": 10.0, "x": 10.0, "omega": 30.0, "m_fuel": 0.1,
+                "elevator": 0.05, "flap": 0.05, "thrust": 1.5, "throttle": 0.05,
+                "load_factor": 0.1}
+
+
 def scaling(lin, which: str) -> np.ndarray:
-    """Typical magnitudes of a linearisation's states, inputs or outputs."""
-    src = lin.source
+    """Typical perturbations of a linearisation's states, inputs or outputs.
+
+    :data:`PERTURBATION` where named (both surfaces at 0.05 rad, so flap and elevator are
+    compared per unit deflection; thrust 1.5 N, about 10 % of the trim thrust); other
+    outputs 5 % of their value at the point (1 where that is zero).
+    """
     names = {"states": lin.states, "inputs": lin.inputs, "outputs": lin.outputs}[which]
     out = []
     for n in names:
-        if src is not None and (n in src.nominal or n in ("u", "w")):
-            out.append(abs(coordinate_nominal(src, n)))
+        if n in PERTURBATION:
+            out.append(PERTURBATION[n])
         else:
             y0 = abs(lin.point.get(n, 0.0)) if n in lin.point else 0.0
-            out.append(y0 if y0 > 0 else 1.0)
+            out.append(0.05 * y0 if y0 > 0 else 1.0)
     return np.array(out)
 
 
