@@ -64,3 +64,12 @@ def test_as_printed_formulas_by_hand(aerosonde):
     assert d["Zq"] == pytest.approx(-a["CLq"] * c * Q * S / (2 * U0 * m), rel=1e-12)
     assert d["Z_elevator"] == pytest.approx(-a["CLde"] * Q * S / m, rel=1e-12)
     assert d["X_thrust"] == 0.0
+
+
+def test_engine_model_is_refused():
+    from trimopt.errors import InputError
+
+    m = load_model("aerosonde", propulsion="engine")
+    r = trim(m, 30.0, 200.0, mass=11.0)
+    with pytest.raises(InputError, match="propulsion = 'thrust'"):
+        thesis_model(m, r)

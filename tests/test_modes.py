@@ -138,3 +138,14 @@ def test_bad_matrix_is_refused():
         modal_analysis(np.zeros((2, 3)), ["a", "b"])
     with pytest.raises(InputError, match="NaN"):
         modal_analysis(np.full((2, 2), np.nan), ["alpha", "q"])
+
+
+def test_tracking_through_a_frequency_crossing():
+    """The short-period frequency sweeps through the phugoid's (0.5 -> 1.5 rad/s against
+    0.95): the tracked short-period branch must follow its own roots, not swap."""
+    ws = np.linspace(0.5, 1.5, 21)
+    As = np.array([_system([-0.3 + 1j * w, -0.3 - 1j * w], [-0.05 + 0.95j, -0.05 - 0.95j])
+                   for w in ws])
+    tr = track_modes(As, STATES, ws)
+    np.testing.assert_allclose(tr.wn["short_period"], np.hypot(0.3, ws), rtol=1e-9)
+    np.testing.assert_allclose(tr.wn["phugoid"], np.hypot(0.05, 0.95), rtol=1e-9)

@@ -48,6 +48,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .errors import InputError
 from .model import Model
 
 __all__ = ["StabilityDerivatives", "thesis_model", "completed_model", "compare_with_exact",
@@ -115,6 +116,10 @@ class StabilityDerivatives:
 
 
 def _reference(model: Model, point) -> dict:
+    if "thrust" not in model.inputs:
+        raise InputError(f"the App. B derivative model needs thrust as an input "
+                         f"(propulsion = 'thrust'); model {model.name!r} has inputs "
+                         + ", ".join(model.inputs))
     s = model.data.sections
     a, geo, ms = s["aero"], s["geometry"], s["mass"]
     st, inp, out = point.states, point.inputs, point.outputs
