@@ -9,8 +9,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
 __all__ = ["Params", "params_from_data", "rates", "trim_residual", "isa_rho"]
 
 

@@ -64,7 +64,7 @@ def main() -> int:
     z0 = problem.guess(c)
     order = [problem.unknowns.index(n) for n in ("alpha", "elevator", "thrust")]
     base_times, diffs, fails = [], [], 0
-    for rep in range(max(1, args.repeats // 2)):
+    for _ in range(max(1, args.repeats // 2)):
         t0 = time.perf_counter()
         sols = []
         for k, i in enumerate(pick):

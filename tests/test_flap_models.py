@@ -5,7 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from trimopt.aero import drag, thin_airfoil as ta
+from trimopt.aero import drag
+from trimopt.aero import thin_airfoil as ta
 from trimopt.aero.coefficients import flap_derivatives
 
 

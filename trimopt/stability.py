@@ -75,7 +75,7 @@ class StaticStability:
 
 
 def static_stability(model: Model, speed: float, altitude: float = 0.0, *,
-                     mass: float | None = None, flaps=(0.0, np.radians(5.0)),
+                     mass: float | None = None, flaps=(0.0, 5 * np.pi / 180),
                      alpha=None, reference_flap: float = 0.0) -> StaticStability:
     """Cm_cg against alpha at fixed elevator for several flaps (thesis Fig. 3.1).
 

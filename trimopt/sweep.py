@@ -17,7 +17,6 @@ import math
 from dataclasses import dataclass, field
 from functools import lru_cache
 from itertools import product
-from typing import Mapping
 
 import numpy as np
 

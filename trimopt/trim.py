@@ -26,7 +26,7 @@ from typing import Mapping, Sequence
 import casadi as ca
 import numpy as np
 
-from .errors import InputError, SolverError, TrimError
+from .errors import InputError, TrimError
 from .model import Model
 
 __all__ = ["TrimProblem", "TrimResult", "trim", "solve_newton_batch", "CONDITIONS"]
@@ -307,27 +307,40 @@ class TrimProblem:
 
     def _engine_guess(self, V, h, T_req):
         """Shaft speed giving the required thrust, then the throttle balancing the power,
-        each picked on a grid (Newton from a lift-balance guess alone can leave the tables)."""
+        each picked on a grid for all points at once (Newton from a lift-balance guess
+        alone can leave the engine tables)."""
         from .atmosphere import isa
         from .propulsion import piston_engine, propeller, propulsion_tables
 
         s = self.model.data.sections
         tab = propulsion_tables(s["propeller"], s["engine"])
         lo, hi = self.model.bounds["omega"]
-        om_grid = np.linspace(lo, hi, 111)
-        th_grid = np.linspace(0.0, 1.0, 101)
-        omegas, throttles = [], []
-        for Vi, hi_, Ti in zip(np.ravel(V) * np.ones_like(h), h, T_req):
-            Tst, pst, rho, _ = (float(v) for v in isa(float(hi_)))
-            T, Pp = zip(*(propeller(tab, Vi, om, rho) for om in om_grid))
-            T = np.array([float(t) for t in T])
-            k = int(np.argmin(np.abs(T - Ti)))
-            om = om_grid[k]
-            P_need = float(Pp[k])
-            P = np.array([float(piston_engine(tab, om, th, pst, Tst)[0]) for th in th_grid])
-            omegas.append(om)
-            throttles.append(th_grid[int(np.argmin(np.abs(P - P_need)))])
-        return np.array(omegas), np.array(throttles)
+        om_grid = np.linspace(lo, hi, 23)
+        th_grid = np.linspace(0.0, 1.0, 21)
+        Vs, om, th, rho_s, p_s, T_s = (ca.SX.sym(n) for n in ("V", "om", "th", "rho", "p", "T"))
+        T_fn = ca.Function("prop", [Vs, om, rho_s], list(propeller(tab, Vs, om, rho_s)))
+        P_fn = ca.Function("eng", [om, th, p_s, T_s], [piston_engine(tab, om, th, p_s, T_s)[0]])
+        N = len(h)
+        Tst, pst, rho, _ = isa(np.asarray(h, float))
+        Vb = np.broadcast_to(np.asarray(V, float), (N,))
+        # thrust on the rpm grid for every point: (N, 23)
+        Vg, Og = np.meshgrid(Vb, om_grid, indexing="ij")
+        Rg = np.broadcast_to(rho[:, None], Vg.shape)
+        T, Pp = (np.array(v).reshape(Vg.shape, order="F") for v in
+                 T_fn.map(Vg.size)(Vg.ravel(order="F"), Og.ravel(order="F"),
+                                   Rg.ravel(order="F")))
+        k = np.argmin(np.abs(np.nan_to_num(T, nan=np.inf) - np.asarray(T_req)[:, None]), axis=1)
+        omega = om_grid[k]
+        P_need = Pp[np.arange(N), k]
+        Og2, Th2 = np.meshgrid(omega, th_grid, indexing="ij")
+        pg = np.broadcast_to(pst[:, None], Og2.shape)
+        tg = np.broadcast_to(Tst[:, None], Og2.shape)
+        P = np.array(P_fn.map(Og2.size)(Og2.ravel(order="F"), Th2.ravel(order="F"),
+                                        pg.ravel(order="F"), tg.ravel(order="F")))
+        P = P.reshape(Og2.shape, order="F")
+        j = np.argmin(np.abs(np.nan_to_num(P, nan=np.inf) - P_need[:, None]), axis=1)
+        return omega, th_grid[j]
+
 
 
 _COMPILER: list = []
