@@ -100,7 +100,7 @@ def output_names(model: Model, axes: str = "wind") -> tuple[str, ...]:
     """Every name usable as an output (or sensor): the model states, ``u, w`` (body or
     stability axes) and the model outputs."""
     _check_axes(axes)
-    return _jacobian_function(model, axes)[1]
+    return tuple(model.states) + (("u", "w") if axes != "wind" else ()) + tuple(model.outputs)
 
 
 def _check_axes(axes: str) -> None:
@@ -202,7 +202,6 @@ def _selected_function(model: Model, axes: str, ik, ir, iu, iy) -> ca.Function:
         parts[iV] = f[iV] * ca.cos(al) - V * ca.sin(al) * f[ia]
         parts[ia] = f[iV] * ca.sin(al) + V * ca.cos(al) * f[ia]
         f = ca.vertcat(*parts)
-    _, y_names = _jacobian_function(model, axes)
     y_parts = [x]
     if axes != "wind":
         iV, ia = model.index("states", "V"), model.index("states", "alpha")
@@ -243,7 +242,7 @@ def _split_names(v) -> list[str] | None:
 
 def _select(model: Model, axes: str, states, inputs, outputs, residualize):
     coords = coordinate_names(model, axes)
-    _, y_names = _jacobian_function(model, axes)
+    y_names = output_names(model, axes)
     st = _split_names(states)
     st = list(default_states(model, axes)) if st is None else st
     if not st:
@@ -744,39 +743,51 @@ def linearize_batch(model: Model, x, u, p=None, *, states=None, inputs=None, out
 
 
 _MAP_CACHE: dict = {}
+_CHUNK = 256  # points per mapped call: Function.map(n) costs O(n) to build, so map once
 
 
 def _evaluate_mapped(fn: ca.Function, N: int, args, shapes):
-    """Evaluate ``fn`` over N points in one mapped call, straight into numpy arrays.
+    """Evaluate ``fn`` over N points through one mapped Function, into numpy arrays.
 
-    ``args`` are (N, n) arrays; each output k comes back as (N, *shapes[k]). CasADi is
-    column-major, so the (n x N) input is a C-contiguous (N, n) array, and a mapped
-    (r x N c) Jacobian is, per point, an (c, r) block in C order (hence the transpose).
+    The points go in chunks of :data:`_CHUNK` through a single ``fn.map(_CHUNK)`` (the
+    last chunk padded with repeats of its first point, discarded); every call writes
+    straight into the output arrays through CasADi's buffer interface. ``args`` are
+    (N, n) arrays; output k comes back as (N, *shapes[k]). CasADi is column-major, so an
+    (n x M) input is a C-contiguous (M, n) array, and a mapped (r x M c) Jacobian is, per
+    point, a (c, r) block in C order (hence the transpose).
     """
-    key = (id(fn), N)
+    chunk = min(N, _CHUNK)
+    key = (id(fn), chunk)
     hit = _MAP_CACHE.get(key)
     if hit is None or hit[0] is not fn:
-        _MAP_CACHE.clear()  # one size at a time: tables are evaluated repeatedly
-        hit = (fn, fn.map(N) if N > 1 else fn)
+        hit = (fn, fn.map(chunk) if chunk > 1 else fn)
         _MAP_CACHE[key] = hit
     mapped = hit[1]
     buf, f_eval = mapped.buffer()
-    keep = []
-    for i, a in enumerate(args):
+    flat = []
+    for a in args:
         a = np.asarray(a, float)
-        a = np.ascontiguousarray(a.reshape(N, a.size // N if N else 0))
-        keep.append(a)
-        buf.set_arg(i, memoryview(a))
-    outs = []
-    for i, shp in enumerate(shapes):
-        r = np.empty((N, int(np.prod(shp))))
-        buf.set_res(i, memoryview(r))
-        outs.append(r)
-    f_eval()
-    res = []
-    for r, shp in zip(outs, shapes):
-        res.append(r if len(shp) == 1 else r.reshape(N, shp[1], shp[0]).transpose(0, 2, 1))
-    return res
+        flat.append(np.ascontiguousarray(a.reshape(N, a.size // N if N else 0)))
+    outs = [np.empty((N, int(np.prod(shp)))) for shp in shapes]
+    for start in range(0, N, chunk):
+        stop = min(start + chunk, N)
+        n = stop - start
+        ins = []
+        for a in flat:
+            blk = a[start:stop]
+            if n < chunk:
+                blk = np.vstack([blk, np.repeat(blk[:1], chunk - n, axis=0)])
+            ins.append(np.ascontiguousarray(blk))
+        res = [np.empty((chunk, o.shape[1])) for o in outs]
+        for i, a in enumerate(ins):
+            buf.set_arg(i, memoryview(a))
+        for i, r in enumerate(res):
+            buf.set_res(i, memoryview(r))
+        f_eval()
+        for o, r in zip(outs, res):
+            o[start:stop] = r[:n]
+    return [r if len(shp) == 1 else r.reshape(N, shp[1], shp[0]).transpose(0, 2, 1)
+            for r, shp in zip(outs, shapes)]
 
 
 def _safe_point(model: Model, x):
