@@ -230,8 +230,7 @@ class TrimProblem:
         if jit is None:
             jit = _compiler_available()
         if jit:
-            opts = {"jit": True, "compiler": "shell",
-                    "jit_options": {"flags": ["-O1"], "verbose": False}}
+            opts = jit_options("trimopt_trim_batch")
         fn = ca.Function("trim_batch", [z0, c], outs, ["z0", "c"], names, opts)
         cache[key] = fn
         return fn
@@ -344,6 +343,24 @@ class TrimProblem:
 
 
 _COMPILER: list = []
+_JIT_DIR: list = []
+
+
+def jit_options(name: str = "trimopt_jit") -> dict:
+    """CasADi Function options that JIT-compile with the system C compiler into a private
+    temporary folder (removed when the process exits), never into the working directory."""
+    if not _JIT_DIR:
+        import atexit
+        import shutil
+        import tempfile
+
+        d = tempfile.mkdtemp(prefix="trimopt-jit-")
+        atexit.register(shutil.rmtree, d, ignore_errors=True)
+        _JIT_DIR.append(d)
+    return {"jit": True, "compiler": "shell", "jit_name": name, "jit_temp_suffix": True,
+            "jit_cleanup": True,
+            "jit_options": {"flags": ["-O1"], "verbose": False, "directory": _JIT_DIR[0],
+                            "cleanup": False}}
 
 
 def _compiler_available() -> bool:
@@ -355,9 +372,7 @@ def _compiler_available() -> bool:
         if ok:
             try:
                 xs = ca.SX.sym("x")
-                f = ca.Function("jit_probe", [xs], [2 * xs],
-                                {"jit": True, "compiler": "shell",
-                                 "jit_options": {"verbose": False}})
+                f = ca.Function("jit_probe", [xs], [2 * xs], jit_options("jit_probe"))
                 ok = float(f(1.5)) == 3.0
             except Exception:  # noqa: BLE001 - any failure means: do not JIT
                 ok = False
