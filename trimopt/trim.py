@@ -358,7 +358,7 @@ def jit_options(name: str = "trimopt_jit") -> dict:
         atexit.register(shutil.rmtree, d, ignore_errors=True)
         _JIT_DIR.append(d)
     return {"jit": True, "compiler": "shell", "jit_name": name, "jit_temp_suffix": True,
-            "jit_cleanup": True,
+            "jit_cleanup": False,
             "jit_options": {"flags": ["-O1"], "verbose": False, "directory": _JIT_DIR[0],
                             "cleanup": False}}
 
