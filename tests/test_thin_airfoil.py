@@ -96,7 +96,7 @@ def test_ideal_lift_alpha_and_cruise_flap_law_are_consistent():
     tf = ta.hinge_angle(0.8)
     delta = math.radians(4.0)
     a_id = ta.alpha_ideal(delta, tf)
-    A0, An = ta.fourier_coefficients(a_id, delta, tf)
+    A0, _An = ta.fourier_coefficients(a_id, delta, tf)
     assert A0 == pytest.approx(0.0, abs=1e-15)  # leading-edge stagnation at alpha_ideal
     cl = ta.lift_coefficient(a_id, delta, tf)
     assert cl == pytest.approx(ta.cl_ideal_delta(tf) * delta, rel=1e-13)

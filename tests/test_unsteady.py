@@ -166,9 +166,10 @@ def test_flap_fourier_coefficients_against_quadrature():
     phi = math.acos(c)
     wd0, wd1 = 0.7, -1.3
     got = us.flap_fourier(wd0, wd1, c)
-    f = lambda th: wd0 + wd1 * math.cos(th)  # noqa: E731
+    f = lambda th: wd0 + wd1 * math.cos(th)
     ref = [quad(f, 0, phi)[0] / math.pi] + [
-        2 / math.pi * quad(lambda th: f(th) * math.cos(n * th), 0, phi)[0] for n in (1, 2, 3)]
+        2 / math.pi * quad(lambda th, n=n: f(th) * math.cos(n * th), 0, phi)[0]
+        for n in (1, 2, 3)]
     assert np.allclose(got, ref, rtol=1e-13, atol=1e-15)
 
 
@@ -246,8 +247,8 @@ def test_slowly_varying_speed_follows_the_first_order_lag(models):
 
 
 def test_prandtl_glauert_scales_all_coefficients():
-    kw = dict(alpha0_deg=4, dalpha_deg=6, f_alpha=5, delta0_deg=0, ddelta_deg=5.4, f_delta=10,
-              phase_deg=148, periods=2, samples_per_period=36, approximation="exact")
+    kw = {"alpha0_deg": 4, "dalpha_deg": 6, "f_alpha": 5, "delta0_deg": 0, "ddelta_deg": 5.4, "f_delta": 10,
+              "phase_deg": 148, "periods": 2, "samples_per_period": 36, "approximation": "exact"}
     a = us.loads_case(mach=0.6, **kw)
     b = us.loads_case(mach=0.6, prandtl_glauert=True, **kw)
     assert np.allclose(b["CL"], a["CL"] / math.sqrt(1 - 0.36), rtol=1e-12)
@@ -255,8 +256,8 @@ def test_prandtl_glauert_scales_all_coefficients():
 
 
 def test_loads_case_table1_vs_exact_within_the_approximation_error():
-    kw = dict(mach=0.4, alpha0_deg=4, dalpha_deg=6, f_alpha=5, delta0_deg=0, ddelta_deg=5.4,
-              f_delta=10, phase_deg=148, periods=6, samples_per_period=72)
+    kw = {"mach": 0.4, "alpha0_deg": 4, "dalpha_deg": 6, "f_alpha": 5, "delta0_deg": 0, "ddelta_deg": 5.4,
+              "f_delta": 10, "phase_deg": 148, "periods": 6, "samples_per_period": 72}
     t1 = us.loads_case(**kw)
     ex = us.loads_case(approximation="exact", **kw)
     assert len(t1.t) == 73 and t1.t[0] == 0 and t1.t[-1] == pytest.approx(0.2)
@@ -312,8 +313,8 @@ def test_bad_values_through_the_api():
         us.HarmonicMotion(U=100.0, f_alpha=-5.0)
     with pytest.raises(InputError, match="f_delta = 0.0 Hz"):
         us.HarmonicMotion(U=100.0, f_delta=0.0)
-    kw = dict(alpha0_deg=4, dalpha_deg=6, f_alpha=5, delta0_deg=0, ddelta_deg=5, f_delta=10,
-              phase_deg=0)
+    kw = {"alpha0_deg": 4, "dalpha_deg": 6, "f_alpha": 5, "delta0_deg": 0, "ddelta_deg": 5, "f_delta": 10,
+              "phase_deg": 0}
     with pytest.raises(InputError, match="periods = 0"):
         us.loads_case(mach=0.4, periods=0, **kw)
     with pytest.raises(InputError, match="samples per period = 0"):
@@ -336,7 +337,8 @@ def test_embedded_problems_read_and_bad_problem_files(tmp_path):
     p = load_loads_problem("loads_fig12_14")
     assert p.phases_deg == [148.0, 298.0, 357.0] and p.f_delta == 10.0 and p.mach == 0.4
     assert p.figures == ["Fig. 12", "Fig. 13", "Fig. 14"]
-    text = open(p.source).read()
+    with open(p.source) as fh:
+        text = fh.read()
     bad = tmp_path / "bad.toml"
     bad.write_text(text.replace("mach = 0.4", "mach = 0.8"))
     with pytest.raises(ProblemFileError, match="conditions.mach"):

@@ -21,15 +21,15 @@ from ..errors import InputError, ModelFileError, ProblemFileError
 from ..files import Param, check_keys, positive, read_toml, resolve_file, take_param, take_value
 
 __all__ = [
-    "AirfoilFlapData",
-    "read_airfoil",
-    "build_model",
-    "SCHEMA",
     "MACH_LIMIT",
-    "check_mach",
+    "SCHEMA",
+    "AirfoilFlapData",
     "LoadsProblem",
-    "read_loads_problem",
+    "build_model",
+    "check_mach",
     "load_loads_problem",
+    "read_airfoil",
+    "read_loads_problem",
 ]
 
 # Above this free-stream Mach number the incompressible theory, even with the Prandtl-Glauert

@@ -26,15 +26,15 @@ import numpy as np
 from ..errors import InputError
 
 __all__ = [
-    "theodorsen_exact",
-    "RationalApproximation",
-    "TABLE1",
-    "JONES",
     "APPROXIMATIONS",
+    "JONES",
+    "TABLE1",
+    "ApproximationError",
+    "RationalApproximation",
+    "approximation_error",
     "get_approximation",
     "lift_deficiency",
-    "ApproximationError",
-    "approximation_error",
+    "theodorsen_exact",
 ]
 
 

@@ -19,19 +19,19 @@ import math
 import casadi as ca
 
 __all__ = [
-    "hinge_angle",
-    "fourier_coefficients",
-    "lift_coefficient",
-    "cl_alpha",
-    "cl_delta",
-    "cm_c4_delta",
-    "cl_ideal_delta",
     "alpha_ideal",
-    "cruise_flap_law",
-    "moment_coefficient_c4",
     "ch_alpha",
     "ch_delta",
+    "cl_alpha",
+    "cl_delta",
+    "cl_ideal_delta",
+    "cm_c4_delta",
+    "cruise_flap_law",
+    "fourier_coefficients",
+    "hinge_angle",
     "hinge_moment_coefficient",
+    "lift_coefficient",
+    "moment_coefficient_c4",
 ]
 
 

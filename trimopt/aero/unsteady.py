@@ -31,8 +31,8 @@ from __future__ import annotations
 
 import math
 import time as _time
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Callable, Sequence
 
 import casadi as ca
 import numpy as np
@@ -44,27 +44,27 @@ from .theodorsen import get_approximation, lift_deficiency
 __all__ = [
     "INPUTS",
     "OUTPUTS",
-    "airfoil_velocity",
-    "flap_velocity",
-    "flap_fourier",
-    "circulatory_input",
-    "part_loads",
-    "flap_integrals",
-    "hinge_moment",
-    "UnsteadyAirfoil",
-    "build_unsteady_model",
-    "Motion",
     "HarmonicMotion",
     "LoadsResult",
-    "simulate",
-    "periodic_response",
-    "frequency_response",
-    "prandtl_glauert_factor",
-    "paper_motion",
-    "loads_case",
+    "Motion",
     "PhaseScan",
+    "UnsteadyAirfoil",
+    "airfoil_velocity",
+    "build_unsteady_model",
+    "circulatory_input",
+    "flap_fourier",
+    "flap_integrals",
+    "flap_velocity",
+    "frequency_response",
+    "hinge_moment",
+    "loads_case",
+    "paper_motion",
+    "part_loads",
+    "periodic_response",
     "phase_scan",
+    "prandtl_glauert_factor",
     "run_problem",
+    "simulate",
 ]
 
 INPUTS = ("U", "U_dot", "h_dot", "h_ddot", "alpha", "alpha_dot", "alpha_ddot",
@@ -567,7 +567,7 @@ class LoadsResult:
         """A JSON-ready dict: ``meta`` and the columns as lists."""
         return {"meta": self.meta, **{k: v.tolist() for k, v in self.columns().items()}}
 
-    def last_period(self, period: float) -> "LoadsResult":
+    def last_period(self, period: float) -> LoadsResult:
         """The samples in the last ``period`` seconds (both ends included)."""
         t_end = self.t[-1]
         keep = self.t >= t_end - period - 1e-9 * max(1.0, t_end)
@@ -870,17 +870,17 @@ def run_problem(problem) -> tuple[list[LoadsResult], PhaseScan | None]:
     """Run an unsteady-load problem (:class:`trimopt.aero.airfoil.LoadsProblem`): one loop
     per phase shift and, if the file asks for it, the phase scan."""
     m = _model_for(problem.model, problem.approximation)
-    common = dict(mach=problem.mach, alpha0_deg=problem.alpha0_deg,
-                  dalpha_deg=problem.dalpha_deg, f_alpha=problem.f_alpha,
-                  delta0_deg=problem.delta0_deg, ddelta_deg=problem.ddelta_deg,
-                  f_delta=problem.f_delta, approximation=problem.approximation,
-                  prandtl_glauert=problem.prandtl_glauert)
+    common = {"mach": problem.mach, "alpha0_deg": problem.alpha0_deg,
+                  "dalpha_deg": problem.dalpha_deg, "f_alpha": problem.f_alpha,
+                  "delta0_deg": problem.delta0_deg, "ddelta_deg": problem.ddelta_deg,
+                  "f_delta": problem.f_delta, "approximation": problem.approximation,
+                  "prandtl_glauert": problem.prandtl_glauert}
     loops = [loads_case(m, phase_deg=ph, periods=problem.periods,
                         samples_per_period=problem.samples_per_period, **common)
              for ph in problem.phases_deg]
     scan = None
     if problem.scan_phase_deg is not None:
         a, b, s = problem.scan_phase_deg
-        phases = a + s * np.arange(int(math.floor((b - a) / s + 1e-9)) + 1)
+        phases = a + s * np.arange(math.floor((b - a) / s + 1e-9) + 1)
         scan = phase_scan(m, phases_deg=phases, **common)
     return loops, scan

@@ -16,8 +16,14 @@ import numpy as np
 
 from . import Section
 
-__all__ = ["section", "plot_dual_loops", "plot_problem_loops", "plot_theodorsen",
-           "plot_phase_scan", "write_figures"]
+__all__ = [
+    "plot_dual_loops",
+    "plot_phase_scan",
+    "plot_problem_loops",
+    "plot_theodorsen",
+    "section",
+    "write_figures",
+]
 
 DEG = 180 / math.pi
 
@@ -207,9 +213,9 @@ def section(outdir: Path) -> Section:
     outdir = Path(outdir)
     t0 = time.perf_counter()
     res = write_figures(outdir / "figures")
-    md = ["Airfoil and flap loads from the state-space model of Krzysiak & Narkiewicz "
+    md = [("Airfoil and flap loads from the state-space model of Krzysiak & Narkiewicz "
           "Sec. III (corrected, see `docs/unsteady.md`): NACA 0012 wind-tunnel model, "
-          "chord 0.18 m, pitch axis 35 %, hinge 80 %, attached incompressible flow.", "",
+          "chord 0.18 m, pitch axis 35 %, hinge 80 %, attached incompressible flow."), "",
           "### Theodorsen's function and its approximations", "",
           "| approximation | states | worst relative error, 0.01 <= k <= 1 | at k |",
           "|---|---|---|---|"]
@@ -219,7 +225,7 @@ def section(outdir: Path) -> Section:
     md += ["", "![Theodorsen](figures/theodorsen_error.png)", ""]
     # time domain against frequency domain for the Fig. 12 case
     m = load_model("naca0012_flap")
-    prob, loops, scan, pitch_only = res["problems"]["loads_fig12_14"]
+    prob, _loops, _scan, _pitch_only = res["problems"]["loads_fig12_14"]
     mo = HarmonicMotion(U=prob.mach * m.data.speed_of_sound, alpha0=math.radians(4),
                         dalpha=math.radians(6), f_alpha=5, ddelta=math.radians(5.4),
                         f_delta=10, phase_delta=math.radians(148))
@@ -230,9 +236,9 @@ def section(outdir: Path) -> Section:
     err = max(np.max(np.abs(td[n][last] - fd[n][last])) / np.max(np.abs(fd[n][last]))
               for n in ("CL", "CM_c4", "CM_axis", "CH"))
     md += ["### Dual loops (paper Figs. 12-27)", "",
-           f"Time-domain simulation (CVODES, Table 1 states) against the frequency-domain "
+           (f"Time-domain simulation (CVODES, Table 1 states) against the frequency-domain "
            f"periodic response in the 6th period of the Fig. 12 case: largest difference "
-           f"{err:.1e} of the load range.", ""]
+           f"{err:.1e} of the largest |load|."), ""]
     for name, (p, lp, sc, po) in res["problems"].items():
         if not p.figures:
             continue
@@ -242,8 +248,8 @@ def section(outdir: Path) -> Section:
         for fig, ph, r in zip(p.figures, p.phases_deg, lp):
             md.append(f"| {fig} | {ph:g} | {r['CL'].min():.3f} | {r['CL'].max():.3f} | "
                       f"{r['CM_c4'].min():.4f} | {r['CM_c4'].max():.4f} |")
-        md += [f"| pitch only | - | {po['CL'].min():.3f} | {po['CL'].max():.3f} | "
-               f"{po['CM_c4'].min():.4f} | {po['CM_c4'].max():.4f} |", "",
+        md += [(f"| pitch only | - | {po['CL'].min():.3f} | {po['CL'].max():.3f} | "
+               f"{po['CM_c4'].min():.4f} | {po['CM_c4'].max():.4f} |"), "",
                f"![{name}](figures/{name}.png)", ""]
         write_atomic(outdir / f"{name}.csv", lp[0].to_csv())
     md += ["### CL max and min over the phase shift", ""]
@@ -253,11 +259,11 @@ def section(outdir: Path) -> Section:
                   f"{sc.phase_deg[i]:g} deg and smallest ({sc.CL_max[j]:.3f}) at phi = "
                   f"{sc.phase_deg[j]:g} deg.")
         write_atomic(outdir / f"loads_phase_scan_{lab.split()[2]}.csv", sc.to_csv())
-    md += ["", "With the phase of Eq. 32 the theory puts the largest CL max at phi = 270 deg, "
+    md += ["", ("With the phase of Eq. 32 the theory puts the largest CL max at phi = 270 deg, "
            "where the flap's maximum coincides with the pitch maximum, and the smallest at "
            "90 deg. The paper measured the largest CL max for phi of about 0-50 and 270-360 "
            "deg and the smallest for about 100-220 deg (Sec. V.C): the same alternation, "
-           "shifted by some 50 deg, with stall the theory does not model.",
+           "shifted by some 50 deg, with stall the theory does not model."),
            "", "![phase scan](figures/loads_phase_scan.png)", ""]
     md.append(f"_Computed in {time.perf_counter() - t0:.1f} s._")
     return Section("Unsteady airfoil and flap loads", "\n".join(md),
