@@ -358,3 +358,26 @@ def test_model_converts_to_a_trimopt_model():
     x = m.steady_state([100.0, 0, 0, 0, 0.05, 0, 0, 0, 0, 0])
     xdot = np.array(M.f(x, [100.0, 0, 0, 0, 0.05, 0, 0, 0, 0, 0], [1.0])).ravel()
     assert np.allclose(xdot, 0.0, atol=1e-9)  # equilibrium
+
+
+def test_duhamel_second_method_converges_to_the_state_space_response(models):
+    """The benchmark's direct Wagner-type convolution agrees with the states (second order)."""
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "benchmarks" / "unsteady_loads.py"
+    spec = importlib.util.spec_from_file_location("bench_unsteady", path)
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    m = models["naca0012_flap"]["table1"]
+    mo = us.HarmonicMotion(U=134.6, alpha0=math.radians(4), dalpha=math.radians(6), f_alpha=5,
+                           ddelta=math.radians(5.4), f_delta=10, phase_delta=math.radians(148))
+    errs = []
+    for spp in (72, 144):
+        t = np.linspace(0, 2 * mo.period, 2 * spp + 1)
+        du = bench.duhamel(m, mo, t)
+        ss = us.simulate(m, mo, t)
+        errs.append(max(np.max(np.abs(du[n] - ss[n])) / np.max(np.abs(ss[n]))
+                        for n in ("CL", "CM_axis", "CH")))
+    assert errs[1] < 1e-3
+    assert 3.0 < errs[0] / errs[1] < 5.0  # second order: halving the step quarters the error

@@ -71,6 +71,9 @@ INPUTS = ("U", "U_dot", "h_dot", "h_ddot", "alpha", "alpha_dot", "alpha_ddot",
           "delta", "delta_dot", "delta_ddot")
 OUTPUTS = ("CL", "CM_c4", "CM_axis", "CH", "CL_airfoil", "CL_flap", "CL_circulatory",
            "CM_c4_airfoil", "CM_c4_flap")
+#: a float or a CasADi expression: the pure functions below work on both
+Num = float | ca.SX | ca.MX
+
 _UNITS = {"U": "m/s", "U_dot": "m/s^2", "h_dot": "m/s", "h_ddot": "m/s^2", "alpha": "rad",
           "alpha_dot": "rad/s", "alpha_ddot": "rad/s^2", "delta": "rad", "delta_dot": "rad/s",
           "delta_ddot": "rad/s^2"}
@@ -89,7 +92,8 @@ def _sin(x):
 # ----------------------------------------------------------------------------------------
 
 
-def airfoil_velocity(U, U_dot, h_dot, h_ddot, alpha, alpha_dot, alpha_ddot, b, a):
+def airfoil_velocity(U: Num, U_dot: Num, h_dot: Num, h_ddot: Num, alpha: Num, alpha_dot: Num,
+                     alpha_ddot: Num, b: float, a: float) -> tuple[tuple, tuple]:
     """Fourier coefficients (w_0..w_3) of the airfoil's normal velocity and their rates.
 
     ``w = U alpha - h' + (x - a b) alpha'`` on the whole chord (plunge up positive), so
@@ -106,7 +110,8 @@ def airfoil_velocity(U, U_dot, h_dot, h_ddot, alpha, alpha_dot, alpha_ddot, b, a
     return (w0, w1, 0 * w0, 0 * w0), (w0d, w1d, 0 * w0, 0 * w0)
 
 
-def flap_velocity(U, U_dot, delta, delta_dot, delta_ddot, b, c):
+def flap_velocity(U: Num, U_dot: Num, delta: Num, delta_dot: Num, delta_ddot: Num, b: float,
+                  c: float) -> tuple[tuple, tuple]:
     """The flap's own normal velocity ``w_d0 + w_d1 cos(theta)`` on the flap, and rates.
 
     ``U delta + (x - c b) delta'`` behind the hinge: ``w_d0 = U delta - c b delta'``,
@@ -119,7 +124,7 @@ def flap_velocity(U, U_dot, delta, delta_dot, delta_ddot, b, c):
     return (wd0, wd1), (wd0d, wd1d)
 
 
-def flap_fourier(wd0, wd1, c):
+def flap_fourier(wd0: Num, wd1: Num, c: float) -> tuple[Num, Num, Num, Num]:
     """Whole-chord Fourier coefficients w_0..w_3 of a velocity ``wd0 + wd1 cos(theta)`` that
     acts on the flap only (0 <= theta <= phi = arccos c), corrected paper Eqs. 12-15.
 
@@ -136,12 +141,13 @@ def flap_fourier(wd0, wd1, c):
     return w0, w1, w2, w3
 
 
-def circulatory_input(U, w):
+def circulatory_input(U: Num, w: Sequence[Num]) -> Num:
     """``Q = U (w_0 + w_1/2)``: U times the normal velocity at 3/4 chord (paper Eq. 19)."""
     return U * (w[0] + w[1] / 2)
 
 
-def part_loads(U, w, w_dot, QC, b):
+def part_loads(U: Num, w: Sequence[Num], w_dot: Sequence[Num], QC: Num,
+               b: float) -> tuple[Num, Num, Num]:
     """Lift and moment about midchord, per unit density, of one velocity part.
 
     Parameters
@@ -172,12 +178,13 @@ def part_loads(U, w, w_dot, QC, b):
     return L_N + L_C, M, L_C
 
 
-def flap_integrals(c) -> dict:
+def flap_integrals(c: Num) -> dict:
     """Flap integrals of the noncirculatory potentials, for the hinge moment.
 
     ``K[i, j] = int Delta_phi[i] w_j dx`` for the unit velocity shapes u (1 on the chord),
-    x (x/b... times b: ``b cos theta``), F (1 on the flap) and R (``x - c b`` on the flap);
-    the kernel is symmetric. In units of b: ``K_uR = -T1``, ``K_xR = -(T7 + c T1)``,
+    x (``x = b cos theta`` on the chord), F (1 on the flap) and R (``x - c b`` on the flap);
+    the kernel is symmetric. Returned without the powers of b (``K_uR`` is ``-T1 b^3``,
+    ``K_xR`` is ``-(T7 + c T1) b^4``, and so on, see docs/unsteady.md): ``K_uR = -T1``, ``K_xR = -(T7 + c T1)``,
     ``K_FR = -T2/pi``, ``K_RR = -T3/pi``, ``K_uF = -T4``, ``K_xF = sin(phi)^3/3``,
     ``K_FF = -T5/pi``, with Theodorsen's T-functions (NACA Report 496, Eq. list p. 6), and
     ``T4``, ``T12`` for the circulatory part.
@@ -198,7 +205,8 @@ def flap_integrals(c) -> dict:
     }
 
 
-def hinge_moment(U, w_air, w_air_dot, w_flap, w_flap_dot, Q, QC, b, c):
+def hinge_moment(U: Num, w_air: Sequence[Num], w_air_dot: Sequence[Num], w_flap: Sequence[Num],
+                 w_flap_dot: Sequence[Num], Q: Num, QC: Num, b: float, c: float) -> Num:
     """Hinge moment per unit density (pressure on the flap about the hinge, + like delta).
 
     ``M_h = -d/dt int_flap Delta_phi (x - c b) dx + U int_flap Delta_phi dx
@@ -627,14 +635,13 @@ def simulate(model: UnsteadyAirfoil, motion: Motion | HarmonicMotion, t: Sequenc
                 float(np.max(u_all[0]) ** 2) * 1e-3)
     opts = {"reltol": rtol, "abstol": atol if atol is not None else rtol * scale,
             "max_num_steps": 100000}
-    t0 = time_start = _time.perf_counter()
+    time_start = _time.perf_counter()
     F = ca.integrator("F", "cvodes", {"x": x, "t": ts, "ode": model.f(x, u_expr)},
                       float(t[0]), t[1:].tolist(), opts)
     sol = F(x0=x0)
     X = np.hstack([np.asarray(x0, float).reshape(-1, 1), np.array(sol["xf"])])
     Y = np.array(model.g.map(len(t))(X, u_all, pg))
     seconds = _time.perf_counter() - time_start
-    del t0
     outputs = {n: Y[i] for i, n in enumerate(OUTPUTS)}
     meta = {"method": "time domain (CVODES)", "approximation": model.approximation,
             "rtol": rtol, "seconds": seconds, "pg_factor": pg}

@@ -222,7 +222,20 @@ def section(outdir: Path) -> Section:
     for e in res["errors"]:
         n = 3 if e.name == "table1" else 2
         md.append(f"| {e.name} | {n} | {e.worst:.3%} | {e.k_worst:.4g} |")
-    md += ["", "![Theodorsen](figures/theodorsen_error.png)", ""]
+    md += ["", "| k | " + " | ".join(f"{e.name} rel. error | {e.name} phase error [deg]"
+                                   for e in res["errors"]) + " |",
+           "|---|" + "---|---|" * len(res["errors"])]
+    for k in (0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0):
+        cells = []
+        for e in res["errors"]:
+            i = int(np.argmin(np.abs(e.k - k)))
+            cells += [f"{e.relative[i]:.2%}", f"{e.phase_error_deg()[i]:+.3f}"]
+        md.append(f"| {k:g} | " + " | ".join(cells) + " |")
+    for e in res["errors"]:
+        write_atomic(outdir / f"theodorsen_{e.name}_error.csv", e.to_csv())
+    md += ["", ("(relative error `|C_approx - C|/|C|`; full tables in "
+           "`theodorsen_table1_error.csv`, `theodorsen_jones_error.csv`)"), "",
+           "![Theodorsen](figures/theodorsen_error.png)", ""]
     # time domain against frequency domain for the Fig. 12 case
     m = load_model("naca0012_flap")
     prob, _loops, _scan, _pitch_only = res["problems"]["loads_fig12_14"]
