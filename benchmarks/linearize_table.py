@@ -4,7 +4,8 @@ Both linearise the same equations (the model's CasADi ``f``) at every trimmed po
 speed x altitude x flap table of the Aerosonde:
 
 * **trimopt**: :func:`trimopt.linearize.linearize_table`, exact Jacobians, one mapped
-  CasADi call over all points (all six states, all inputs);
+  CasADi Function over all points (all six states, all inputs), evaluated on 256-point
+  chunks (the default) and, for comparison, in a single call (``chunk=None``);
 * **baseline**: ``control.linearize`` (forward differences, eps = 1e-6) on a
   ``control.NonlinearIOSystem`` whose update function evaluates the same ``f``, point by
   point.
@@ -55,19 +56,26 @@ def main(argv=None) -> int:
     ok = np.flatnonzero(table.ok)
     states = list(model.states)
 
-    # -- trimopt: cold (fresh Function) then warm repeats ----------------------------------
-    cold = []
-    for _ in range(args.repeats):
-        _CACHE.clear()
-        _MAP_CACHE.clear()
-        t0 = time.perf_counter()
-        batch = linearize_table(model, table, states=states)
-        cold.append(time.perf_counter() - t0)
-    warm = []
-    for _ in range(args.repeats):
-        t0 = time.perf_counter()
-        batch = linearize_table(model, table, states=states)
-        warm.append(time.perf_counter() - t0)
+    # -- trimopt: cold (fresh Function) then warm repeats, chunked and single-call --------
+    def timed(chunk):
+        cold, warm = [], []
+        for _ in range(args.repeats):
+            _CACHE.clear()
+            _MAP_CACHE.clear()
+            t0 = time.perf_counter()
+            b = linearize_table(model, table, states=states, chunk=chunk)
+            cold.append(time.perf_counter() - t0)
+        for _ in range(args.repeats):
+            t0 = time.perf_counter()
+            b = linearize_table(model, table, states=states, chunk=chunk)
+            warm.append(time.perf_counter() - t0)
+        return b, statistics.median(cold), statistics.median(warm)
+
+    batch, t_cold, t_warm = timed(256)
+    single, t_cold1, t_warm1 = timed(None)
+    assert np.array_equal(np.isnan(batch.A), np.isnan(single.A))
+    ok_mask = table.ok
+    assert np.allclose(batch.A[ok_mask], single.A[ok_mask], rtol=1e-14, atol=0)
 
     # -- baseline: control.linearize on a NonlinearIOSystem of the same f ------------------
     f = model.f
@@ -94,7 +102,6 @@ def main(argv=None) -> int:
             worst_entry = max(worst_entry,
                               float(np.max(np.abs(J - Jc)[big] / np.abs(J[big]))))
     t_base = statistics.median(per_point) * len(ok)
-    t_cold, t_warm = statistics.median(cold), statistics.median(warm)
     out = {
         "points": int(table.n), "trimmed_points": int(len(ok)),
         "trim_table_s": t_trim,
@@ -102,6 +109,9 @@ def main(argv=None) -> int:
         "control_linearize_s": t_base,
         "control_linearize_per_point_us": statistics.median(per_point) * 1e6,
         "speed_ratio_cold": t_base / t_cold, "speed_ratio_warm": t_base / t_warm,
+        "trimopt_single_call_cold_s": t_cold1, "trimopt_single_call_warm_s": t_warm1,
+        "speed_ratio_single_call_cold": t_base / t_cold1,
+        "speed_ratio_single_call_warm": t_base / t_warm1,
         "max_matrix_relative_difference": worst_rel,
         "max_entry_relative_difference": worst_entry,
         "repeats": args.repeats,
@@ -111,12 +121,15 @@ def main(argv=None) -> int:
         return 0
     print(f"trim table: {out['points']} points ({out['trimmed_points']} trimmed) in "
           f"{t_trim:.2f} s")
-    print(f"trimopt linearize_table: cold {t_cold * 1e3:.1f} ms, warm {t_warm * 1e3:.1f} ms "
-          f"(median of {args.repeats})")
+    print(f"trimopt linearize_table (map(256) over chunks): cold {t_cold * 1e3:.1f} ms, warm "
+          f"{t_warm * 1e3:.1f} ms (median of {args.repeats})")
+    print(f"trimopt linearize_table (one call, chunk=None): cold {t_cold1 * 1e3:.1f} ms, warm "
+          f"{t_warm1 * 1e3:.1f} ms")
     print(f"control.linearize: {out['control_linearize_per_point_us']:.0f} us per point, "
           f"{t_base:.2f} s for the table (median over {args.baseline_chunks} chunks)")
     print(f"speed ratio: {out['speed_ratio_cold']:.0f}x cold, {out['speed_ratio_warm']:.0f}x "
-          "warm")
+          f"warm (one call: {out['speed_ratio_single_call_cold']:.0f}x cold, "
+          f"{out['speed_ratio_single_call_warm']:.0f}x warm)")
     print(f"largest relative Jacobian difference: {worst_rel:.2e} of the matrix, "
           f"{worst_entry:.2e} of an entry above 1e-3 of the matrix")
     return 0

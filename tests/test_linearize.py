@@ -226,3 +226,13 @@ def test_select_is_a_sub_model(aerosonde, thesis_point):
     np.testing.assert_allclose(sub.C, direct.C, rtol=1e-14)
     with pytest.raises(InputError, match="'theta' is not in this linearisation"):
         sub.select(states="theta")
+
+
+@pytest.mark.parametrize("chunk", [None, 7, 1])
+def test_batch_chunking_does_not_change_results(aerosonde, table, chunk):
+    ref = linearize_table(aerosonde, table)
+    other = linearize_table(aerosonde, table, chunk=chunk)
+    ok = table.ok
+    np.testing.assert_array_equal(ref.A[ok], other.A[ok])
+    np.testing.assert_array_equal(ref.B[ok], other.B[ok])
+    assert np.isnan(other.A[~ok]).all()

@@ -67,6 +67,7 @@ __all__ = [
 
 AXES = ("wind", "body", "stability")
 EPS = np.finfo(float).eps
+CHUNK = 256  # default points per evaluation of the mapped batch Function
 
 
 # ---------------------------------------------------------------------------------------
@@ -678,8 +679,9 @@ def _units(model: Model, coords, y_names) -> dict:
 
 def linearize_batch(model: Model, x, u, p=None, *, states=None, inputs=None, outputs=None,
                     axes: str = "wind", residualize=None, ok=None, status=None,
-                    axes_values: Mapping | None = None) -> LinearizationBatch:
-    """Linearise many points in one mapped CasADi call.
+                    axes_values: Mapping | None = None,
+                    chunk: int | None = CHUNK) -> LinearizationBatch:
+    """Linearise many points with one mapped CasADi Function (chunked, or one call).
 
     Parameters
     ----------
@@ -691,6 +693,9 @@ def linearize_batch(model: Model, x, u, p=None, *, states=None, inputs=None, out
     ok : array_like of bool, optional
         Points that are valid; the others get NaN matrices.
     status : array_like of str, optional
+    chunk : int or None
+        Points per evaluation of the mapped Function (default 256); ``None`` evaluates
+        all points in one call (see :func:`_evaluate_mapped` for the trade-off).
 
     Returns
     -------
@@ -725,7 +730,7 @@ def linearize_batch(model: Model, x, u, p=None, *, states=None, inputs=None, out
     n = nk + nr
     fc, y, Af, Bf, Cf, Df = _evaluate_mapped(
         sel, N, [xc, us, ps, (a0 * ok)[:, None]],
-        [(n,), (nys,), (n, n), (n, nus), (nys, n), (nys, nus)])
+        [(n,), (nys,), (n, n), (n, nus), (nys, n), (nys, nus)], chunk=chunk)
     # in the selected function's order: K = 0..nk-1, R = nk..n-1
     A, B, C, D = _reduce(Af, Bf, Cf, Df, list(range(nk)), list(range(nk, n)),
                          list(range(nus)), list(range(nys)))
@@ -743,49 +748,66 @@ def linearize_batch(model: Model, x, u, p=None, *, states=None, inputs=None, out
 
 
 _MAP_CACHE: dict = {}
-_CHUNK = 256  # points per mapped call: Function.map(n) costs O(n) to build, so map once
 
 
-def _evaluate_mapped(fn: ca.Function, N: int, args, shapes):
-    """Evaluate ``fn`` over N points through one mapped Function, into numpy arrays.
-
-    The points go in chunks of :data:`_CHUNK` through a single ``fn.map(_CHUNK)`` (the
-    last chunk padded with repeats of its first point, discarded); every call writes
-    straight into the output arrays through CasADi's buffer interface. ``args`` are
-    (N, n) arrays; output k comes back as (N, *shapes[k]). CasADi is column-major, so an
-    (n x M) input is a C-contiguous (M, n) array, and a mapped (r x M c) Jacobian is, per
-    point, a (c, r) block in C order (hence the transpose).
-    """
-    chunk = min(N, _CHUNK)
-    key = (id(fn), chunk)
+def _mapped(fn: ca.Function, inner: int, outer: int) -> ca.Function:
+    key = (id(fn), inner, outer)
     hit = _MAP_CACHE.get(key)
     if hit is None or hit[0] is not fn:
-        hit = (fn, fn.map(chunk) if chunk > 1 else fn)
+        mapped = fn.map(inner) if inner > 1 else fn
+        mapped = mapped.map(outer) if outer > 1 else mapped
+        if len(_MAP_CACHE) > 16:
+            _MAP_CACHE.clear()
+        hit = (fn, mapped)
         _MAP_CACHE[key] = hit
-    mapped = hit[1]
+    return hit[1]
+
+
+def _evaluate_mapped(fn: ca.Function, N: int, args, shapes, chunk: int | None = CHUNK):
+    """Evaluate ``fn`` over N points through a mapped CasADi Function, into numpy arrays.
+
+    ``chunk=None``: one call of ``fn.map(k).map(m)`` over all points (``k = min(N, 256)``,
+    ``m = ceil(N/k)``; nesting keeps the build cost down). ``chunk=n``: one
+    ``fn.map(n)``, built once and called on n-point chunks. A mapped Function's dense
+    N-point output patterns cost O(N) to build, so for a fresh 10,000-point table the
+    chunked evaluation is the faster one (benchmarks/linearize_table.py measures both).
+    Short chunks are padded with repeats of their first point (discarded). Inputs and
+    outputs go through CasADi's buffer interface. ``args`` are (N, n) arrays; output k
+    comes back as (N, *shapes[k]). CasADi is column-major, so an (n x M) input is a
+    C-contiguous (M, n) array, and a mapped (r x M c) Jacobian is, per point, a (c, r)
+    block in C order (hence the transpose).
+    """
+    if chunk is None:
+        inner = min(N, CHUNK)
+        outer = -(-N // inner)
+    else:
+        inner, outer = min(N, int(chunk)), 1
+    block = inner * outer
+    mapped = _mapped(fn, inner, outer)
     buf, f_eval = mapped.buffer()
     flat = []
     for a in args:
         a = np.asarray(a, float)
-        flat.append(np.ascontiguousarray(a.reshape(N, a.size // N if N else 0)))
+        flat.append(a.reshape(N, a.size // N if N else 0))
     outs = [np.empty((N, int(np.prod(shp)))) for shp in shapes]
-    for start in range(0, N, chunk):
-        stop = min(start + chunk, N)
+    for start in range(0, N, block):
+        stop = min(start + block, N)
         n = stop - start
-        ins = []
-        for a in flat:
+        keep = []
+        for i, a in enumerate(flat):
             blk = a[start:stop]
-            if n < chunk:
-                blk = np.vstack([blk, np.repeat(blk[:1], chunk - n, axis=0)])
-            ins.append(np.ascontiguousarray(blk))
-        res = [np.empty((chunk, o.shape[1])) for o in outs]
-        for i, a in enumerate(ins):
-            buf.set_arg(i, memoryview(a))
+            if n < block:
+                blk = np.vstack([blk, np.repeat(blk[:1], block - n, axis=0)])
+            blk = np.ascontiguousarray(blk)
+            keep.append(blk)
+            buf.set_arg(i, memoryview(blk))
+        res = [o[start:stop] if n == block else np.empty((block, o.shape[1])) for o in outs]
         for i, r in enumerate(res):
             buf.set_res(i, memoryview(r))
         f_eval()
-        for o, r in zip(outs, res):
-            o[start:stop] = r[:n]
+        if n < block:
+            for o, r in zip(outs, res):
+                o[start:stop] = r[:n]
     return [r if len(shp) == 1 else r.reshape(N, shp[1], shp[0]).transpose(0, 2, 1)
             for r, shp in zip(outs, shapes)]
 
@@ -797,8 +819,10 @@ def _safe_point(model: Model, x):
 
 
 def linearize_table(model: Model, table, *, states=None, inputs=None, outputs=None,
-                    axes: str = "wind", residualize=None) -> LinearizationBatch:
-    """Linearise every point of a trim table (``trimopt.sweep.TrimTable``) in one batch.
+                    axes: str = "wind", residualize=None,
+                    chunk: int | None = CHUNK) -> LinearizationBatch:
+    """Linearise every point of a trim table (``trimopt.sweep.TrimTable``) in one batch:
+    one mapped CasADi Function over all points (``chunk`` as for :func:`linearize_batch`).
 
     Points the table marks as not ``ok`` get NaN matrices and keep their status.
     """
@@ -806,7 +830,8 @@ def linearize_table(model: Model, table, *, states=None, inputs=None, outputs=No
     status = getattr(table, "status", None)
     return linearize_batch(model, table.x, table.u, getattr(table, "p", None), states=states,
                            inputs=inputs, outputs=outputs, axes=axes, residualize=residualize,
-                           ok=ok, status=status, axes_values=getattr(table, "axes", {}))
+                           ok=ok, status=status, axes_values=getattr(table, "axes", {}),
+                           chunk=chunk)
 
 
 # ---------------------------------------------------------------------------------------
