@@ -140,3 +140,16 @@ def test_step_bad_input(capsys, tmp_path, extra, words):
     assert code == 2 and len(err.strip().splitlines()) == 1
     for w in words:
         assert w in err
+
+
+def test_report_section_writes_its_figures(tmp_path):
+    """The demo's stability section runs and writes the figures its Markdown links."""
+    from trimopt.report.stability import section
+
+    sec = section(tmp_path)
+    assert sec.title == "Dynamic stability" and len(sec.figures) == 5
+    for f in sec.figures:
+        assert f"figures/{f.split('/')[-1]}" in sec.markdown
+        assert (tmp_path / "figures" / f.split("/")[-1]).stat().st_size > 10_000
+    assert "short_period" in sec.markdown and "Level" in sec.markdown
+    assert (tmp_path / "stability_step_flap.csv").exists()
