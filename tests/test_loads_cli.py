@@ -28,7 +28,9 @@ def test_csv_columns_last_period_and_plot(tmp_path, capsys):
     head, col = read(f)
     assert head[:7] == COLUMNS
     assert len(col["t_s"]) == 49
-    assert col["t_s"][0] == 0.0 and col["t_s"][-1] == pytest.approx(0.2, rel=1e-9)
+    # the last of 4 periods of 0.2 s, at absolute times
+    assert col["t_s"][0] == pytest.approx(0.6, rel=1e-9)
+    assert col["t_s"][-1] == pytest.approx(0.8, rel=1e-9)
     # the motion written is the paper's Eq. 32 with the flap phase phi
     t = col["t_s"]
     assert np.allclose(col["alpha_deg"], 4 + 6 * np.sin(2 * np.pi * 5 * t), atol=1e-8)
@@ -92,3 +94,14 @@ def test_json_summary(tmp_path, capsys):
     d = json.loads(capsys.readouterr().out)
     assert d["k_alpha"] == pytest.approx(0.021, abs=5e-4)  # paper Table 3: k = 0.021 at M = 0.4
     assert d["prandtl_glauert"] is True and d["CL_max"] > d["CL_min"]
+
+
+def test_incommensurate_frequencies_write_the_motion_at_the_written_times(tmp_path):
+    f = tmp_path / "x.csv"
+    args = [a if a != "10" else "7.3" for a in ARGS]  # f_delta = 7.3 Hz
+    assert main(args + ["--periods", "3", "--samples-per-period", "40", "--csv", str(f)]) == 0
+    _, col = read(f)
+    t = col["t_s"]
+    assert t[0] == pytest.approx(0.4) and t[-1] == pytest.approx(0.6)
+    assert np.allclose(col["delta_deg"], 5.4 * np.sin(2 * np.pi * 7.3 * t + math.radians(148)),
+                       atol=1e-8)

@@ -260,7 +260,7 @@ def test_loads_case_table1_vs_exact_within_the_approximation_error():
               "f_delta": 10, "phase_deg": 148, "periods": 6, "samples_per_period": 72}
     t1 = us.loads_case(**kw)
     ex = us.loads_case(approximation="exact", **kw)
-    assert len(t1.t) == 73 and t1.t[0] == 0 and t1.t[-1] == pytest.approx(0.2)
+    assert len(t1.t) == 73 and t1.t[0] == pytest.approx(1.0) and t1.t[-1] == pytest.approx(1.2)
     assert np.allclose(t1.t, ex.t)
     d = np.max(np.abs(t1["CL"] - ex["CL"])) / np.max(np.abs(ex["CL"]))
     # |dC| <= 0.74 % at k <= 1, the circulatory lift is most of CL at k = 0.02-0.04

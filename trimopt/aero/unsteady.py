@@ -772,7 +772,9 @@ def loads_case(model="naca0012_flap", *, mach: float, alpha0_deg: float, dalpha_
 
     The state-space approximations are simulated in time from rest-equilibrium for
     ``periods`` pitch periods; ``"exact"`` uses the periodic response from the frequency
-    domain. Returns ``samples_per_period + 1`` samples of the last period (the loop closes).
+    domain. Returns ``samples_per_period + 1`` samples of the last period (the loop closes),
+    at their absolute times ``(periods - 1) T .. periods T`` so that the angles follow
+    Eq. 32 at the written times also when ``f_delta/f_alpha`` is not an integer.
 
     Raises
     ------
@@ -796,7 +798,6 @@ def loads_case(model="naca0012_flap", *, mach: float, alpha0_deg: float, dalpha_
         res = periodic_response(m, motion, t[-samples_per_period - 1:], pg=pg)
     else:
         res = simulate(m, motion, t, pg=pg).last_period(T)
-        res.t = res.t - res.t[0]
     res.meta.update({
         "model": m.data.name, "mach": mach, "U_m_s": motion.U, "prandtl_glauert": prandtl_glauert,
         "k_alpha": 2 * math.pi * f_alpha * m.data.b / motion.U,
@@ -805,8 +806,6 @@ def loads_case(model="naca0012_flap", *, mach: float, alpha0_deg: float, dalpha_
         "delta0_deg": delta0_deg, "ddelta_deg": ddelta_deg, "f_delta_Hz": f_delta,
         "phase_deg": phase_deg, "periods": periods, "samples_per_period": samples_per_period,
     })
-    if approximation == "exact":
-        res.t = res.t - res.t[0]
     return res
 
 

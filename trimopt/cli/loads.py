@@ -2,7 +2,7 @@
 
 ``alpha = alpha0 + dalpha sin(2 pi f_alpha t)`` and
 ``delta = delta0 + ddelta sin(2 pi f_delta t + phase)`` (paper Eqs. 31-32) at ``U = M a``;
-writes the last pitch period to ``--csv`` with columns
+writes the last pitch period (absolute times) to ``--csv`` with columns
 ``t_s, alpha_deg, delta_deg, CL, CM_c4, CM_axis, CH`` (then the airfoil/flap split) and,
 with ``--plot``, the dual loops of CL and CM against alpha.
 """
