@@ -201,9 +201,11 @@ def completed_model(model: Model, point) -> StabilityDerivatives:
                     + L * math.cos(al))
               - rx * (-QS * CDa * math.sin(al) - D * math.cos(al) - QS * a["CLa"] * math.cos(al)
                       + L * math.sin(al)))
-    sgn = lambda v: 1.0 if v >= 0 else -1.0  # noqa: E731  (one-sided at 0: positive step)
-    CDde = a["CDde"] * sgn(r["de"]) + dCD_dCL * a["CLde"]
-    CDdf = a["CDdf"] * sgn(r["df"]) + dCD_dCL * r["CLdf"]
+    # d|v|/dv, one-sided (positive step) at v = 0 as App. B's X_df
+    sgn_de = 1.0 if r["de"] >= 0 else -1.0
+    sgn_df = 1.0 if r["df"] >= 0 else -1.0
+    CDde = a["CDde"] * sgn_de + dCD_dCL * a["CLde"]
+    CDdf = a["CDdf"] * sgn_df + dCD_dCL * r["CLdf"]
     d = {
         "Xu": -(2 * CD) * QS / (m * U0),
         "Xw": -(CDa - CL) * QS / (m * U0),

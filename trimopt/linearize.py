@@ -43,7 +43,8 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any, Mapping, Sequence
+from collections.abc import Mapping, Sequence
+from typing import Any
 
 import casadi as ca
 import numpy as np
@@ -425,7 +426,7 @@ class Linearization:
                           inputs=list(self.inputs), outputs=list(self.outputs),
                           name=f"{self.model}_{self.axes}")
 
-    def select(self, states=None, inputs=None, outputs=None) -> "Linearization":
+    def select(self, states=None, inputs=None, outputs=None) -> Linearization:
         """A sub-model (rows/columns by name; dropped states held, not residualised)."""
         st = _split_names(states) or list(self.states)
         ins = _split_names(inputs) or list(self.inputs)

@@ -180,7 +180,7 @@ def section(outdir: Path) -> Section:
     md += ["", "The differences are explained term by term in `docs/linearization.md`.", ""]
     for name in ("aerosonde", "aerosonde-adaptive"):
         mod = load_model(name)
-        tab, batch, track = speed_study(mod, np.arange(18.0, 48.5, 1.0))
+        tab, _, track = speed_study(mod, np.arange(18.0, 48.5, 1.0))
         f1 = plot_roots(track, outdir / "figures" / f"stability_roots_{name}.png",
                         f"{name}: roots against airspeed (200 m, 11 kg, zero flap)")
         f2 = plot_modes_vs_speed(track, outdir / "figures" / f"stability_modes_{name}.png",
