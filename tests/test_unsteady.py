@@ -381,3 +381,16 @@ def test_duhamel_second_method_converges_to_the_state_space_response(models):
                         for n in ("CL", "CM_axis", "CH")))
     assert errs[1] < 1e-3
     assert 3.0 < errs[0] / errs[1] < 5.0  # second order: halving the step quarters the error
+
+
+def test_linear_system_is_a_named_control_statespace(models):
+    m = models["naca0012_flap"]["table1"]
+    U = 134.6
+    sys = m.linear_system(U)
+    assert list(sys.input_labels) == list(us.INPUTS[2:]) and "CH" in sys.output_labels
+    w = 2 * math.pi * 5
+    G = sys(1j * w)  # outputs per unit motion input
+    H = us.frequency_response(m, w, U)
+    # alpha column: alpha, alpha_dot, alpha_ddot driven by a unit harmonic alpha
+    Ga = G[:, 2] + 1j * w * G[:, 3] - w**2 * G[:, 4]
+    assert np.allclose(Ga, H[:, 1], rtol=1e-10)

@@ -337,6 +337,31 @@ class UnsteadyAirfoil:
         x[0], x[n] = Qa, Qd  # states b0 [y, y', ...]: y = Q/b0 at rest
         return x
 
+    def linear_system(self, U: float, pg: float = 1.0):
+        """The model at constant speed ``U`` as a ``control.StateSpace`` (dimensional time).
+
+        Inputs are the motion inputs (``INPUTS`` without ``U`` and ``U_dot``), outputs
+        ``OUTPUTS``, states the lift-deficiency states; the model is linear in the motion at
+        constant U, so this is exact, not a small-perturbation approximation.
+        """
+        import control
+
+        if self.f is None:
+            raise InputError("the exact C(k) has no state-space form; build the model with "
+                             "approximation 'table1' or 'jones'")
+        if not (math.isfinite(U) and U > 0):
+            raise InputError(f"U = {U!r} m/s: must be > 0")
+        x = ca.SX.sym("x", self.nx)
+        u = ca.SX.sym("u", len(INPUTS))
+        fx, gx = self.f(x, u), self.g(x, u, pg)
+        jac = ca.Function("j", [x, u], [ca.jacobian(fx, x), ca.jacobian(fx, u),
+                                        ca.jacobian(gx, x), ca.jacobian(gx, u)])
+        u0 = np.zeros(len(INPUTS))
+        u0[0] = U
+        A, B, C, D = (np.array(mat) for mat in jac(np.zeros(self.nx), u0))
+        return control.ss(A, B[:, 2:], C, D[:, 2:], states=list(self.states),
+                          inputs=list(INPUTS[2:]), outputs=list(OUTPUTS))
+
     def to_model(self):
         """A :class:`trimopt.model.Model` (states, inputs, outputs, f, g) for linearisation."""
         from ..model import Model
