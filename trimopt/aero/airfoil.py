@@ -228,11 +228,11 @@ class LoadsProblem:
     source: str = ""
 
 
-def _int(table, key, file, where, default):
+def _int(table, key, file, where, default, minimum=1):
     v = take_value(table, key, file=file, where=where, kind=int, required=False, default=default,
                    error=ProblemFileError)
-    if v < 1:
-        raise ProblemFileError(f"{file}: {where}.{key} = {v!r} must be >= 1")
+    if v < minimum:
+        raise ProblemFileError(f"{file}: {where}.{key} = {v!r} must be >= {minimum}")
     return v
 
 
@@ -306,7 +306,7 @@ def read_loads_problem(table: dict, path: str | Path) -> LoadsProblem:
     out = sec("output")
     check_keys(out, ("periods", "samples_per_period"), file=path, where="output", error=E)
     periods = _int(out, "periods", path, "output", 6)
-    spp = _int(out, "samples_per_period", path, "output", 72)
+    spp = _int(out, "samples_per_period", path, "output", 72, minimum=2)
 
     scan = None
     if "scan" in table:
