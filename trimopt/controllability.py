@@ -38,7 +38,8 @@ __all__ = ["SENSOR_SETS", "PERTURBATION", "ControllabilityReport", "Observabilit
 
 EPS = np.finfo(float).eps
 
-# named sensor sets: name -> outputs (a state name is its own sensor)
+# named sensor sets: name -> outputs (a state name is its own sensor); "all_states" is
+# the linearisation's own states (V, alpha, q, theta by default; u, w, q, theta in body axes)
 SENSOR_SETS = {
     "all_states": ("V", "alpha", "q", "theta"),
     "all_states_body": ("u", "w", "q", "theta"),
@@ -203,8 +204,10 @@ def controllability(lin) -> ControllabilityReport:
                                  weakest=weakest)
 
 
-def resolve_sensors(sensors, available) -> tuple[str, tuple]:
+def resolve_sensors(sensors, available, states=None) -> tuple[str, tuple]:
     """``(set name, outputs)`` of a sensor set: a preset name or a comma list of outputs.
+
+    ``states`` (the linearisation's states) is what ``"all_states"`` means when given.
 
     Raises
     ------
@@ -217,7 +220,7 @@ def resolve_sensors(sensors, available) -> tuple[str, tuple]:
     if isinstance(sensors, str):
         key = sensors.strip()
         if key in SENSOR_SETS:
-            names = SENSOR_SETS[key]
+            names = tuple(states) if key == "all_states" and states else SENSOR_SETS[key]
             missing = [s for s in names if s not in available]
             if missing:
                 raise InputError(f"sensor set {key!r} needs {', '.join(missing)}, which this "
@@ -252,7 +255,7 @@ def observability(lin, sensors=None) -> ObservabilityReport:
     sensors : str or sequence of str, optional
         A preset of :data:`SENSOR_SETS` (default ``"all_states"``) or output names.
     """
-    label, names = resolve_sensors(sensors, lin.outputs)
+    label, names = resolve_sensors(sensors, lin.outputs, lin.states)
     As, _, Cs_all, w0 = _scaled_system(lin)
     rows = [lin.outputs.index(s) for s in names]
     Cs = Cs_all[rows]

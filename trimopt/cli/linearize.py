@@ -151,7 +151,7 @@ def analyse(model, point, *, states=None, inputs=None, outputs=None, sensors=Non
     lin = linearize(model, point, states=states, inputs=inputs, outputs=outputs, axes=axes)
     # the analysis model also outputs what the sensors and n/alpha need
     available = output_names(model, axes)
-    label, sens = resolve_sensors(sensors, available)
+    label, sens = resolve_sensors(sensors, available, lin.states)
     outs = list(lin.states) + [s for s in (*sens, "load_factor") if s not in lin.states]
     an = linearize(model, point, states=list(lin.states), inputs=inputs, axes=axes,
                    outputs=outs, residualize=lin.residualized)
