@@ -43,6 +43,9 @@ class Model:
         The option choices the model was built with (``flap_aero``, ``drag``, ...).
     constants : dict
         Derived constants of the equations (for example the flap derivatives actually used).
+    kinks : tuple of str
+        Variables that enter the equations through ``|.|`` (non-smooth at zero, e.g. the
+        AeroSim drag terms ``CDde |elevator|``); optimisers solve each sign branch.
     source : str
         The model file it came from.
     """
@@ -60,6 +63,7 @@ class Model:
     data: Any = None
     options: Mapping[str, str] = field(default_factory=dict)
     constants: Mapping[str, float] = field(default_factory=dict)
+    kinks: tuple[str, ...] = ()
     source: str = ""
 
     @property

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from itertools import product
 from typing import Mapping, Sequence
 
 import casadi as ca
@@ -610,17 +611,40 @@ def _trim_ipopt(problem: TrimProblem, c, z0, objective: str, tol: float) -> Trim
     sub = lambda e: ca.substitute(e, z, zs * scale)  # noqa: E731
     nlp = {"x": zs, "p": cs, "f": sub(J), "g": sub(problem.F_sym)}
     solver = ca.nlpsol("trim_nlp", "ipopt", nlp, {
-        "ipopt.print_level": 0, "print_time": False, "ipopt.tol": 1e-12,
+        "ipopt.print_level": 0, "print_time": False, "ipopt.tol": 1e-10,
         "ipopt.constr_viol_tol": tol * 0.1, "ipopt.sb": "yes"})
     lb, ub = [], []
     for n in problem.unknowns:
         lo, hi = m.bounds.get(n, (-np.inf, np.inf))
         lb.append(lo)
         ub.append(hi)
-    sol = solver(x0=z0 / scale, p=c, lbx=np.array(lb) / scale, ubx=np.array(ub) / scale,
-                 lbg=0, ubg=0)
-    stats = solver.stats()
-    zopt = np.array(sol["x"]).ravel() * scale
+    lb, ub = np.array(lb, float), np.array(ub, float)
+    # |elevator| and |flap| make the equations non-smooth at zero, where a minimum-drag
+    # optimum often lies; solve each sign branch (smooth inside) and keep the best.
+    kinks = [problem.unknowns.index(k) for k in m.kinks if k in problem.unknowns]
+    best = None
+    for signs in product((1, -1), repeat=len(kinks)):
+        lo, hi = lb.copy(), ub.copy()
+        x0 = np.array(z0, float)
+        for i, sgn in zip(kinks, signs):
+            if sgn > 0:
+                lo[i] = max(lo[i], 0.0)
+            else:
+                hi[i] = min(hi[i], 0.0)
+            if lo[i] > hi[i]:
+                break
+            x0[i] = np.clip(x0[i], lo[i], hi[i]) if x0[i] * sgn > 0 else 0.5 * (lo[i] + hi[i]) \
+                if np.isfinite(lo[i] + hi[i]) else sgn * 1e-3
+        else:
+            sol = solver(x0=x0 / scale, p=c, lbx=lo / scale, ubx=hi / scale, lbg=0, ubg=0)
+            stats = solver.stats()
+            cand = (float(sol["f"]), np.array(sol["x"]).ravel() * scale, stats)
+            if stats.get("success", False) and (best is None or not best[2]["success"]
+                                                or cand[0] < best[0]):
+                best = cand
+            elif best is None:
+                best = cand
+    _, zopt, stats = best
     res = _result(problem, zopt, c, stats.get("iter_count", 0), solver="ipopt")
     if not stats.get("success", False):
         res.status = stats.get("return_status", "failed")

@@ -48,11 +48,15 @@ def parse_range(text: str, name: str) -> list[float]:
             from None
 
 
-def add_condition_options(p, *, speed_help="airspeed V in m/s"):
-    """The options that set a flight condition (shared by trim, linearize, schedule, ...)."""
+def add_condition_options(p, *, speed_help="airspeed V in m/s", speed_required=True):
+    """The options that set a flight condition (shared by trim, linearize, schedule, ...).
+
+    ``speed_required=False`` for commands that can take the condition from a problem file.
+    """
     p.add_argument("--model", default="aerosonde",
                    help="embedded model name or path to a model file (default aerosonde)")
-    p.add_argument("--speed", required=True, type=str, help=speed_help)
+    p.add_argument("--speed", required=speed_required, type=str, default=None,
+                   help=speed_help)
     p.add_argument("--altitude", type=finite_float, default=0.0, help="altitude in m (ISA)")
     p.add_argument("--gamma-deg", type=finite_float, default=0.0,
                    help="flight-path angle in deg (climb positive)")

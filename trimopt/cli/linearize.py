@@ -32,8 +32,7 @@ LINEARIZE_KEYS = ("states", "inputs", "outputs", "sensors", "axes", "category")
 def register(sub) -> None:
     p = sub.add_parser("linearize", help="linearise at a trimmed condition: A, B, C, D, modes, "
                                          "handling qualities, controllability")
-    add_condition_options(p)
-    _speed_optional(p)
+    add_condition_options(p, speed_required=False)  # --speed may come from --problem
     p.add_argument("--states", default=None,
                    help="comma list of states (default V,alpha,q,theta; body axes u,w,q,theta)")
     p.add_argument("--inputs", default=None, help="comma list of inputs (default all)")
@@ -50,14 +49,6 @@ def register(sub) -> None:
                    help="problem file of kind 'linearize' (embedded name or path)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=run, _parser=p)
-
-
-def _speed_optional(p) -> None:
-    """--speed may come from a problem file instead (checked in ``run``)."""
-    for a in p._actions:  # argparse has no public way to relax 'required'
-        if a.dest == "speed":
-            a.required = False
-            a.default = None
 
 
 def _given(args, dest) -> bool:

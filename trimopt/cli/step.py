@@ -14,7 +14,7 @@ from pathlib import Path
 
 from ..errors import InputError, ProblemFileError
 from .common import add_condition_options, dump_json, finite_float, write_atomic
-from .linearize import _given, _merge_problem, _speed_optional
+from .linearize import _given, _merge_problem
 
 __all__ = ["register", "run", "STEP_KEYS"]
 
@@ -24,8 +24,7 @@ STEP_KEYS = ("input", "amplitude_deg", "amplitude", "duration_s", "samples")
 
 def register(sub) -> None:
     p = sub.add_parser("step", help="open-loop step response: nonlinear, linear and static")
-    add_condition_options(p)
-    _speed_optional(p)
+    add_condition_options(p, speed_required=False)  # --speed may come from --problem
     p.add_argument("--input", default="flap",
                    help="input to step: flap (default), elevator, thrust or throttle")
     p.add_argument("--amplitude-deg", type=finite_float, default=None,

@@ -195,4 +195,6 @@ def longitudinal_model(data) -> Model:
     return Model(name=data.name, states=tuple(states), inputs=tuple(inputs),
                  params=tuple(params), outputs=tuple(outs), f=f, g=g, units=units,
                  bounds=bounds, nominal=nominal, data=data,
-                 options=dict(data.options), constants=flap_d, source=data.source)
+                 options=dict(data.options), constants=flap_d,
+                 kinks=("elevator", "flap") if data.options["drag"] == "aerosim"
+                 else ("elevator",), source=data.source)
