@@ -168,3 +168,19 @@ def test_newton_batch_matches_single_trims(aerosonde):
         r = trim(aerosonde, V[k], c[0, k], mass=11.0)
         assert z[prob.unknowns.index("alpha"), k] == pytest.approx(r.states["alpha"], abs=1e-13)
     assert np.all(it <= 6)  # quadratic convergence from the lift-balance start
+
+
+@pytest.mark.parametrize("fixture", ["aerosonde", "adaptive"])
+@pytest.mark.parametrize("V", [20.0, 30.0, 35.0])
+def test_free_flap_trim_converges_across_the_kinks(request, fixture, V):
+    """|elevator| and |flap| in the drag make the minimum non-smooth where the optimum
+    puts them at zero (AeroSim flap: flap = 0; thesis flap at high speed: elevator = 0).
+    The branch-wise solve must converge and beat a 0.5 deg scan of fixed-flap trims."""
+    model = request.getfixturevalue(fixture)
+    opt = trim(model, V, 200.0, mass=11.0, flap=None, objective="drag")
+    assert opt.ok and opt.residual < 1e-9
+    scan = [trim(model, V, 200.0, mass=11.0, flap=f * DEG, raise_on_failure=False)
+            for f in np.arange(-20, 20.01, 0.5)]
+    assert opt.outputs["drag"] <= min(r.outputs["drag"] for r in scan if r.ok) + 1e-9
+    if fixture == "aerosonde":  # CDdf |flap| costs drag and the flap buys none
+        assert abs(opt.inputs["flap"]) < 1e-6
