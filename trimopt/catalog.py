@@ -24,10 +24,23 @@ def _aircraft_data(table, path, **kw):
     return read_aircraft(table, path, propulsion=kw.get("propulsion"))
 
 
-# kind -> (builder of a Model or model object, reader of the plain data)
+def _airfoil(table, path, **kw):
+    from .aero.airfoil import build_model
+
+    return build_model(table, path, **kw)
+
+
+def _airfoil_data(table, path, **kw):
+    from .aero.airfoil import read_airfoil
+
+    return read_airfoil(table, path)
+
+
+# kind -> (builder of a Model or model object, reader of the plain data); the modules are
+# imported when a file of that kind is loaded
 MODEL_KINDS: dict[str, tuple[Callable, Callable]] = {
     "longitudinal_aircraft": (_aircraft, _aircraft_data),
-    "airfoil_flap": (lambda t, p, **kw: __import__("trimopt.aero.airfoil").aero.airfoil.build_model(t, p, **kw), lambda t, p, **kw: __import__("trimopt.aero.airfoil").aero.airfoil.read_airfoil(t, p)),  # noqa: E501
+    "airfoil_flap": (_airfoil, _airfoil_data),
 }
 
 
