@@ -9,7 +9,17 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["plot_trim_table", "plot_static_stability"]
+__all__ = ["plot_trim_table", "plot_static_stability", "pyplot", "save_figure"]
+
+
+def pyplot():
+    """``matplotlib.pyplot`` with the non-interactive Agg backend."""
+    return _plt()
+
+
+def save_figure(fig, path, dpi: int = 110) -> Path:
+    """Save ``fig`` as PNG through a temporary file and a rename, then close it."""
+    return _save(fig, path, dpi)
 
 
 def _plt():
@@ -21,11 +31,11 @@ def _plt():
     return plt
 
 
-def _save(fig, path) -> Path:
+def _save(fig, path, dpi: int = 110) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")
-    fig.savefig(tmp, dpi=110, bbox_inches="tight")
+    fig.savefig(tmp, dpi=dpi, bbox_inches="tight")
     tmp.replace(path)
     _plt().close(fig)
     return path

@@ -22,7 +22,8 @@ import numpy as np
 
 from .errors import InputError
 from .model import Model
-from .trim import DEG, TrimProblem, _validate_conditions, solve_newton_batch
+from .trim import (DEG, TrimProblem, _validate_conditions, bound_message, outside_bounds,
+                   solve_newton_batch)
 
 __all__ = ["TrimTable", "trim_table", "AXES"]
 
@@ -371,20 +372,10 @@ def _assemble_table(model, problem, ev, c, iters, axes, fixed, shape, cols, n, t
     values = {n_: x[:, j] for j, n_ in enumerate(model.states)}
     values.update({n_: u[:, j] for j, n_ in enumerate(model.inputs)})
     values["mass"] = cols["mass"]
-    for name, (lo, hi) in model.bounds.items():
-        if name not in values:
-            continue
-        v = values[name]
-        t = 1e-9 * max(1.0, abs(lo), abs(hi))
-        out = (~bad) & ((v < lo - t) | (v > hi + t))
-        unit = model.units.get(name, "-")
-        for i in np.flatnonzero(out):
-            if unit == "rad":
-                msg = (f"{name} = {v[i] * DEG:.3f} deg is outside its bound "
-                       f"[{lo * DEG:g}, {hi * DEG:g}] deg")
-            else:
-                u_ = "" if unit == "-" else f" {unit}"
-                msg = f"{name} = {v[i]:.4g}{u_} is outside its bound [{lo:g}, {hi:g}]{u_}"
+    for name, mask in outside_bounds(model, values).items():
+        lo, hi = model.bounds[name]
+        for i in np.flatnonzero(mask & ~bad):
+            msg = bound_message(name, values[name][i], lo, hi, model.units.get(name, "-"))
             status[i] = "bound"
             reason[i] = msg if not reason[i] else reason[i] + "; " + msg
     conditions = {"speed": cols["speed"], "altitude": cols["altitude"], "gamma": cols["gamma"],

@@ -422,24 +422,30 @@ def solve_newton_batch(problem: TrimProblem, c: np.ndarray, z0: np.ndarray,
     return z, F, iters
 
 
-def _bound_violations(problem: TrimProblem, result_values: Mapping[str, float]) -> list[str]:
-    out = []
-    m = problem.model
-    for name, (lo, hi) in m.bounds.items():
-        if name not in result_values:
-            continue
-        v = result_values[name]
-        tol = 1e-9 * max(1.0, abs(lo), abs(hi))
-        if v < lo - tol or v > hi + tol:
-            unit = m.units.get(name, "-")
-            if unit == "rad":
-                desc = (f"{name} = {v * DEG:.3f} deg is outside its bound "
-                        f"[{lo * DEG:g}, {hi * DEG:g}] deg")
-            else:
-                u_ = "" if unit == "-" else f" {unit}"
-                desc = f"{name} = {v:.4g}{u_} is outside its bound [{lo:g}, {hi:g}]{u_}"
-            out.append(desc)
+def bound_message(name: str, value: float, lo: float, hi: float, unit: str) -> str:
+    """``"elevator = -31.2 deg is outside its bound [-25, 25] deg"`` (angles in degrees)."""
+    if unit == "rad":
+        return (f"{name} = {value * DEG:.3f} deg is outside its bound "
+                f"[{lo * DEG:g}, {hi * DEG:g}] deg")
+    u_ = "" if unit in ("-", "") else f" {unit}"
+    return f"{name} = {value:.4g}{u_} is outside its bound [{lo:g}, {hi:g}]{u_}"
+
+
+def outside_bounds(model: Model, values: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """``name -> boolean mask`` of values outside the model's bounds (relative slack 1e-9)."""
+    out = {}
+    for name, (lo, hi) in model.bounds.items():
+        if name in values:
+            v = np.asarray(values[name], float)
+            t = 1e-9 * max(1.0, abs(lo), abs(hi))
+            out[name] = (v < lo - t) | (v > hi + t)
     return out
+
+
+def _bound_violations(problem: TrimProblem, result_values: Mapping[str, float]) -> list[str]:
+    m = problem.model
+    return [bound_message(name, result_values[name], *m.bounds[name], m.units.get(name, "-"))
+            for name, mask in outside_bounds(m, result_values).items() if mask]
 
 
 def _result(problem: TrimProblem, z, c, iters, solver="newton", status=None, message=""):

@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..plots import pyplot, save_figure
 from . import Section
 
 __all__ = [
@@ -29,22 +30,11 @@ DEG = 180 / math.pi
 
 
 def _plt():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
+    return pyplot()
 
 
 def _save(fig, path) -> Path:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")
-    fig.savefig(tmp, dpi=90, bbox_inches="tight")
-    tmp.replace(path)
-    _plt().close(fig)
-    return path
+    return save_figure(fig, path, dpi=90)
 
 
 def _extremes(t, d):

@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..plots import pyplot, save_figure
 from . import Section
 
 __all__ = ["section", "plot_step", "plot_roots", "plot_modes_vs_speed", "speed_study"]
@@ -21,22 +22,11 @@ DEG = 180 / math.pi
 
 
 def _plt():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
+    return pyplot()
 
 
 def _save(fig, path) -> Path:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")
-    fig.savefig(tmp, dpi=110, bbox_inches="tight")
-    tmp.replace(path)
-    _plt().close(fig)
-    return path
+    return save_figure(fig, path, dpi=110)
 
 
 def plot_step(resp, path) -> Path:
