@@ -56,11 +56,7 @@ __all__ = ["SpeedChange", "OCP", "OCPResult", "Collocation", "MultipleShooting",
            "FLAP_MODES"]
 
 DEG = 180 / math.pi
-_PRINT_LEVEL = 0
-_EXTRA_OPTS: dict = {}
-_BAND_AT_COLLOCATION = False
-_SPEED_MARGIN = 0.05
-_EXPAND = False
+# How the interval Functions are mapped: 2 threads (the machine has 2 cores).
 _MAP_MODE, _MAP_THREADS = "thread", 2
 FLAP_MODES = ("free", "zero", "law")
 
@@ -111,6 +107,16 @@ class SpeedChange:
         the free flap, see :mod:`trimopt.schedule`). On one branch every function is
         smooth. ``"auto"`` takes the sign the start and end trims share (positive for
         the Aerosonde from 25 m/s up), or ``"free"`` if they differ.
+    speed_margin : float
+        m/s by which the speed band is widened on both sides. At t = 0 the start trim has
+        dV/dt = 0 and the throttle acts on V only through the shaft dynamics, so a band
+        edge exactly at the start speed is degenerate (Ipopt reports a false local
+        infeasibility); 0.05 m/s removes that and changes the fuel by < 0.1 %.
+    expand : bool
+        Expand the NLP's MX graph into SX (faster evaluations, much slower build with the
+        engine's B-spline tables).
+    ipopt_options : tuple of (key, value)
+        Extra Ipopt options, e.g. ``(("print_level", 5),)``.
     """
 
     model: str = "aerosonde-adaptive"
@@ -131,6 +137,9 @@ class SpeedChange:
     max_substep: float = 0.125
     tol: float = 1e-8
     elevator_sign: str = "auto"
+    speed_margin: float = 0.05
+    expand: bool = False
+    ipopt_options: tuple = ()
 
     def validate(self) -> "SpeedChange":
         """Raise :class:`InputError` naming the first field outside what is allowed."""
@@ -158,6 +167,8 @@ class SpeedChange:
             bad("intervals", self.intervals, "must be an integer in [2, 100000]")
         if not (isinstance(self.degree, int) and 1 <= self.degree <= 9):
             bad("degree", self.degree, "must be an integer in [1, 9]")
+        if not (math.isfinite(self.speed_margin) and 0 <= self.speed_margin < 1):
+            bad("speed_margin", self.speed_margin, "must lie in [0, 1) m/s")
         if self.elevator_sign not in ("auto", "positive", "negative", "free"):
             bad("elevator_sign", self.elevator_sign, "use auto, positive, negative or free")
         if not (self.regularisation >= 0 and math.isfinite(self.regularisation)):
@@ -205,11 +216,8 @@ class OCP:
         U = ca.SX.sym("U", 3)
         x, flap = X[:nx], X[nx]
         u = ca.vertcat(U[0], flap, U[2])
-        p = ca.vertcat(*([prob.mass] if m.np else []))
-        if m.np:
-            p = ca.DM([prob.mass])  # thrust model: constant mass parameter
-        else:
-            p = ca.DM(0, 1)
+        # thrust model: the mass is a constant parameter; the engine model burns fuel
+        p = ca.DM([prob.mass]) if m.np else ca.DM(0, 1)
         xdot = m.f(x, u, p)
         y = m.g(x, u, p)
         L = y[m.outputs.index("fuel_flow" if prob.objective == "fuel" else "drag")]
@@ -253,8 +261,8 @@ class OCP:
         nX = len(self.states)
         lo, hi = np.full(nX, -np.inf), np.full(nX, np.inf)
         si = {n: i for i, n in enumerate(self.states)}
-        lo[si["V"]] = min(prob.speed_start, prob.speed_end) - _SPEED_MARGIN
-        hi[si["V"]] = max(prob.speed_start, prob.speed_end) + _SPEED_MARGIN
+        lo[si["V"]] = min(prob.speed_start, prob.speed_end) - prob.speed_margin
+        hi[si["V"]] = max(prob.speed_start, prob.speed_end) + prob.speed_margin
         lo[si["h"]], hi[si["h"]] = prob.altitude - prob.altitude_band, \
             prob.altitude + prob.altitude_band
         lo[si["alpha"]], hi[si["alpha"]] = m.bounds["alpha"]
@@ -263,9 +271,11 @@ class OCP:
             lo[si["m_fuel"]], hi[si["m_fuel"]] = m.bounds["m_fuel"]
         flo, fhi = m.bounds["flap"]
         lo[si["flap"]], hi[si["flap"]] = flo, fhi
-        self.xc_lb, self.xc_ub = lo.copy(), hi.copy()  # bounds at collocation points
-        if not _BAND_AT_COLLOCATION:
-            self.xc_lb[si["V"]], self.xc_ub[si["V"]] = -np.inf, np.inf
+        # bounds at collocation points: the speed band is imposed at the nodes only
+        # (inside an interval V is a polynomial between them; bounding every point of it
+        # made the band nearly degenerate next to the fixed start trim)
+        self.xc_lb, self.xc_ub = lo.copy(), hi.copy()
+        self.xc_lb[si["V"]], self.xc_ub[si["V"]] = -np.inf, np.inf
         if prob.flap == "zero":
             # fixed at the nodes; the flap rate then follows from the flap's dynamics
             # (bounding both would leave redundant equations)
@@ -506,11 +516,11 @@ class _Transcription:
         J = Xs[ic, N] + reg
         w = ca.vertcat(ca.vec(Xs), *[ca.vec(e) for e in extra], ca.vec(Us))
         nlp = {"x": w, "f": J, "g": ca.vertcat(*g)}
-        opts = {"expand": _EXPAND, "print_time": False, "error_on_fail": False,
-                "ipopt.print_level": _PRINT_LEVEL, "ipopt.sb": "yes", "ipopt.tol": prob.tol,
+        opts = {"expand": bool(prob.expand), "print_time": False, "error_on_fail": False,
+                "ipopt.print_level": 0, "ipopt.sb": "yes", "ipopt.tol": prob.tol,
                 "ipopt.constr_viol_tol": 1e-8, "ipopt.max_iter": 1000,
-                "ipopt.linear_solver": "mumps", "ipopt.mu_strategy": "adaptive",
-                **_EXTRA_OPTS}
+                "ipopt.linear_solver": "mumps", "ipopt.mu_strategy": "adaptive"}
+        opts.update({f"ipopt.{k}": v for k, v in prob.ipopt_options})
         self.solver = ca.nlpsol(f"ocp_{self.name}", "ipopt", nlp, opts)
         self.lbg, self.ubg = np.concatenate(lbg), np.concatenate(ubg)
         self.groups = groups
@@ -618,8 +628,7 @@ class _Transcription:
             nlp_objective=float(sol["f"]), status=status, success=success,
             iterations=int(st["iter_count"]), build_seconds=self.build_seconds,
             solve_seconds=solve_s, constraint_violation=cv, violations=viol, message=msg,
-            problem={k: (v if not isinstance(v, float) else float(v))
-                     for k, v in prob.__dict__.items()})
+            problem={k: v for k, v in prob.__dict__.items() if not k.startswith("_")})
 
 
 def _radau(d: int):
@@ -750,6 +759,7 @@ _OCP_KEYS = {
     "flap_rate_max_deg_s": ("deg/s", "flap_rate_max"),
     "altitude_band_m": ("m", "altitude_band"), "regularisation": ("-", "regularisation"),
     "max_substep_s": ("s", "max_substep"), "tol": ("-", "tol"),
+    "speed_margin_m_s": ("m/s", "speed_margin"),
 }
 _CHOICES = {"propulsion": ("engine", "thrust"), "objective": ("fuel", "drag"),
             "flap": FLAP_MODES + ("compare",), "transcription": ("collocation",
