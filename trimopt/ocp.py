@@ -209,22 +209,32 @@ class OCP:
         if prob.objective == "fuel" and not self.engine:
             raise InputError("objective 'fuel' needs the engine model (propulsion 'engine')")
         self.thrust_name = m.inputs[2]
-        self.states = list(m.states) + ["flap", "cost"]
+        # NLP states: the model's without the distance x (nothing depends on it, so it is
+        # a quadrature), the flap actuator and the running cost's integral (a state, so
+        # the objective is linear in the variables)
+        self.ix = m.states.index("x")
+        self.states = [n for n in m.states if n != "x"] + ["flap", "cost"]
+        self.quads = ["x"]
         self.controls = ["elevator", "flap_rate", self.thrust_name]
         nx = m.nx
-        X = ca.SX.sym("X", nx + 2)
+        X = ca.SX.sym("X", nx + 1)
         U = ca.SX.sym("U", 3)
-        x, flap = X[:nx], X[nx]
+        ix = self.ix
+        x = ca.vertcat(X[:ix], 0, X[ix:nx - 1])
+        flap = X[nx - 1]
         u = ca.vertcat(U[0], flap, U[2])
         # thrust model: the mass is a constant parameter; the engine model burns fuel
         p = ca.DM([prob.mass]) if m.np else ca.DM(0, 1)
         xdot = m.f(x, u, p)
         y = m.g(x, u, p)
         L = y[m.outputs.index("fuel_flow" if prob.objective == "fuel" else "drag")]
-        self.F = ca.Function("ocp_rhs", [X, U], [ca.vertcat(xdot, U[1], L)], ["X", "U"],
-                             ["Xdot"])
+        keep = [i for i in range(nx) if i != ix]
+        self.F = ca.Function("ocp_rhs", [X, U], [ca.vertcat(xdot[keep], U[1], L)],
+                             ["X", "U"], ["Xdot"])
+        self.Q = ca.Function("ocp_quad", [X, U], [xdot[ix]], ["X", "U"], ["Qdot"])
         self.Y = ca.Function("ocp_outputs", [X, U], [y], ["X", "U"], ["y"])
         self.p = p
+        self.cost_scale = 1e-3 if prob.objective == "fuel" else 100.0
         # terminal trim residuals: rates that vanish in steady level flight
         si = {n: i for i, n in enumerate(m.states)}
         rate_names = ["V", "alpha", "q"] + (["omega"] if self.engine else [])
@@ -248,9 +258,8 @@ class OCP:
                                       [flap - cruise_flap_law(CL, lc[0], lc[1])])
         else:
             self.law_fn = None
-        self.scale_x = np.array([max(abs(m.nominal.get(n, 1.0)), 1e-3) for n in m.states]
-                                + [0.1, 1e-3 if prob.objective == "fuel" else 100.0])
-        self.scale_x[si["x"]] = max(prob.speed_start, prob.speed_end) * prob.horizon
+        self.scale_x = np.array([max(abs(m.nominal.get(n, 1.0)), 1e-3)
+                                 for n in self.states[:-2]] + [0.1, self.cost_scale])
         self.scale_u = np.array([0.05, 0.02, m.nominal[self.thrust_name]])
         self._bounds()
         self._trims()
@@ -327,8 +336,8 @@ class OCP:
         x0, u0 = self._trim_point(prob.speed_start)
         x1, u1 = self._trim_point(prob.speed_end)
         fi = self.model.inputs.index("flap")
-        self.x0 = np.r_[x0, u0[fi], 0.0]
-        self.x1 = np.r_[x1, u1[fi], 0.0]
+        self.x0 = np.r_[np.delete(x0, self.ix), u0[fi], 0.0]
+        self.x1 = np.r_[np.delete(x1, self.ix), u1[fi], 0.0]
         self.u_trim0 = np.array([u0[0], 0.0, u0[2]])
         self.u_trim1 = np.array([u1[0], 0.0, u1[2]])
         sign = {"positive": 1, "negative": -1, "free": 0}.get(prob.elevator_sign)
@@ -340,13 +349,11 @@ class OCP:
     def guess(self, t_nodes: np.ndarray):
         """Initial guess from the two trims: the speed ramps linearly over the horizon,
         the other states and controls blend between the start and end trims; distance,
-        fuel and cost integrate along the ramp."""
+        the fuel integrates along the ramp."""
         s = t_nodes / self.prob.horizon
         X = self.x0[:, None] * (1 - s) + self.x1[:, None] * s
         si = {n: i for i, n in enumerate(self.states)}
         X[si["h"]] = self.prob.altitude
-        V = X[si["V"]]
-        X[si["x"]] = np.r_[0, np.cumsum(0.5 * (V[1:] + V[:-1]) * np.diff(t_nodes))]
         rates = np.array([np.array(self.F(X[:, k], self.u_trim0 * (1 - s[k]) + self.u_trim1
                                           * s[k])).ravel() for k in range(len(s))]).T
         for name in ("cost",) + (("m_fuel",) if self.engine else ()):
@@ -485,7 +492,7 @@ class _Transcription:
         self.sx, self.su = sx, su
         Xs = ca.MX.sym("X", self.nX, N + 1)  # scaled node states
         Us = ca.MX.sym("U", self.nU, N)  # scaled controls
-        extra, g_dyn, dyn_names = self._dynamics(Xs, Us)
+        extra, g_dyn, dyn_names, qinc = self._dynamics(Xs, Us)
         g, lbg, ubg, groups = [], [], [], []
 
         def add(expr, lo, hi, group):
@@ -509,12 +516,13 @@ class _Transcription:
             lawmap = ocp.law_fn.map(N, _MAP_MODE, _MAP_THREADS)
             add(lawmap(Xs[:, :N] * ca.repmat(sx, 1, N), Us * ca.repmat(su, 1, N)) * 10,
                 0.0, 0.0, "flap law (Eq. 4.1)")
-        # objective: cost(T) scaled, plus the control-rate regularisation
-        ic = ocp.states.index("cost")
+        # objective: the running cost's quadrature (scaled), plus the control-rate
+        # regularisation
         dU = Us[:, 1:] - Us[:, :-1]
         reg = prob.regularisation * ca.sumsqr(dU) / self.h / prob.horizon
-        J = Xs[ic, N] + reg
+        J = Xs[ocp.states.index("cost"), N] + reg
         w = ca.vertcat(ca.vec(Xs), *[ca.vec(e) for e in extra], ca.vec(Us))
+        self.qinc_fn = ca.Function("quadratures", [w], [qinc])
         nlp = {"x": w, "f": J, "g": ca.vertcat(*g)}
         opts = {"expand": bool(prob.expand), "print_time": False, "error_on_fail": False,
                 "ipopt.print_level": 0, "ipopt.sb": "yes", "ipopt.tol": prob.tol,
@@ -610,6 +618,12 @@ class _Transcription:
         Uext = np.c_[Us, Us[:, -1:]]
         Y = np.array(Yf(Xs, Uext))
         outputs = {n: Y[i] for i, n in enumerate(ocp.model.outputs)}
+        qinc = np.array(self.qinc_fn(w))
+        quad = np.c_[np.zeros((1, 1)), np.cumsum(qinc, axis=1)]
+        states = {n: Xs[i] for i, n in enumerate(ocp.states)}
+        states["x"] = quad[0]
+        order = list(ocp.model.states) + ["flap", "cost"]
+        states = {n: states[n] for n in order}
         success = bool(st["success"])
         status = st["return_status"]
         if success:
@@ -622,7 +636,7 @@ class _Transcription:
         return OCPResult(
             model=ocp.model.name, objective=prob.objective, flap_mode=prob.flap,
             transcription=self.name, intervals=N, t=self.t.copy(),
-            states={n: Xs[i] for i, n in enumerate(ocp.states)},
+            states=states,
             controls={n: Us[i] for i, n in enumerate(ocp.controls)}, outputs=outputs,
             objective_value=float(Xs[ocp.states.index("cost"), N]),
             nlp_objective=float(sol["f"]), status=status, success=success,
@@ -645,7 +659,16 @@ def _radau(d: int):
         dcoef = np.polyder(coef)
         for j in range(d + 1):
             C[r, j] = dcoef(tau[j])
-    return tau, C, D
+    # Radau IIA weights: integrals over [0, 1] of the Lagrange basis on tau_1..tau_d
+    B = np.zeros(d)
+    for j in range(1, d + 1):
+        coef = np.poly1d([1.0])
+        for s in range(1, d + 1):
+            if s != j:
+                coef *= np.poly1d([1.0, -tau[s]]) / (tau[j] - tau[s])
+        integ = np.polyint(coef)
+        B[j - 1] = integ(1.0) - integ(0.0)
+    return tau, C, D, B
 
 
 class Collocation(_Transcription):
@@ -657,7 +680,7 @@ class Collocation(_Transcription):
         ocp = self.ocp
         d = ocp.prob.degree
         N, nX = self.N, self.nX
-        tau, C, D = _radau(d)
+        tau, C, D, B = _radau(d)
         self.tau = tau
         sx, su = self.sx, self.su
         xk = ca.SX.sym("xk", nX)
@@ -670,12 +693,16 @@ class Collocation(_Transcription):
             fj = ocp.F(pts[j] * sx, uk * su)
             defects.append((xp * sx - self.h * fj) / sx)
         xend = sum(D[r] * pts[r] for r in range(d + 1))
+        # quadratures (distance, running cost): the collocation polynomial's exact
+        # integral, i.e. the Radau weights B_j applied to the rates at the points
+        qinc = self.h * sum(B[j - 1] * ocp.Q(pts[j] * sx, uk * su) for j in range(1, d + 1))
         interval = ca.Function("radau_interval", [xk, xc, uk],
-                               [ca.horzcat(*defects), xend])
+                               [ca.horzcat(*defects), xend, qinc])
         Xc = ca.MX.sym("Xc", nX, d * N)
         fmap = interval.map(N, _MAP_MODE, _MAP_THREADS)
-        defs, xends = fmap(Xs[:, :N], Xc, Us)
-        return [Xc], [defs, Xs[:, 1:] - xends], ["dynamics (collocation)", "continuity"]
+        defs, xends, qincs = fmap(Xs[:, :N], Xc, Us)
+        return [Xc], [defs, Xs[:, 1:] - xends], ["dynamics (collocation)", "continuity"], \
+            qincs
 
     def _end_indices(self, i):
         # the final node and the last Radau point of the last interval (tau = 1)
@@ -708,15 +735,20 @@ class MultipleShooting(_Transcription):
         uk = ca.SX.sym("uk", self.nU)
         x = xk * sx
         u = uk * su
-        for _ in range(M):
-            k1 = ocp.F(x, u)
-            k2 = ocp.F(x + dt / 2 * k1, u)
-            k3 = ocp.F(x + dt / 2 * k2, u)
-            k4 = ocp.F(x + dt * k3, u)
+        q = ca.DM.zeros(1)
+        for _ in range(M):  # RK4 on the states and, with the same stages, the quadratures
+            k1, l1 = ocp.F(x, u), ocp.Q(x, u)
+            x2 = x + dt / 2 * k1
+            k2, l2 = ocp.F(x2, u), ocp.Q(x2, u)
+            x3 = x + dt / 2 * k2
+            k3, l3 = ocp.F(x3, u), ocp.Q(x3, u)
+            x4 = x + dt * k3
+            k4, l4 = ocp.F(x4, u), ocp.Q(x4, u)
             x = x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-        step = ca.Function("rk4_interval", [xk, uk], [x / sx])
-        xends = step.map(self.N, _MAP_MODE, _MAP_THREADS)(Xs[:, :self.N], Us)
-        return [], [Xs[:, 1:] - xends], ["continuity (RK4 shooting)"]
+            q = q + dt / 6 * (l1 + 2 * l2 + 2 * l3 + l4)
+        step = ca.Function("rk4_interval", [xk, uk], [x / sx, q])
+        xends, qincs = step.map(self.N, _MAP_MODE, _MAP_THREADS)(Xs[:, :self.N], Us)
+        return [], [Xs[:, 1:] - xends], ["continuity (RK4 shooting)"], qincs
 
 
 TRANSCRIPTIONS = {"collocation": Collocation, "multiple_shooting": MultipleShooting}
