@@ -49,7 +49,7 @@ def test_out_dir_and_problem_file(capsys, tmp_path):
     ([], ["--speed"]),
 ], ids=["negative-speed", "empty-range", "mass", "model", "load-factor", "flap", "no-speed"])
 def test_bad_input_one_line(capsys, argv, words):
-    rc, out, err = _run(capsys, ["schedule", "--model", "aerosonde-adaptive"] + argv)
+    rc, _, err = _run(capsys, ["schedule", "--model", "aerosonde-adaptive"] + argv)
     assert rc == 2
     assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
     for w in words:

@@ -1,6 +1,5 @@
 """Characteristic polynomial, Routh-Hurwitz and exact quadratic factors vs eigenvalues."""
 
-import math
 
 import casadi as ca
 import numpy as np

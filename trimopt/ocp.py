@@ -6,14 +6,16 @@ Ipopt NLP each (rockit's split of problem, transcription and solver).
 
 Problem (continuous time, horizon ``T``)::
 
-    states    X = (model states: V, alpha, q, theta, h, x [, omega, m_fuel]),  flap,  cost
+    states    X = (model states: V, alpha, q, theta, h [, omega, m_fuel]),  flap,  cost
+              (the distance x enters nothing and is a quadrature, not a variable)
     controls  U = (elevator, flap_rate, throttle | thrust)     piecewise constant
     dynamics  dX/dt = (f(x, (elevator, flap, throttle), p),  flap_rate,  L(x, u))
     minimise  cost(T) + w_reg sum_k |(U_(k+1) - U_k)/U_scale|^2 / dt
     s.t.      X(0) = the mode's trim at the start speed (cost 0)
               V(T) = end speed, and trimmed at T: dV/dt = dalpha/dt = dq/dt (= domega/dt)
               = 0, q = 0, theta - alpha = 0, flap_rate = 0
-              min(V0, V1) <= V <= max(V0, V1);  |h - h0| <= band;  alpha, omega bounds
+              min(V0, V1) - margin <= V <= max(V0, V1) + margin at the nodes
+              |h - h0| <= band;  alpha, omega bounds
               elevator, throttle|thrust, flap bounds;  |flap_rate| <= flap_rate_max
               flap = (CL - CL_ideal0)/(2 sin theta_f) at every node     (mode "law", Eq. 4.1)
               flap = 0                                                   (mode "zero")
@@ -30,8 +32,9 @@ Transcriptions (both with the controls constant over each of ``N`` equal interva
   interval (``M`` chosen so the sub-step stays below ``max_substep``, inside RK4's
   stability region for the short-period mode), also mapped.
 
-All variables are scaled by the model's nominal values; the NLP is built from SX
-Functions and ``expand``-ed. A result carries the histories, Ipopt statistics, timings and
+All variables are scaled by the model's nominal values; the NLP is an MX graph of the
+mapped SX interval Functions (``expand=True`` is an option: faster evaluations, but a
+much slower build with the engine's B-spline tables). A result carries the histories, Ipopt statistics, timings and
 the constraint violation per named constraint group; a solve that fails says which group
 is violated, by name.
 """
@@ -51,9 +54,18 @@ from .aero.thin_airfoil import cruise_flap_law
 from .errors import InputError, ProblemFileError
 from .model import Model
 
-__all__ = ["SpeedChange", "OCP", "OCPResult", "Collocation", "MultipleShooting",
-           "solve_ocp", "compare_flap_modes", "read_ocp_problem", "TRANSCRIPTIONS",
-           "FLAP_MODES"]
+__all__ = [
+    "FLAP_MODES",
+    "OCP",
+    "TRANSCRIPTIONS",
+    "Collocation",
+    "MultipleShooting",
+    "OCPResult",
+    "SpeedChange",
+    "compare_flap_modes",
+    "read_ocp_problem",
+    "solve_ocp",
+]
 
 DEG = 180 / math.pi
 # How the interval Functions are mapped: 2 threads (the machine has 2 cores).
@@ -141,7 +153,7 @@ class SpeedChange:
     expand: bool = False
     ipopt_options: tuple = ()
 
-    def validate(self) -> "SpeedChange":
+    def validate(self) -> SpeedChange:
         """Raise :class:`InputError` naming the first field outside what is allowed."""
         def bad(name, value, allowed):
             raise InputError(f"{name} = {value!r} is not allowed: {allowed}")
@@ -711,7 +723,6 @@ class Collocation(_Transcription):
         return [self.nX * self.N + i, last]
 
     def _extra_guess(self, X, U):
-        d = self.ocp.prob.degree
         tau = self.tau[1:]
         cols = []
         for k in range(self.N):

@@ -34,8 +34,8 @@ import csv
 import io
 import math
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Sequence
 
 import casadi as ca
 import numpy as np
@@ -46,9 +46,15 @@ from .errors import InputError
 from .model import Model
 from .trim import TrimProblem, solve_newton_batch
 
-__all__ = ["flap_schedule", "FlapSchedule", "ScheduleNLP", "law_trim", "OBJECTIVES",
-           "read_schedule_problem",
-           "law_constants"]
+__all__ = [
+    "OBJECTIVES",
+    "FlapSchedule",
+    "ScheduleNLP",
+    "flap_schedule",
+    "law_constants",
+    "law_trim",
+    "read_schedule_problem",
+]
 
 #: objective name -> model output it minimises
 OBJECTIVES = {"drag": "drag", "thrust": "thrust", "fuel": "fuel_flow"}
@@ -175,8 +181,7 @@ class ScheduleNLP:
                 "ipopt.max_iter": 200, "error_on_fail": False}
         self.solver = ca.nlpsol("flap_schedule", "ipopt",
                                 {"x": ws, "p": c, "f": Js, "g": G}, opts)
-        self.out_fn = ca.Function("outputs", [ws, c], [y_sub := ca.substitute(y, wz, wsub)])
-        del y_sub
+        self.out_fn = ca.Function("outputs", [ws, c], [ca.substitute(y, wz, wsub)])
         self.build_seconds = time.perf_counter() - t0
 
     def solve(self, c: np.ndarray, w0: np.ndarray, lam_x0=None, lam_g0=None,
@@ -334,9 +339,10 @@ class FlapSchedule:
         Trim residual re-evaluated from ``f`` at the optimum.
     active : list of list of str
         Active bounds/inequalities (``"flap:upper"``, ``"elevator=0"``, ``"phugoid_damping"``).
-    flap_zero_value, flap_law, value_law : ndarray
-        References: objective at zero flap; flap and objective of the Eq. 4.1 law trim
-        (NaN where it does not converge within bounds).
+    value_zero, flap_law, value_law : ndarray
+        References: objective at zero flap; flap and objective of the Eq. 4.1 law trim,
+        with the flap saturated at its travel where the law asks for more (as the
+        thesis's controller does); NaN where no such trim exists within the bounds.
     scan_flap, scan_value : ndarray
         Best point of the dense scan of trims over the flap angle.
     zeta_sp, wn_sp, zeta_ph, wn_ph : ndarray

@@ -25,21 +25,21 @@ phugoid damping ratio at least 0.04.
 
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 import casadi as ca
 import numpy as np
 
 __all__ = [
     "LEVEL1",
-    "level1_limits",
-    "longitudinal_A",
     "char_poly",
-    "routh_hurwitz_quartic",
-    "quadratic_factor_residual",
     "damping_margin",
     "factor_guess",
     "factor_modes",
+    "level1_limits",
+    "longitudinal_A",
+    "quadratic_factor_residual",
+    "routh_hurwitz_quartic",
 ]
 
 #: MIL-F-8785C Level 1 damping-ratio minima, Class I: ``category -> (short period, phugoid)``.

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["section", "plot_schedule", "plot_ocp", "savings_table"]
+__all__ = ["plot_ocp", "plot_schedule", "savings_table", "section"]
 
 DEG = 180 / math.pi
 
