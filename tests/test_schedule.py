@@ -171,3 +171,15 @@ def test_bad_input_names_field(model, kw, words):
         flap_schedule(model, args.pop("speed"), H, **args)
     for w in words:
         assert w in str(e.value)
+
+
+def test_thrust_objective(model):
+    # minimum thrust required: in level flight T cos(alpha) = D, so with |alpha| < 0.1 rad
+    # the thrust optimum is within 1 % of the drag optimum's drag, and never above the scan
+    s = flap_schedule(model, [22.0, 30.0], H, mass=MASS, objective="thrust", scan=41)
+    d = flap_schedule(model, [22.0, 30.0], H, mass=MASS, objective="drag", scan=0)
+    assert all(st == "Solve_Succeeded" for st in s.status)
+    assert np.all(s.value <= s.scan_value + 1e-9)
+    np.testing.assert_allclose(s.value, s.thrust, rtol=1e-12)
+    np.testing.assert_allclose(s.value, d.drag, rtol=0.01)
+    assert np.all(s.value <= d.thrust + 1e-9)  # it is the thrust minimum
