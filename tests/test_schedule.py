@@ -183,3 +183,16 @@ def test_thrust_objective(model):
     np.testing.assert_allclose(s.value, s.thrust, rtol=1e-12)
     np.testing.assert_allclose(s.value, d.drag, rtol=0.01)
     assert np.all(s.value <= d.thrust + 1e-9)  # it is the thrust minimum
+
+
+def test_aerosim_drag_optimum_is_zero_flap():
+    # AeroSim's build-up (Eq. 2.7) charges CDdf |flap| = 0.1467/rad and its flap lift does not
+    # move the drag bucket; at fixed speed the only other flap effect is on the elevator's
+    # drag, CDde |d elevator/d flap| ~ 0.0135 x 0.05 << CDdf. So the optimum is exactly zero
+    # flap, at the |flap| kink: the schedule must find it (flap branches) and report it.
+    m = load_model("aerosonde")
+    s = flap_schedule(m, [22.0, 30.0, 38.0], H, mass=MASS, scan=21)
+    assert all(st == "Solve_Succeeded" for st in s.status)
+    np.testing.assert_allclose(s.flap, 0.0, atol=1e-8)
+    np.testing.assert_allclose(s.value, s.value_zero, rtol=1e-9)
+    assert all("flap=0" in a for a in s.active)

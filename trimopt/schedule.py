@@ -16,7 +16,8 @@ Aerosonde the minimum often sits exactly there (the flap that trims the aircraft
 elevator unloaded). The NLP is therefore solved on the two branches ``elevator >= 0`` and
 ``elevator <= 0`` (same compiled NLP, different ``lbx``/``ubx``), where everything is
 smooth, and the better branch is kept: an exact treatment, not a smoothing. An optimum at
-the branch bound is reported as the active bound ``elevator=0``.
+the branch bound is reported as the active bound ``elevator=0``. AeroSim's build-up
+(Eq. 2.7) also has ``CDdf |flap|``; its flap sign is branched the same way.
 
 Each optimum is compared with the trim at zero flap and with the trim that follows the
 automated cruise-flap law (thesis Eq. 4.1) -- solved as one extra equation
@@ -182,18 +183,40 @@ class ScheduleNLP:
         self.solver = ca.nlpsol("flap_schedule", "ipopt",
                                 {"x": ws, "p": c, "f": Js, "g": G}, opts)
         self.out_fn = ca.Function("outputs", [ws, c], [ca.substitute(y, wz, wsub)])
+        # variables behind an |.| in the drag: the elevator always (CDde |elevator|), the
+        # flap with AeroSim's build-up Eq. 2.7 (CDdf |flap|)
+        self.kinks = ["elevator"]
+        a = model.data.sections["aero"]
+        if model.options.get("drag") == "aerosim" and a.get("CDdf", 0.0) != 0.0:
+            self.kinks.append("flap")
         self.build_seconds = time.perf_counter() - t0
 
-    def solve(self, c: np.ndarray, w0: np.ndarray, lam_x0=None, lam_g0=None,
-              elevator_sign: int = 0) -> dict:
-        """One solve at condition vector ``c`` from ``w0`` (unscaled); ``elevator_sign``
-        +1/-1 restricts the elevator to that branch (see the module docstring)."""
+    def branches(self) -> list[tuple[int, ...]]:
+        """Sign patterns of :attr:`kinks` (one smooth NLP each); empty ones left out."""
+        import itertools
+
+        out = []
+        for signs in itertools.product((+1, -1), repeat=len(self.kinks)):
+            lbx, ubx = self._branch_bounds(signs)
+            if np.all(lbx <= ubx):
+                out.append(signs)
+        return out
+
+    def _branch_bounds(self, signs):
         lbx, ubx = self.lbx.copy(), self.ubx.copy()
-        ie = self.names.index("elevator")
-        if elevator_sign > 0:
-            lbx[ie] = 0.0
-        elif elevator_sign < 0:
-            ubx[ie] = 0.0
+        for name, sign in zip(self.kinks, signs):
+            i = self.names.index(name)
+            if sign > 0:
+                lbx[i] = max(lbx[i], 0.0)
+            elif sign < 0:
+                ubx[i] = min(ubx[i], 0.0)
+        return lbx, ubx
+
+    def solve(self, c: np.ndarray, w0: np.ndarray, lam_x0=None, lam_g0=None,
+              signs: tuple[int, ...] = ()) -> dict:
+        """One solve at condition vector ``c`` from ``w0`` (unscaled); ``signs`` (+1/-1 per
+        entry of :attr:`kinks`) restricts those variables to one branch (module docstring)."""
+        lbx, ubx = self._branch_bounds(signs)
         ws0 = np.clip(np.asarray(w0, float) / self.scale, lbx, ubx)
         args = dict(x0=ws0, p=c, lbx=lbx, ubx=ubx, lbg=self.lbg, ubg=self.ubg)
         if lam_x0 is not None:
@@ -222,10 +245,11 @@ class ScheduleNLP:
         for i, n in enumerate(self.names):
             lo, hi = r["lbx"][i], r["ubx"][i]
             mult = r["lam_x"][i]
+            kink = n in self.kinks
             if np.isfinite(lo) and (ws[i] - lo) <= tol * max(1, abs(lo)) and mult < -1e-9:
-                out.append(f"{n}=0" if lo == 0 and n == "elevator" else f"{n}:lower")
+                out.append(f"{n}=0" if lo == 0 and kink else f"{n}:lower")
             elif np.isfinite(hi) and (hi - ws[i]) <= tol * max(1, abs(hi)) and mult > 1e-9:
-                out.append(f"{n}=0" if hi == 0 and n == "elevator" else f"{n}:upper")
+                out.append(f"{n}=0" if hi == 0 and kink else f"{n}:upper")
         for j, n in enumerate(self.g_names):
             if np.isfinite(self.ubg[j]) or not np.isfinite(self.lbg[j]):
                 continue  # equalities
@@ -606,20 +630,20 @@ def flap_schedule(model: Model, speed: Sequence[float] | float, altitude: float 
     W = np.full((nw, N), np.nan)
     rows = {k: np.full(N, np.nan) for k in ("value", "inf_pr", "inf_du")}
     status, active, iters = [], [], np.zeros(N, int)
-    warm = {+1: None, -1: None}
+    branches = nlp.branches()
+    warm = {b: None for b in branches}
     for i in range(N):
         cold = np.array([z0[tp0.unknowns.index(n)][i] if n in tp0.unknowns else 0.0
                          for n in tp.unknowns])
         if not ok0[i]:  # no zero-flap trim here: start from the previous optimum or a guess
-            prev = next((warm[s_] for s_ in (+1, -1) if warm[s_] and warm[s_]["success"]),
-                        None)
+            prev = next((warm[b] for b in branches if warm[b] and warm[b]["success"]), None)
             cold = prev["w"][:nlp.nz].copy() if prev else tp.guess(C[:, i:i + 1])[:, 0]
         if nlp.stability:
             A0 = np.array(nlp.A_fn(cold, C[:, i]))
             cold = np.r_[cold, sc.factor_guess(A0) if np.all(np.isfinite(A0))
                          else [10.0, 100.0, 0.1, 0.2]]
         best = None
-        for sign in (+1, -1):
+        for sign in branches:
             prev = warm[sign]
             if prev is not None and prev["success"]:
                 r = nlp.solve(C[:, i], prev["w"], prev["lam_x"], prev["lam_g"], sign)
@@ -645,9 +669,16 @@ def flap_schedule(model: Model, speed: Sequence[float] | float, altitude: float 
     Z = W[:nlp.nz]
     resid = np.array((tp.residual_fn.map(N) if N > 1 else tp.residual_fn)(Z, C))
     residual = np.max(np.abs(resid), axis=0)
+    flo, fhi = flap_bounds or model.bounds["flap"]
+    zero_feasible = nlp.stability is None and flo <= 0.0 <= fhi
     for i in range(N):
         if status[i] == "Solve_Succeeded" and not residual[i] < 1e-8:
             status[i] = f"not trimmed (residual {residual[i]:.1e})"
+        elif status[i] == "Solve_Succeeded" and zero_feasible and \
+                rows["value"][i] > value_zero[i] + 1e-9 * max(1.0, abs(value_zero[i])):
+            # a KKT point of its branch, but the zero-flap trim (a feasible point of this
+            # NLP) is better: a local optimum, never passed off as the schedule
+            status[i] = "local optimum (worse than zero flap)"
     Y, U = _objective_values(model, tp, Z, C, output)
     oi = model.outputs.index
 
