@@ -18,12 +18,15 @@ DEG = 180 / math.pi
 
 
 def _plt():
-    import matplotlib
+    from ..plots import pyplot  # matplotlib with the Agg backend
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    return pyplot()
 
-    return plt
+
+def _save(fig, path) -> Path:
+    from ..plots import save_figure  # temporary file and rename, then close
+
+    return save_figure(fig, path, dpi=110)
 
 
 def plot_schedule(sched, path, constrained=None) -> Path:
@@ -58,11 +61,7 @@ def plot_schedule(sched, path, constrained=None) -> Path:
     fig.suptitle(f"{sched.model}: minimum-{sched.objective} flap schedule, "
                  f"h = {sched.altitude[0]:g} m, m = {sched.mass[0]:g} kg", fontsize=10)
     fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(fig, path)
 
 
 def plot_ocp(results: dict, path) -> Path:
@@ -94,11 +93,7 @@ def plot_ocp(results: dict, path) -> Path:
     fig.suptitle(f"{first.model}: optimal speed change, objective {first.objective}",
                  fontsize=10)
     fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(fig, path)
 
 
 def savings_table(sched, every: int = 2) -> str:
