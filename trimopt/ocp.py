@@ -34,7 +34,7 @@ Transcriptions (both with the controls constant over each of ``N`` equal interva
 
 All variables are scaled by the model's nominal values; the NLP is an MX graph of the
 mapped SX interval Functions (``expand=True`` is an option: faster evaluations, but a
-much slower build with the engine's B-spline tables). A result carries the histories, Ipopt statistics, timings and
+much slower build). A result carries the histories, Ipopt statistics, timings and
 the constraint violation per named constraint group; a solve that fails says which group
 is violated, by name.
 """
@@ -125,8 +125,7 @@ class SpeedChange:
         edge exactly at the start speed is degenerate (Ipopt reports a false local
         infeasibility); 0.05 m/s removes that and changes the fuel by < 0.1 %.
     expand : bool
-        Expand the NLP's MX graph into SX (faster evaluations, much slower build with the
-        engine's B-spline tables).
+        Expand the NLP's MX graph into SX (faster evaluations, much slower build).
     ipopt_options : tuple of (key, value)
         Extra Ipopt options, e.g. ``(("print_level", 5),)``.
     """
@@ -539,7 +538,10 @@ class _Transcription:
         opts = {"expand": bool(prob.expand), "print_time": False, "error_on_fail": False,
                 "ipopt.print_level": 0, "ipopt.sb": "yes", "ipopt.tol": prob.tol,
                 "ipopt.constr_viol_tol": 1e-8, "ipopt.max_iter": 1000,
-                "ipopt.linear_solver": "mumps", "ipopt.mu_strategy": "adaptive"}
+                "ipopt.linear_solver": "mumps", "ipopt.mu_strategy": "adaptive",
+                # METIS ordering: less fill on the banded KKT of long horizons (measured
+                # 10.4 -> 6.1 s at N = 300 with the engine, 2.3 -> 1.8 s with thrust)
+                "ipopt.mumps_pivot_order": 5}
         opts.update({f"ipopt.{k}": v for k, v in prob.ipopt_options})
         self.solver = ca.nlpsol(f"ocp_{self.name}", "ipopt", nlp, opts)
         self.lbg, self.ubg = np.concatenate(lbg), np.concatenate(ubg)
