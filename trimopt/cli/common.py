@@ -33,19 +33,22 @@ def positive_float(text: str) -> float:
 def parse_range(text: str, name: str) -> list[float]:
     """``"20:40:1"`` (start:stop:step, stop included), ``"20,25,30"`` or ``"30"``."""
     try:
-        if ":" in text:
-            parts = [float(t) for t in text.split(":")]
-            if len(parts) != 3:
-                raise ValueError
-            a, b, s = parts
-            if s <= 0 or b < a:
-                raise InputError(f"{name} {text!r}: need start <= stop and step > 0")
-            n = int(math.floor((b - a) / s + 1e-9)) + 1
-            return [a + i * s for i in range(n)]
-        return [float(t) for t in text.split(",")]
+        parts = [float(t) for t in text.split(":")] if ":" in text else None
+        values = None if parts else [float(t) for t in text.split(",")]
     except ValueError:
         raise InputError(f"{name} {text!r}: use start:stop:step, a comma list or a number") \
             from None
+    if parts is None:
+        if not all(math.isfinite(v) for v in values):
+            raise InputError(f"{name} {text!r}: values must be finite")
+        return values
+    if len(parts) != 3:
+        raise InputError(f"{name} {text!r}: a range is start:stop:step (three numbers)")
+    a, b, s = parts
+    if not all(math.isfinite(v) for v in parts) or s <= 0 or b < a:
+        raise InputError(f"{name} {text!r}: need finite start <= stop and step > 0")
+    n = int(math.floor((b - a) / s + 1e-9)) + 1
+    return [a + i * s for i in range(n)]
 
 
 def add_condition_options(p, *, speed_help="airspeed V in m/s", speed_required=True):
