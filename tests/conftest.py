@@ -27,6 +27,14 @@ def adaptive():
 
 
 @pytest.fixture(scope="session")
+def thesis_point(aerosonde):
+    """The thesis's trim: 30 m/s, ISA 200 m, 11 kg, zero flap, level (thrust input)."""
+    from trimopt.trim import trim
+
+    return trim(aerosonde, 30.0, 200.0, mass=11.0)
+
+
+@pytest.fixture(scope="session")
 def numpy_reference():
     """The independent plain-numpy implementation of the equations (benchmarks/)."""
     spec = importlib.util.spec_from_file_location("aerosonde_numpy",

@@ -5,26 +5,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from trimopt import load_model
 from trimopt.controllability import controllability, observability, resolve_sensors
 from trimopt.errors import InputError
 from trimopt.linearize import linearize
-from trimopt.trim import trim
 
 
-@pytest.fixture(scope="module")
-def aerosonde():
-    return load_model("aerosonde")
-
-
-@pytest.fixture(scope="module")
-def point(aerosonde):
-    return trim(aerosonde, 30.0, 200.0, mass=11.0)
-
-
-def test_thesis_condition_controllable_and_observable(aerosonde, point):
+def test_thesis_condition_controllable_and_observable(aerosonde, thesis_point):
     """The thesis (Sec. 4.1) states the aircraft is controllable and observable."""
-    lin = linearize(aerosonde, point)
+    lin = linearize(aerosonde, thesis_point)
     c = controllability(lin)
     assert c.controllable and c.rank == 4
     assert c.per_input_rank == {"elevator": 4, "flap": 4, "thrust": 4}
@@ -37,19 +25,19 @@ def test_thesis_condition_controllable_and_observable(aerosonde, point):
         assert observability(lin, s).observable, s
 
 
-def test_modal_gains_rank_the_inputs(aerosonde, point):
+def test_modal_gains_rank_the_inputs(aerosonde, thesis_point):
     """Per 0.05 rad of deflection the elevator (a pitch-moment control) drives both modes
     hardest; the flap drives the short period at 1/6 and the phugoid at about half of the
     elevator's rate (its direct lift is largely absorbed by alpha through the short
     period); 1.5 N of thrust is the weakest."""
-    c = controllability(linearize(aerosonde, point))
+    c = controllability(linearize(aerosonde, thesis_point))
     sp, ph = c.pbh["short_period"], c.pbh["phugoid"]
     assert sp["elevator"] == max(sp.values()) and ph["elevator"] == max(ph.values())
     assert 0.1 < sp["flap"] / sp["elevator"] < 0.3
     assert 0.3 < ph["flap"] / ph["elevator"] < 0.7
     assert c.weakest == {"short_period": "thrust", "phugoid": "thrust"}
     # the modal gain is |W B| with W = V^-1, V unit columns: check against that directly
-    lin = linearize(aerosonde, point)
+    lin = linearize(aerosonde, thesis_point)
     from trimopt.controllability import _scaled_system
     As, Bs, _, _ = _scaled_system(lin)
     ev, V = np.linalg.eig(As)
@@ -58,9 +46,9 @@ def test_modal_gains_rank_the_inputs(aerosonde, point):
     assert sp["elevator"] == pytest.approx(abs(np.linalg.inv(V)[k] @ Bs[:, 0]), rel=1e-10)
 
 
-def test_pbh_against_a_constructed_uncontrollable_system(aerosonde, point):
+def test_pbh_against_a_constructed_uncontrollable_system(aerosonde, thesis_point):
     """Remove the input path to one mode: rank drops by its order and its cosine is 0."""
-    lin = linearize(aerosonde, point, inputs="elevator")
+    lin = linearize(aerosonde, thesis_point, inputs="elevator")
     # make B lie in the span of the short-period right eigenvectors only
     ev, V = np.linalg.eig(lin.A)
     k = int(np.argmax(np.abs(ev)))
@@ -71,8 +59,8 @@ def test_pbh_against_a_constructed_uncontrollable_system(aerosonde, point):
     assert c.pbh_min_sv["phugoid"] < 1e-12
 
 
-def test_distance_is_not_observable_from_airspeed_and_pitch_rate(aerosonde, point):
-    lin = linearize(aerosonde, point, states="V,alpha,q,theta,h,x",
+def test_distance_is_not_observable_from_airspeed_and_pitch_rate(aerosonde, thesis_point):
+    lin = linearize(aerosonde, thesis_point, states="V,alpha,q,theta,h,x",
                     outputs="V,alpha,q,theta,h,x")
     o = observability(lin, "airspeed_pitch_rate")
     assert not o.observable and o.rank < 6
@@ -80,10 +68,10 @@ def test_distance_is_not_observable_from_airspeed_and_pitch_rate(aerosonde, poin
     assert observability(lin, "V,alpha,q,theta,h,x").observable
 
 
-def test_rank_is_independent_of_units(aerosonde, point):
+def test_rank_is_independent_of_units(aerosonde, thesis_point):
     """Expressing alpha and theta in degrees changes the raw matrices but not the scaled
     singular values' rank."""
-    lin = linearize(aerosonde, point)
+    lin = linearize(aerosonde, thesis_point)
     c1 = controllability(lin)
     T = np.diag([1.0, 180 / np.pi, 180 / np.pi, 180 / np.pi])
     lin.A, lin.B = T @ lin.A @ np.linalg.inv(T), T @ lin.B
@@ -95,8 +83,8 @@ def test_rank_is_independent_of_units(aerosonde, point):
     ("V,foo", ["unknown sensor 'foo'"]),
     ("imu", ["needs", "load_factor"]),
 ])
-def test_sensor_set_errors(aerosonde, point, sensors, words):
-    lin = linearize(aerosonde, point)
+def test_sensor_set_errors(aerosonde, thesis_point, sensors, words):
+    lin = linearize(aerosonde, thesis_point)
     with pytest.raises(InputError) as exc:
         observability(lin, sensors)
     for w in words:

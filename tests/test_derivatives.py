@@ -14,11 +14,6 @@ from trimopt.trim import trim
 STATES = ("u", "w", "q", "theta")
 
 
-@pytest.fixture(scope="module")
-def aerosonde():
-    return load_model("aerosonde")
-
-
 @pytest.mark.parametrize("V, flap_deg", [(30.0, 0.0), (22.0, 5.0), (40.0, -5.0)])
 def test_completed_classical_model_equals_exact_jacobian(aerosonde, V, flap_deg):
     """With the omitted terms added (derivatives.py items 1-6) the hand-derived textbook

@@ -17,18 +17,8 @@ DEG = math.pi / 180
 
 
 @pytest.fixture(scope="module")
-def aerosonde():
-    return load_model("aerosonde")
-
-
-@pytest.fixture(scope="module")
-def engine():
-    return load_model("aerosonde", propulsion="engine")
-
-
-@pytest.fixture(scope="module")
-def thesis_point(aerosonde):
-    return trim(aerosonde, 30.0, 200.0, mass=11.0)
+def engine(aerosonde_engine):
+    return aerosonde_engine
 
 
 @pytest.fixture(scope="module")

@@ -74,11 +74,6 @@ def test_identification_follows_eigenvectors_not_frequency(sp, ph, label):
     assert sorted(ms.names()) == ["phugoid", "short_period"]
 
 
-@pytest.fixture(scope="module")
-def aerosonde():
-    return load_model("aerosonde")
-
-
 def test_thesis_condition_modes_against_approximations(aerosonde):
     """Short period vs the 2x2 (alpha, q) approximation (Etkin & Reid Sec. 8.3: it
     neglects the speed coupling, a few % here since the phugoid is 30x slower); phugoid

@@ -18,16 +18,6 @@ from trimopt.trim import trim
 DEG = math.pi / 180
 
 
-@pytest.fixture(scope="module")
-def aerosonde():
-    return load_model("aerosonde")
-
-
-@pytest.fixture(scope="module")
-def point(aerosonde):
-    return trim(aerosonde, 30.0, 200.0, mass=11.0)
-
-
 @pytest.mark.parametrize("name", ["aerosonde", "aerosonde-adaptive"])
 def test_linear_and_nonlinear_agree_to_first_order(name):
     """The nonlinear response is x_lin + O(a^2): halving the step must divide the largest
@@ -47,17 +37,17 @@ def test_linear_and_nonlinear_agree_to_first_order(name):
     assert diffs[-1]["V"] < 0.1 * dV
 
 
-def test_static_prediction(aerosonde, point):
+def test_static_prediction(aerosonde, thesis_point):
     """The static state solves f = 0 with elevator and thrust held. For a small step it is
     the DC gain of the 4-state linear model (-A^-1 B a, h held) to O(a^2); the nonlinear
     run ends near it, off only by the density change of the altitude it has lost
     (V ~ rho^-1/2 at fixed CL, so dV = -V drho/(2 rho))."""
     a = 0.5 * DEG
-    s = step_response(aerosonde, point, amplitude=a, duration=300.0, samples=301)
+    s = step_response(aerosonde, thesis_point, amplitude=a, duration=300.0, samples=301)
     assert s.static_status == "converged"
-    u = point.u.copy()
+    u = thesis_point.u.copy()
     u[1] += 1e-9  # one-sided derivative: the AeroSim drag has CDdf |flap| (kink at 0)
-    lin = linearize(aerosonde, x=point.x, u=u, p=point.p, inputs="flap")
+    lin = linearize(aerosonde, x=thesis_point.x, u=u, p=thesis_point.p, inputs="flap")
     dc = -np.linalg.solve(lin.A, lin.B[:, 0]) * a
     assert s.static["V"] - 30.0 == pytest.approx(dc[0], rel=0.05)
     assert s.static["gamma"] < 0  # more drag, thrust held: the aircraft descends
@@ -76,8 +66,8 @@ def test_engine_model_step_holds_fuel():
     assert 3.0 < s1.difference("V") / s2.difference("V") < 5.0
 
 
-def test_outputs_serialise(aerosonde, point):
-    s = step_response(aerosonde, point, amplitude=1.0 * DEG, duration=20.0, samples=21)
+def test_outputs_serialise(aerosonde, thesis_point):
+    s = step_response(aerosonde, thesis_point, amplitude=1.0 * DEG, duration=20.0, samples=21)
     d = json.loads(s.to_json())
     assert d["amplitude_deg"] == pytest.approx(1.0)
     header = s.to_csv().splitlines()[0].split(",")
@@ -91,8 +81,8 @@ def test_outputs_serialise(aerosonde, point):
     (dict(amplitude=float("nan")), ["finite"]),
     (dict(amplitude=0.01, duration=-1.0), ["duration"]),
 ])
-def test_bad_input(aerosonde, point, kw, words):
+def test_bad_input(aerosonde, thesis_point, kw, words):
     with pytest.raises(InputError) as exc:
-        step_response(aerosonde, point, **kw)
+        step_response(aerosonde, thesis_point, **kw)
     for w in words:
         assert w in str(exc.value)

@@ -818,17 +818,11 @@ def read_ocp_problem(name_or_path) -> SpeedChange:
     ``flap = "free"``; :func:`compare_flap_modes` runs all three modes. Unknown keys, wrong
     units and values outside what is allowed raise :class:`ProblemFileError` naming them.
     """
-    from .files import Param, check_keys, take_param, take_value
-    from .problem import read_problem
+    from .files import Param, take_param, take_value
+    from .problem import read_problem_section
 
-    path, table = read_problem(name_or_path, "ocp")
-    check_keys(table, ("problem", "ocp"), file=path, where="", error=ProblemFileError)
-    sec = table.get("ocp")
-    if not isinstance(sec, dict):
-        raise ProblemFileError(f"{path}: missing section [ocp] (keys: "
-                               + ", ".join(_OCP_KEYS) + ")")
+    path, sec = read_problem_section(name_or_path, "ocp", tuple(_OCP_KEYS))
     E = dict(file=path, where="ocp", error=ProblemFileError)
-    check_keys(sec, tuple(_OCP_KEYS), **E)
     kw = {}
     for key, (unit, fld) in _OCP_KEYS.items():
         if key not in sec:

@@ -14,7 +14,7 @@ from pathlib import Path
 from .errors import ProblemFileError
 from .files import check_keys, embedded_names, read_toml, resolve_file, take_value
 
-__all__ = ["read_problem", "list_problems"]
+__all__ = ["read_problem", "read_problem_section", "list_problems"]
 
 
 def read_problem(name_or_path: str | Path, kind: str | None = None) -> tuple[Path, dict]:
@@ -45,6 +45,25 @@ def read_problem(name_or_path: str | Path, kind: str | None = None) -> tuple[Pat
         raise ProblemFileError(f"{path}: problem.kind = {found!r}, but this command reads "
                                f"kind {kind!r}")
     return path, table
+
+
+def read_problem_section(name_or_path: str | Path, kind: str,
+                         keys: tuple[str, ...] | list[str]) -> tuple[Path, dict]:
+    """Read a problem file whose settings sit in one section named like its kind
+    (``[schedule]``, ``[ocp]``, ...), rejecting other sections and unknown keys.
+
+    Returns
+    -------
+    path, section
+    """
+    path, table = read_problem(name_or_path, kind)
+    check_keys(table, ("problem", kind), file=path, where="", error=ProblemFileError)
+    sec = table.get(kind)
+    if not isinstance(sec, dict):
+        raise ProblemFileError(f"{path}: missing section [{kind}] (keys: "
+                               + ", ".join(keys) + ")")
+    check_keys(sec, tuple(keys), file=path, where=kind, error=ProblemFileError)
+    return path, sec
 
 
 def list_problems() -> list[tuple[str, str, str]]:

@@ -770,17 +770,11 @@ def read_schedule_problem(name_or_path) -> dict:
         (rad), ``objective``, ``stability``, ``flap_bounds`` (rad or None), ``scan``.
     """
     from .errors import ProblemFileError
-    from .files import Param, check_keys, take_param, take_value
-    from .problem import read_problem
+    from .files import Param, take_param, take_value
+    from .problem import read_problem_section
 
-    path, table = read_problem(name_or_path, "schedule")
-    check_keys(table, ("problem", "schedule"), file=path, where="", error=ProblemFileError)
-    sec = table.get("schedule")
-    if not isinstance(sec, dict):
-        raise ProblemFileError(f"{path}: missing section [schedule] (keys: "
-                               + ", ".join(SCHEDULE_KEYS) + ")")
+    path, sec = read_problem_section(name_or_path, "schedule", SCHEDULE_KEYS)
     E = dict(file=path, where="schedule", error=ProblemFileError)
-    check_keys(sec, SCHEDULE_KEYS, **E)
 
     def three(v):
         if len(v) != 3 or v[2] <= 0 or v[1] < v[0]:
