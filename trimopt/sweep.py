@@ -22,8 +22,8 @@ import numpy as np
 
 from .errors import InputError
 from .model import Model
-from .trim import (DEG, TrimProblem, _validate_conditions, bound_message, outside_bounds,
-                   solve_newton_batch)
+from .trim import (DEG, TrimProblem, _nan_hint, _validate_conditions, bound_message,
+                   outside_bounds, solve_newton_batch)
 
 __all__ = ["TrimTable", "trim_table", "AXES"]
 
@@ -300,13 +300,6 @@ def _evaluate(problem: TrimProblem, z0, c, parallel: int = 1) -> dict:
         res.append(r)
     f_eval()
     return {k: r.T for k, r in zip(names, res)}
-
-
-def _nan_hint(problem: TrimProblem, F) -> str:
-    if np.all(np.isfinite(F)) or "omega" not in problem.unknowns:
-        return ""
-    return (" (the iteration left the propeller/engine tables: the condition probably "
-            "needs more power than the engine gives)")
 
 
 def _warm_start_from_neighbours(problem, c, z, conv, iters, shape, tol, max_iter):

@@ -472,13 +472,18 @@ def _result(problem: TrimProblem, z, c, iters, solver="newton", status=None, mes
     return res
 
 
+def _nan_hint(problem: TrimProblem, F) -> str:
+    if np.all(np.isfinite(F)) or "omega" not in problem.unknowns:
+        return ""
+    return (" (the iteration left the propeller/engine tables: the condition probably "
+            "needs more power than the engine gives)")
+
+
 def check_point(problem: TrimProblem, res: TrimResult, tol: float) -> TrimResult:
     """Mark ``res`` with the first reason it is not a valid trim (residual, bounds)."""
     if not np.isfinite(res.residual) or res.residual > tol:
         worst = max(res.residuals, key=lambda k: abs(res.residuals[k]))
         res.status = "not converged"
-        from .sweep import _nan_hint
-
         res.message = (f"Newton did not converge in {res.iterations} iterations: residual "
                        f"of equation {worst} is {res.residuals[worst]:.3g}"
                        f"{_nan_hint(problem, np.array(list(res.residuals.values())))}")
