@@ -22,12 +22,15 @@ def test_static_curve_crosses_zero_at_the_trim_alpha(aerosonde):
 
 
 def test_slope_against_finite_differences_of_the_curve(aerosonde):
-    alpha = np.linspace(-0.05, 0.15, 401)
-    st = static_stability(aerosonde, 25.0, 0.0, flaps=[0.0], alpha=alpha)
-    i = int(np.argmin(np.abs(alpha - st.alpha_trim[0])))
-    fd = (st.Cm_cg[0, i + 1] - st.Cm_cg[0, i - 1]) / (alpha[i + 1] - alpha[i - 1])
-    # central difference with h = 5e-4 rad on a curve with |d3Cm/dalpha3| < 10: error < 1e-6
-    assert st.Cm_alpha[0] == pytest.approx(fd, abs=1e-3 * abs(fd))
+    """dCm/dalpha at the trim alpha (exact, from the CasADi Jacobian) against a central
+    difference of the curve itself at that alpha. With h = 1e-4 rad the truncation error is
+    h^2 |d3Cm/dalpha3|/6 < 1e-7 (|d3Cm/dalpha3| < 50 here) and round-off eps/h ~ 1e-12."""
+    st = static_stability(aerosonde, 25.0, 0.0, flaps=[0.0])
+    a, h = st.alpha_trim[0], 1e-4
+    fd_curve = static_stability(aerosonde, 25.0, 0.0, flaps=[0.0], alpha=[a - h, a, a + h])
+    cm = fd_curve.Cm_cg[0]
+    assert abs(cm[1]) < 1e-12  # the curve crosses zero at the reported trim alpha
+    assert st.Cm_alpha[0] == pytest.approx((cm[2] - cm[0]) / (2 * h), abs=1e-7)
     assert st.static_margin[0] > 0
 
 

@@ -163,11 +163,7 @@ def take_param(
         value = raw
     bad = _check_shape(value, spec.shape)
     if bad is None and spec.check is not None:
-        items = value if spec.shape == "scalar" else None
-        if items is not None:
-            bad = spec.check(value)
-        else:
-            bad = spec.check(value)
+        bad = spec.check(value)
     if bad:
         raise error(f"{file}: {name} = {value!r} {bad}")
     return float(value) if spec.shape == "scalar" else value

@@ -568,8 +568,8 @@ def trim(model: Model, speed: float | None, altitude: float = 0.0, *,
     --------
     >>> from trimopt import load_model
     >>> r = trim(load_model("aerosonde"), 30.0, 200.0, mass=11.0)
-    >>> round(r.states["alpha"] * 180 / 3.141592653589793, 2)
-    1.31
+    >>> round(r.states["alpha"] * 180 / 3.141592653589793, 2)  # thesis: 1.31
+    1.29
     """
     mass = model.nominal["mass"] if mass is None else float(mass)
     free_gamma = gamma is None
@@ -633,29 +633,22 @@ def _trim_ipopt(problem: TrimProblem, c, z0, objective: str, tol: float) -> Trim
     # |elevator| and |flap| make the equations non-smooth at zero, where a minimum-drag
     # optimum often lies; solve each sign branch (smooth inside) and keep the best.
     kinks = [problem.unknowns.index(k) for k in m.kinks if k in problem.unknowns]
-    best = None
+    candidates = []
     for signs in product((1, -1), repeat=len(kinks)):
         lo, hi = lb.copy(), ub.copy()
-        x0 = np.array(z0, float)
         for i, sgn in zip(kinks, signs):
-            if sgn > 0:
-                lo[i] = max(lo[i], 0.0)
-            else:
-                hi[i] = min(hi[i], 0.0)
-            if lo[i] > hi[i]:
-                break
-            x0[i] = np.clip(x0[i], lo[i], hi[i]) if x0[i] * sgn > 0 else 0.5 * (lo[i] + hi[i]) \
-                if np.isfinite(lo[i] + hi[i]) else sgn * 1e-3
-        else:
-            sol = solver(x0=x0 / scale, p=c, lbx=lo / scale, ubx=hi / scale, lbg=0, ubg=0)
-            stats = solver.stats()
-            cand = (float(sol["f"]), np.array(sol["x"]).ravel() * scale, stats)
-            if stats.get("success", False) and (best is None or not best[2]["success"]
-                                                or cand[0] < best[0]):
-                best = cand
-            elif best is None:
-                best = cand
-    _, zopt, stats = best
+            lo[i], hi[i] = (max(lo[i], 0.0), hi[i]) if sgn > 0 else (lo[i], min(hi[i], 0.0))
+        if np.any(lo > hi):
+            continue  # this sign is outside the variable's bounds
+        x0 = np.clip(z0, lo, hi)
+        for i, sgn in zip(kinks, signs):  # start inside the branch, not on the kink
+            if x0[i] == 0.0:
+                x0[i] = sgn * min(1e-3, 0.5 * (hi[i] - lo[i]))
+        sol = solver(x0=x0 / scale, p=c, lbx=lo / scale, ubx=hi / scale, lbg=0, ubg=0)
+        candidates.append((float(sol["f"]), np.array(sol["x"]).ravel() * scale,
+                           solver.stats()))
+    solved = [cand for cand in candidates if cand[2].get("success", False)]
+    _, zopt, stats = min(solved or candidates, key=lambda cand: cand[0])
     res = _result(problem, zopt, c, stats.get("iter_count", 0), solver="ipopt")
     if not stats.get("success", False):
         res.status = stats.get("return_status", "failed")

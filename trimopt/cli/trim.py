@@ -61,7 +61,7 @@ def engine_equivalent(args, kw: dict) -> dict:
     ok = r.residual < 1e-9
     return {"throttle": r.inputs["throttle"] if ok else None,
             "engine_rpm": r.outputs["rpm"] if ok else None,
-            "fuel_flow_kg_s": r.outputs["fuel_flow"] if ok else None,
+            "engine_fuel_flow_kg_s": r.outputs["fuel_flow"] if ok else None,
             "throttle_note": note}
 
 
@@ -83,8 +83,10 @@ def run(args) -> int:
     rows = [("alpha", "alpha_deg", "deg"), ("theta", "theta_deg", "deg"),
             ("elevator", "elevator_deg", "deg"), ("flap", "flap_deg", "deg")]
     rows += [("thrust", "thrust_N", "N")]
-    if d.get("throttle") is not None:
+    if "omega_rad_s" in d:  # the engine is part of the model
         rows += [("throttle", "throttle", "-"), ("fuel flow", "fuel_flow_kg_s", "kg/s")]
+    elif d.get("throttle") is not None:
+        rows += [("throttle", "throttle", "-"), ("fuel flow", "engine_fuel_flow_kg_s", "kg/s")]
     rows += [("CL", "CL", "-"), ("CD", "CD", "-"), ("L/D", "L_D", "-"),
              ("drag", "drag_N", "N"), ("load factor", "load_factor", "-")]
     for label, key, unit in rows:
