@@ -17,7 +17,7 @@ import time
 import numpy as np
 
 from trimopt import load_model
-from trimopt.schedule import ScheduleNLP, flap_schedule
+from trimopt.optimal.schedule import ScheduleNLP, flap_schedule
 
 SPEEDS = np.arange(20.0, 41.0, 1.0)  # 21 speeds
 REPEATS = 7

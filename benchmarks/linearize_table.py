@@ -3,7 +3,7 @@
 Both linearise the same equations (the model's CasADi ``f``) at every trimmed point of a
 speed x altitude x flap table of the Aerosonde:
 
-* **trimopt**: :func:`trimopt.linearize.linearize_table`, exact Jacobians, one mapped
+* **trimopt**: :func:`trimopt.linear.linearization.linearize_table`, exact Jacobians, one mapped
   CasADi Function over all points (all six states, all inputs), evaluated on 256-point
   chunks (the default) and, for comparison, in a single call (``chunk=None``);
 * **baseline**: ``control.linearize`` (forward differences, eps = 1e-6) on a
@@ -44,8 +44,8 @@ def main(argv=None) -> int:
     import control
 
     from trimopt import load_model
-    from trimopt.linearize import _CACHE, _MAP_CACHE, linearize_table
-    from trimopt.sweep import trim_table
+    from trimopt.linear.linearization import _CACHE, _MAP_CACHE, linearize_table
+    from trimopt.steady.tables import trim_table
 
     model = load_model("aerosonde")
     t0 = time.perf_counter()

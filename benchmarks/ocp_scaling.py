@@ -20,8 +20,8 @@ from dataclasses import replace
 
 import numpy as np
 
-from trimopt.catalog import load_model
-from trimopt.ocp import OCP, TRANSCRIPTIONS, read_ocp_problem
+from trimopt.io.catalog import load_model
+from trimopt.optimal.ocp import OCP, TRANSCRIPTIONS, read_ocp_problem
 
 
 def run_once(prob):

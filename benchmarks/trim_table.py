@@ -26,8 +26,8 @@ sys.path.insert(0, str(Path(__file__).parent))
 import aerosonde_numpy as ref  # noqa: E402
 
 from trimopt import load_model  # noqa: E402
-from trimopt.sweep import trim_table  # noqa: E402
-from trimopt.trim import TrimProblem  # noqa: E402
+from trimopt.steady.tables import trim_table  # noqa: E402
+from trimopt.steady.trimming import TrimProblem  # noqa: E402
 
 
 def main() -> int:

@@ -25,9 +25,9 @@ import time
 
 import numpy as np
 
-from trimopt.aero.theodorsen import TABLE1
-from trimopt.aero.unsteady import OUTPUTS, HarmonicMotion, periodic_response, simulate
-from trimopt.catalog import load_model
+from trimopt.airfoil.theodorsen import TABLE1
+from trimopt.airfoil.unsteady import OUTPUTS, HarmonicMotion, periodic_response, simulate
+from trimopt.io.catalog import load_model
 
 
 def duhamel(model, motion, t):

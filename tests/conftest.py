@@ -29,7 +29,7 @@ def adaptive():
 @pytest.fixture(scope="session")
 def thesis_point(aerosonde):
     """The thesis's trim: 30 m/s, ISA 200 m, 11 kg, zero flap, level (thrust input)."""
-    from trimopt.trim import trim
+    from trimopt.steady.trimming import trim
 
     return trim(aerosonde, 30.0, 200.0, mass=11.0)
 

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from trimopt.atmosphere import isa
+from trimopt.physics.atmosphere import isa
 
 # U.S. Standard Atmosphere 1976 tables (geopotential altitude), 5 significant digits.
 TABLE = [  # h [m], T [K], p [Pa], rho [kg/m^3]

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from trimopt.controllability import controllability, observability, resolve_sensors
+from trimopt.linear.ctrb_obsv import controllability, observability, resolve_sensors
 from trimopt.errors import InputError
-from trimopt.linearize import linearize
+from trimopt.linear.linearization import linearize
 
 
 def test_thesis_condition_controllable_and_observable(aerosonde, thesis_point):
@@ -38,7 +38,7 @@ def test_modal_gains_rank_the_inputs(aerosonde, thesis_point):
     assert c.weakest == {"short_period": "thrust", "phugoid": "thrust"}
     # the modal gain is |W B| with W = V^-1, V unit columns: check against that directly
     lin = linearize(aerosonde, thesis_point)
-    from trimopt.controllability import _scaled_system
+    from trimopt.linear.ctrb_obsv import _scaled_system
     As, Bs, _, _ = _scaled_system(lin)
     ev, V = np.linalg.eig(As)
     V = V / np.linalg.norm(V, axis=0)

@@ -7,9 +7,9 @@ import math
 import pytest
 
 from trimopt import load_model
-from trimopt.derivatives import compare_with_exact, completed_model, thesis_model
-from trimopt.modes import modal_analysis
-from trimopt.trim import trim
+from trimopt.linear.derivatives import compare_with_exact, completed_model, thesis_model
+from trimopt.linear.modal import modal_analysis
+from trimopt.steady.trimming import trim
 
 STATES = ("u", "w", "q", "theta")
 

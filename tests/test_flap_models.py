@@ -5,9 +5,9 @@ import math
 import numpy as np
 import pytest
 
-from trimopt.aero import drag
-from trimopt.aero import thin_airfoil as ta
-from trimopt.aero.coefficients import flap_derivatives
+from trimopt.physics import drag
+from trimopt.physics import thin_airfoil as ta
+from trimopt.physics.coefficients import flap_derivatives
 
 
 def test_thin_airfoil_flap_derivatives_of_the_adaptive_model(adaptive):

@@ -9,11 +9,11 @@ import pytest
 
 from trimopt import load_model
 from trimopt.errors import InputError
-from trimopt.handling import (cap_level, handling_qualities, n_alpha_from, phugoid_level,
+from trimopt.linear.handling import (cap_level, handling_qualities, n_alpha_from, phugoid_level,
                               short_period_damping_level)
-from trimopt.linearize import linearize
-from trimopt.modes import modal_analysis
-from trimopt.trim import trim
+from trimopt.linear.linearization import linearize
+from trimopt.linear.modal import modal_analysis
+from trimopt.steady.trimming import trim
 
 
 @pytest.mark.parametrize("zeta, cat, level", [

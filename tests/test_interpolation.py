@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from scipy.interpolate import CubicSpline
 
-from trimopt.interpolation import Spline1D, Spline2D
+from trimopt.physics.interpolation import Spline1D, Spline2D
 
 J = np.array([-1, 0, 0.1, 0.2, 0.3, 0.35, 0.4, 0.45, 0.5, 0.6, 0.7, 0.8, 0.9, 1, 1.2, 2.0])
 

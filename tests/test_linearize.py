@@ -9,9 +9,9 @@ import pytest
 
 from trimopt import load_model
 from trimopt.errors import InputError, TrimError
-from trimopt.linearize import linearize, linearize_batch, linearize_table
-from trimopt.sweep import trim_table
-from trimopt.trim import trim
+from trimopt.linear.linearization import linearize, linearize_batch, linearize_table
+from trimopt.steady.tables import trim_table
+from trimopt.steady.trimming import trim
 
 DEG = math.pi / 180
 

@@ -9,8 +9,8 @@ import pytest
 
 from trimopt import load_model
 from trimopt.cli import main
-from trimopt.linearize import linearize
-from trimopt.trim import trim
+from trimopt.linear.linearization import linearize
+from trimopt.steady.trimming import trim
 
 THESIS = ["--model", "aerosonde", "--speed", "30", "--altitude", "200", "--mass", "11",
           "--flap-deg", "0"]

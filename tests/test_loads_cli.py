@@ -77,7 +77,7 @@ def test_bad_input_is_one_line_exit_2(tmp_path, capsys, extra, message):
 
 
 def test_bad_hinge_in_a_model_file(tmp_path, capsys):
-    from trimopt.files import embedded_path
+    from trimopt.io.schema import embedded_path
 
     text = embedded_path("models", "naca0012_flap").read_text()
     bad = tmp_path / "bad_airfoil.toml"

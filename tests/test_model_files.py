@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 from trimopt import ModelFileError, load_model
-from trimopt.files import embedded_path
+from trimopt.io.schema import embedded_path
 
 SRC = embedded_path("models", "aerosonde").read_text()
 

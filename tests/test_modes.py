@@ -9,10 +9,10 @@ import pytest
 
 from trimopt import load_model
 from trimopt.errors import InputError
-from trimopt.linearize import linearize, linearize_table
-from trimopt.modes import modal_analysis, root_properties, track_modes
-from trimopt.sweep import trim_table
-from trimopt.trim import trim
+from trimopt.linear.linearization import linearize, linearize_table
+from trimopt.linear.modal import modal_analysis, root_properties, track_modes
+from trimopt.steady.tables import trim_table
+from trimopt.steady.trimming import trim
 
 STATES = ("V", "alpha", "q", "theta")
 

@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 
 from trimopt import load_model
-from trimopt.aero.thin_airfoil import cruise_flap_law
+from trimopt.physics.thin_airfoil import cruise_flap_law
 from trimopt.errors import InputError, ProblemFileError
-from trimopt.ocp import SpeedChange, read_ocp_problem, solve_ocp
-from trimopt.schedule import law_constants
+from trimopt.optimal.ocp import SpeedChange, read_ocp_problem, solve_ocp
+from trimopt.optimal.schedule import law_constants
 
 # The fast variant: thrust as an input, integrated drag, 60 s horizon.
 BASE = SpeedChange(propulsion="thrust", objective="drag", horizon=60.0, intervals=40)

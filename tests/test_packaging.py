@@ -16,7 +16,7 @@ def test_every_subpackage_is_listed_in_pyproject():
 
 
 def test_embedded_models_and_problems_are_package_data():
-    from trimopt.files import embedded_names
+    from trimopt.io.schema import embedded_names
 
     assert {"aerosonde", "aerosonde-adaptive"} <= set(embedded_names("models"))
     assert set(embedded_names("problems")) == {p.stem for p in (ROOT / "problems").glob("*.toml")}

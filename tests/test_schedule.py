@@ -7,11 +7,11 @@ import numpy as np
 import pytest
 
 from trimopt import load_model, load_model_data
-from trimopt.aero.thin_airfoil import cruise_flap_law
-from trimopt.dynamics.longitudinal import longitudinal_model
+from trimopt.physics.thin_airfoil import cruise_flap_law
+from trimopt.physics.longitudinal import longitudinal_model
 from trimopt.errors import InputError
-from trimopt.schedule import ScheduleNLP, flap_schedule, law_constants
-from trimopt.trim import TrimProblem, solve_newton_batch
+from trimopt.optimal.schedule import ScheduleNLP, flap_schedule, law_constants
+from trimopt.steady.trimming import TrimProblem, solve_newton_batch
 
 H, MASS = 200.0, 11.0  # the thesis condition (rho = 1.2017 kg/m^3), W = 107.9 N
 SPEEDS = np.arange(20.0, 41.0, 2.0)

@@ -9,11 +9,11 @@ import numpy as np
 import pytest
 
 from trimopt import load_model
-from trimopt.atmosphere import isa
+from trimopt.physics.atmosphere import isa
 from trimopt.errors import InputError
-from trimopt.linearize import linearize
-from trimopt.simulate import step_response
-from trimopt.trim import trim
+from trimopt.linear.linearization import linearize
+from trimopt.linear.responses import step_response
+from trimopt.steady.trimming import trim
 
 DEG = math.pi / 180
 

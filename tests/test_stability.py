@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from trimopt import InputError
-from trimopt.stability import static_stability
-from trimopt.trim import trim
+from trimopt.steady.statics import static_stability
+from trimopt.steady.trimming import trim
 
 DEG = math.pi / 180
 

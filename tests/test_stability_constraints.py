@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 
 from trimopt import load_model
-from trimopt import stability_constraints as sc
+from trimopt.optimal import hq_constraints as sc
 from trimopt.errors import InputError
-from trimopt.schedule import flap_schedule
-from trimopt.trim import trim
+from trimopt.optimal.schedule import flap_schedule
+from trimopt.steady.trimming import trim
 
 
 @pytest.fixture(scope="module")

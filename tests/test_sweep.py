@@ -6,8 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from trimopt.sweep import _evaluate, _problem, _warm_start_from_neighbours, trim_table
-from trimopt.trim import trim
+from trimopt.steady.tables import _evaluate, _problem, _warm_start_from_neighbours, trim_table
+from trimopt.steady.trimming import trim
 
 DEG = math.pi / 180
 

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from scipy.special import j0, j1, y0, y1
 
-from trimopt.aero import theodorsen as th
+from trimopt.airfoil import theodorsen as th
 from trimopt.errors import InputError
 
 

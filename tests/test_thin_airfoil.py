@@ -2,7 +2,7 @@
 
 The reference integrates the camber-line slope (flat plate with a hinged flap) numerically
 for the Fourier coefficients and the chordwise load for the moments, so it shares no
-closed form with ``trimopt.aero.thin_airfoil``.
+closed form with ``trimopt.physics.thin_airfoil``.
 """
 
 import math
@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from numpy.polynomial.legendre import leggauss
 
-from trimopt.aero import thin_airfoil as ta
+from trimopt.physics import thin_airfoil as ta
 
 HINGES = [0.6, 0.7, 0.8, 0.9]
 N_TERMS = 50000  # Glauert terms of the numerical reference

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from trimopt import InputError, TrimError
-from trimopt.trim import TrimProblem, trim
+from trimopt.steady.trimming import TrimProblem, trim
 
 DEG = math.pi / 180
 
@@ -66,7 +66,7 @@ def test_best_glide_is_at_the_closed_form_max_L_over_D(tmp_path):
     parabola through the three best points, must trim there: the parabola's error is
     O(dV^2) of the curvature, well below 1e-3 in CL for dV = 0.1 m/s."""
     from trimopt import load_model
-    from trimopt.files import embedded_path
+    from trimopt.io.schema import embedded_path
 
     text = embedded_path("models", "aerosonde").read_text()
     text = text.replace('CDde = { value = 0.0135', 'CDde = { value = 0.0')
@@ -157,7 +157,7 @@ def test_free_flap_minimum_drag_is_no_worse_than_a_dense_scan(adaptive):
 
 
 def test_newton_batch_matches_single_trims(aerosonde):
-    from trimopt.trim import solve_newton_batch
+    from trimopt.steady.trimming import solve_newton_batch
 
     prob = TrimProblem(aerosonde)
     V = np.array([20.0, 30.0, 38.0])

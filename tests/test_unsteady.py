@@ -15,11 +15,11 @@ import pytest
 from scipy.integrate import quad
 from scipy.special import j0, j1, y0, y1
 
-from trimopt.aero import thin_airfoil as ta
-from trimopt.aero import unsteady as us
-from trimopt.aero.airfoil import AirfoilFlapData, check_mach, load_loads_problem, read_airfoil
-from trimopt.aero.theodorsen import JONES, TABLE1
-from trimopt.catalog import load_model
+from trimopt.physics import thin_airfoil as ta
+from trimopt.airfoil import unsteady as us
+from trimopt.io.airfoil_file import AirfoilFlapData, check_mach, load_loads_problem, read_airfoil
+from trimopt.airfoil.theodorsen import JONES, TABLE1
+from trimopt.io.catalog import load_model
 from trimopt.errors import InputError, ModelFileError, ProblemFileError
 
 

@@ -1,13 +1,19 @@
 """trimopt: trim, linearisation and optimal control of aircraft and airfoils with
 trailing-edge (cruise) flaps, built on CasADi symbolic models.
 
-The analyses live in their modules: ``trimopt.trim.trim``, ``trimopt.sweep.trim_table``,
-``trimopt.linearize.linearize``, ``trimopt.modes``, ``trimopt.schedule.flap_schedule``,
-``trimopt.ocp``, ``trimopt.aero.unsteady``.
+The user's verbs are re-exported here::
+
+    from trimopt import load_model, trim, trim_table, linearize, analyse, flap_schedule
+
+The packages, in data-flow order: ``io`` (files, catalog), ``physics`` (pure CasADi
+expressions), ``airfoil`` (unsteady 2-D loads), ``steady`` (trim, tables, static
+stability), ``linear`` (linearisation, modes, handling qualities, controllability),
+``optimal`` (flap schedules, OCP), ``plots``, ``report``, ``cli``. See
+``docs/architecture.md``.
 """
 
-from .catalog import list_models, load_model, load_model_data
-from .errors import (
+from trimopt.airfoil.unsteady import loads_case as unsteady_loads
+from trimopt.errors import (
     InputError,
     ModelFileError,
     ProblemFileError,
@@ -15,14 +21,23 @@ from .errors import (
     TrimError,
     TrimoptError,
 )
-from .model import Model
-from .schedule import flap_schedule
-from .sweep import trim_table
+from trimopt.io.catalog import list_models, load_model, load_model_data
+from trimopt.linear.analysis import analyse
+from trimopt.linear.linearization import linearize, linearize_table
+from trimopt.model import Model
+from trimopt.optimal.ocp import solve_ocp
+from trimopt.optimal.schedule import flap_schedule
+from trimopt.steady.statics import static_stability
+from trimopt.steady.tables import trim_table
+from trimopt.steady.trimming import trim
 
 __version__ = "0.1.0"
 
 __all__ = [
-    "Model", "load_model", "load_model_data", "list_models", "trim_table", "flap_schedule",
+    "Model", "load_model", "load_model_data", "list_models",
+    "trim", "trim_table", "static_stability",
+    "linearize", "linearize_table", "analyse",
+    "flap_schedule", "solve_ocp", "unsteady_loads",
     "TrimoptError", "ModelFileError", "ProblemFileError", "InputError", "TrimError",
-    "SolverError",
+    "SolverError", "__version__",
 ]

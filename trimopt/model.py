@@ -13,7 +13,7 @@ from typing import Any, Mapping, Sequence
 import casadi as ca
 import numpy as np
 
-from .errors import InputError
+from trimopt.errors import InputError
 
 __all__ = ["Model"]
 

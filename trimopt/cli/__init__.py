@@ -12,7 +12,7 @@ import argparse
 import importlib
 import sys
 
-from ..errors import TrimoptError
+from trimopt.errors import TrimoptError
 
 __all__ = ["main", "COMMANDS"]
 

@@ -4,13 +4,11 @@ from __future__ import annotations
 
 import json
 import math
-import os
-import tempfile
 from pathlib import Path
 
-from ..errors import InputError
+from trimopt.errors import InputError
 
-__all__ = ["add_condition_options", "positive_float", "write_atomic", "dump_json",
+__all__ = ["add_condition_options", "positive_float", "dump_json",
            "parse_range"]
 
 
@@ -71,21 +69,6 @@ def add_condition_options(p, *, speed_help="airspeed V in m/s", speed_required=T
                    help="mass in kg (default: the model's)")
     p.add_argument("--propulsion", choices=["thrust", "engine"], default=None,
                    help="thrust as an input, or the propeller and piston engine")
-
-
-def write_atomic(path: str | Path, text: str) -> None:
-    """Write ``text`` to ``path`` through a temporary file and a rename."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
 
 
 def dump_json(obj) -> str:

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from ..report import build_report
+from trimopt.report import build_report
 
 
 def register(sub) -> None:

@@ -13,10 +13,11 @@ import math
 
 import numpy as np
 
-from ..errors import InputError, ProblemFileError
-from .common import add_condition_options, dump_json
+from trimopt.errors import InputError, ProblemFileError
+from trimopt.cli.common import add_condition_options, dump_json
+from trimopt.linear.analysis import analyse
 
-__all__ = ["register", "run", "analyse", "read_condition_problem", "CONDITION_KEYS",
+__all__ = ["register", "run", "read_condition_problem", "CONDITION_KEYS",
            "MODEL_KEYS"]
 
 DEG = math.pi / 180
@@ -60,8 +61,8 @@ def _given(args, dest) -> bool:
 
 def read_condition_problem(path_or_name: str, kind: str, extra: str, extra_keys):
     """``(condition dict by CLI dest, extra section dict, path)`` of a problem file."""
-    from ..files import check_keys, take_value
-    from ..problem import read_problem
+    from trimopt.io.schema import check_keys, take_value
+    from trimopt.io.problem_file import read_problem
 
     path, table = read_problem(path_or_name, kind)
     check_keys(table, ("problem", "model", "condition", extra), file=path, where="",
@@ -131,41 +132,9 @@ def _names(v, where: str):
     raise ProblemFileError(f"{where} = {v!r} must be a list of names or a comma string")
 
 
-def analyse(model, point, *, states=None, inputs=None, outputs=None, sensors=None,
-            axes="wind", category="B") -> dict:
-    """Linearise and analyse one trim point; the JSON-ready result of the command."""
-    from ..controllability import controllability, observability, resolve_sensors
-    from ..handling import handling_qualities, n_alpha_from
-    from ..linearize import linearize, output_names
-    from ..modes import modal_analysis
-
-    lin = linearize(model, point, states=states, inputs=inputs, outputs=outputs, axes=axes)
-    # the analysis model also outputs what the sensors and n/alpha need
-    available = output_names(model, axes)
-    label, sens = resolve_sensors(sensors, available, lin.states)
-    outs = list(lin.states) + [s for s in (*sens, "load_factor") if s not in lin.states]
-    an = linearize(model, point, states=list(lin.states), inputs=inputs, axes=axes,
-                   outputs=outs, residualize=lin.residualized)
-    ms = modal_analysis(an)
-    hq = handling_qualities(ms, n_alpha_from(an), category)
-    ctrb = controllability(an)
-    obsv = observability(an, list(sens))
-    obsv.sensor_set = label
-    d = lin.to_dict()
-    d.update({
-        "stable": ms.stable,
-        "modes": ms.to_list(),
-        "handling_qualities": hq.to_dict(),
-        "controllability": ctrb.to_dict(),
-        "observability": obsv.to_dict(),
-    })
-    d["eigenvalues"] = [{"re": float(e.real), "im": float(e.imag)} for e in ms.eigenvalues]
-    return d
-
-
 def run(args) -> int:
-    from ..trim import trim
-    from .trim import condition_from_args
+    from trimopt.steady.trimming import trim
+    from trimopt.cli.trim import condition_from_args
 
     sec = _merge_problem(args, "linearize", "linearize", LINEARIZE_KEYS)
     where = sec.get("_path", "")

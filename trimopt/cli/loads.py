@@ -9,8 +9,9 @@ with ``--plot``, the dual loops of CL and CM against alpha.
 
 from __future__ import annotations
 
-from ..errors import InputError
-from .common import dump_json, finite_float, write_atomic
+from trimopt.errors import InputError
+from trimopt.cli.common import dump_json, finite_float
+from trimopt.io.writers import write_atomic
 
 __all__ = ["register", "run"]
 
@@ -55,7 +56,7 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    from ..aero.unsteady import loads_case
+    from trimopt.airfoil.unsteady import loads_case
 
     if args.f_alpha <= 0 or args.f_delta <= 0:
         raise InputError(f"frequencies --f-alpha {args.f_alpha:g} and --f-delta "
@@ -73,7 +74,7 @@ def run(args) -> int:
     )
     write_atomic(args.csv, res.to_csv())
     if args.plot:
-        from ..report.loads import plot_dual_loops
+        from trimopt.report.loads import plot_dual_loops
 
         plot_dual_loops([res], args.plot, labels=[f"phi = {args.phase_deg:g} deg"])
     summary = {

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from ..catalog import list_models
+from trimopt.io.catalog import list_models
 
 
 def register(sub) -> None:

@@ -9,8 +9,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..errors import InputError
-from .common import dump_json, write_atomic
+from trimopt.errors import InputError
+from trimopt.cli.common import dump_json
+from trimopt.io.writers import write_atomic
 
 
 def register(sub) -> None:
@@ -30,7 +31,7 @@ def register(sub) -> None:
 def run(args) -> int:
     from dataclasses import replace
 
-    from ..ocp import FLAP_MODES, read_ocp_problem, solve_ocp
+    from trimopt.optimal.ocp import FLAP_MODES, read_ocp_problem, solve_ocp
 
     prob = read_ocp_problem(args.problem)
     compare = getattr(prob, "_compare", False)
@@ -47,7 +48,7 @@ def run(args) -> int:
             over["flap"] = args.flap
     prob = replace(prob, **over).validate()
     modes = FLAP_MODES if compare else (prob.flap,)
-    from ..catalog import load_model
+    from trimopt.io.catalog import load_model
 
     model = load_model(prob.model, propulsion=prob.propulsion)
     runs = {}
@@ -60,7 +61,7 @@ def run(args) -> int:
             k: 100 * (r.objective_value - ref) / r.objective_value
             for k, r in runs.items() if k != "free"}
     if args.out:
-        from ..report.schedule import plot_ocp
+        from trimopt.report.schedule import plot_ocp
 
         out = Path(args.out)
         for k, r in runs.items():

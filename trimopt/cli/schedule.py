@@ -10,8 +10,9 @@ from __future__ import annotations
 
 import math
 
-from ..errors import InputError
-from .common import add_condition_options, dump_json, parse_range, write_atomic
+from trimopt.errors import InputError
+from trimopt.cli.common import add_condition_options, dump_json, parse_range
+from trimopt.io.writers import write_atomic
 
 DEG = math.pi / 180
 
@@ -39,7 +40,7 @@ def register(sub) -> None:
 
 def _settings(args) -> dict:
     if args.problem is not None:
-        from ..schedule import read_schedule_problem
+        from trimopt.optimal.schedule import read_schedule_problem
 
         kw = read_schedule_problem(args.problem)
         if args.speed is not None:
@@ -66,8 +67,8 @@ def _settings(args) -> dict:
 
 
 def run(args) -> int:
-    from ..catalog import load_model
-    from ..schedule import flap_schedule
+    from trimopt.io.catalog import load_model
+    from trimopt.optimal.schedule import flap_schedule
 
     if args.load_factor != 1.0:
         raise InputError(f"--load-factor {args.load_factor:g}: the flap schedule is for "
@@ -87,7 +88,7 @@ def run(args) -> int:
     if args.out:
         from pathlib import Path
 
-        from ..report.schedule import plot_schedule
+        from trimopt.report.schedule import plot_schedule
 
         out = Path(args.out)
         write_atomic(out / "schedule.json", dump_json(d))

@@ -12,9 +12,10 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from ..errors import InputError, ProblemFileError
-from .common import add_condition_options, dump_json, finite_float, write_atomic
-from .linearize import _given, _merge_problem
+from trimopt.errors import InputError, ProblemFileError
+from trimopt.cli.common import add_condition_options, dump_json, finite_float
+from trimopt.io.writers import write_atomic
+from trimopt.cli.linearize import _given, _merge_problem
 
 __all__ = ["register", "run", "STEP_KEYS"]
 
@@ -42,9 +43,9 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    from ..simulate import step_response
-    from ..trim import trim
-    from .trim import condition_from_args
+    from trimopt.linear.responses import step_response
+    from trimopt.steady.trimming import trim
+    from trimopt.cli.trim import condition_from_args
 
     sec = _merge_problem(args, "step", "step", STEP_KEYS)
     where = sec.get("_path", "")
@@ -80,7 +81,7 @@ def run(args) -> int:
     s = step_response(model, res, input=args.input, amplitude=amp, duration=args.duration,
                       samples=args.samples)
     out = Path(args.out)
-    from ..report.stability import plot_step
+    from trimopt.report.stability import plot_step
 
     write_atomic(out / "step.csv", s.to_csv())
     summary = s.to_dict()

@@ -5,11 +5,11 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-from ..catalog import load_model
-from ..plots import plot_trim_table
-from ..sweep import trim_table
-from ..table_problem import read_table_problem
-from .common import write_atomic
+from trimopt.io.catalog import load_model
+from trimopt.plots.figures import plot_trim_table
+from trimopt.steady.tables import trim_table
+from trimopt.io.table_problem import read_table_problem
+from trimopt.io.writers import write_atomic
 
 
 def register(sub) -> None:

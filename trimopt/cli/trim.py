@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import math
 
-from ..catalog import load_model
-from ..errors import InputError
-from .common import add_condition_options, dump_json
+from trimopt.io.catalog import load_model
+from trimopt.errors import InputError
+from trimopt.cli.common import add_condition_options, dump_json
 
 DEG = math.pi / 180
 
@@ -19,7 +19,7 @@ def register(sub) -> None:
 
 
 def condition_from_args(args):
-    """``(model, kwargs for trimopt.trim.trim)`` from the shared condition options."""
+    """``(model, kwargs for trimopt.steady.trimming.trim)`` from the shared condition options."""
     try:
         speed = float(args.speed)
     except ValueError:
@@ -47,8 +47,8 @@ def engine_equivalent(args, kw: dict) -> dict:
     """With thrust as the input, the AeroSim engine's operating point that gives the same
     thrust: the same condition trimmed with ``propulsion = "engine"`` (same equations, so
     the same alpha and elevator). Empty when the model file has no engine data."""
-    from ..catalog import load_model_data
-    from ..trim import trim
+    from trimopt.io.catalog import load_model_data
+    from trimopt.steady.trimming import trim
 
     data = load_model_data(args.model, propulsion="thrust")
     if not (data.has("engine") and data.has("propeller")):
@@ -66,7 +66,7 @@ def engine_equivalent(args, kw: dict) -> dict:
 
 
 def run(args) -> int:
-    from ..trim import trim
+    from trimopt.steady.trimming import trim
 
     model, kw = condition_from_args(args)
     res = trim(model, kw["speed"], kw["altitude"],

@@ -30,7 +30,7 @@ class Section:
 
 def build_report(outdir: str | Path, sections: list[str] | None = None, log=print) -> Path:
     """Run the report sections and write ``outdir/report.md``; returns its path."""
-    from ..cli.common import write_atomic
+    from trimopt.io.writers import write_atomic
 
     outdir = Path(outdir)
     (outdir / "figures").mkdir(parents=True, exist_ok=True)

@@ -14,8 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..plots import pyplot, save_figure
-from . import Section
+from trimopt.plots.figures import pyplot, save_figure
+from trimopt.report import Section
 
 __all__ = [
     "plot_dual_loops",
@@ -105,7 +105,7 @@ def plot_problem_loops(problem, loops, path, pitch_only=None) -> Path:
 def plot_theodorsen(path, errors) -> Path:
     """C(k) exact and approximated (F and -G), and the relative error against k."""
     plt = _plt()
-    from ..aero.theodorsen import theodorsen_exact
+    from trimopt.airfoil.theodorsen import theodorsen_exact
 
     k = np.logspace(-3, 1, 400)
     ex = theodorsen_exact(k)
@@ -113,7 +113,7 @@ def plot_theodorsen(path, errors) -> Path:
     ax[0].semilogx(k, ex.real, "k", lw=2, label="F exact")
     ax[0].semilogx(k, -ex.imag, "k", lw=2, ls="--", label="-G exact")
     for i, e in enumerate(errors):
-        from ..aero.theodorsen import get_approximation
+        from trimopt.airfoil.theodorsen import get_approximation
 
         ap = get_approximation(e.name)(k)
         ax[0].semilogx(k, ap.real, color=f"C{i}", lw=1, label=f"F {e.name}")
@@ -158,9 +158,9 @@ def write_figures(figdir) -> dict:
     Returns a dict of what was computed (figure paths, errors, scans, loops) for the
     Markdown of the report and for ``docs/``.
     """
-    from ..aero.airfoil import load_loads_problem
-    from ..aero.theodorsen import approximation_error
-    from ..aero.unsteady import loads_case, run_problem
+    from trimopt.io.airfoil_file import load_loads_problem
+    from trimopt.airfoil.theodorsen import approximation_error
+    from trimopt.airfoil.unsteady import loads_case, run_problem
 
     figdir = Path(figdir)
     out = {"figures": [], "problems": {}}
@@ -196,9 +196,9 @@ def write_figures(figdir) -> dict:
 
 def section(outdir: Path) -> Section:
     """The unsteady-loads section of ``trimopt demo``."""
-    from ..aero.unsteady import HarmonicMotion, periodic_response, simulate
-    from ..catalog import load_model
-    from ..cli.common import write_atomic
+    from trimopt.airfoil.unsteady import HarmonicMotion, periodic_response, simulate
+    from trimopt.io.catalog import load_model
+    from trimopt.io.writers import write_atomic
 
     outdir = Path(outdir)
     t0 = time.perf_counter()

@@ -18,20 +18,20 @@ DEG = 180 / math.pi
 
 
 def _plt():
-    from ..plots import pyplot  # matplotlib with the Agg backend
+    from trimopt.plots.figures import pyplot  # matplotlib with the Agg backend
 
     return pyplot()
 
 
 def _save(fig, path) -> Path:
-    from ..plots import save_figure  # temporary file and rename, then close
+    from trimopt.plots.figures import save_figure  # temporary file and rename, then close
 
     return save_figure(fig, path, dpi=110)
 
 
 def plot_schedule(sched, path, constrained=None) -> Path:
     """Flap, elevator and objective saving against speed; ``constrained`` (another
-    :class:`~trimopt.schedule.FlapSchedule`) is drawn dashed for comparison."""
+    :class:`~trimopt.optimal.schedule.FlapSchedule`) is drawn dashed for comparison."""
     plt = _plt()
     fig, ax = plt.subplots(1, 3, figsize=(13, 4))
     V = sched.speed
@@ -119,9 +119,9 @@ def savings_table(sched, every: int = 2) -> str:
 
 def section(outdir):
     """The flap-schedule section of ``trimopt demo``."""
-    from ..catalog import load_model
-    from ..schedule import flap_schedule, read_schedule_problem
-    from . import Section
+    from trimopt.io.catalog import load_model
+    from trimopt.optimal.schedule import flap_schedule, read_schedule_problem
+    from trimopt.report import Section
 
     outdir = Path(outdir)
     figs = []
@@ -162,7 +162,7 @@ def section(outdir):
 def _ocp_part(outdir: Path, figs: list) -> str:
     """The speed-change OCP comparison, when the OCP module is available."""
     try:
-        from ..ocp import compare_flap_modes, read_ocp_problem
+        from trimopt.optimal.ocp import compare_flap_modes, read_ocp_problem
     except ImportError:
         return ""
     prob = read_ocp_problem("ocp_speed_change")

@@ -13,8 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..plots import pyplot, save_figure
-from . import Section
+from trimopt.plots.figures import pyplot, save_figure
+from trimopt.report import Section
 
 __all__ = ["section", "plot_step", "plot_roots", "plot_modes_vs_speed", "speed_study"]
 
@@ -59,9 +59,9 @@ def plot_step(resp, path) -> Path:
 
 def speed_study(model, speeds, altitude=200.0, mass=11.0, flap=0.0):
     """Trim table over speed, batch linearisation and tracked modes."""
-    from ..linearize import linearize_table
-    from ..modes import track_modes
-    from ..sweep import trim_table
+    from trimopt.linear.linearization import linearize_table
+    from trimopt.linear.modal import track_modes
+    from trimopt.steady.tables import trim_table
 
     tab = trim_table(model, speed=np.asarray(speeds, float), altitude=altitude, mass=mass,
                      flap=flap)
@@ -127,12 +127,12 @@ def plot_modes_vs_speed(track, path, title="") -> Path:
 
 def section(outdir: Path) -> Section:
     """The stability section of ``trimopt demo``."""
-    from ..catalog import load_model
-    from ..cli.common import write_atomic
-    from ..cli.linearize import analyse
-    from ..derivatives import compare_with_exact
-    from ..simulate import step_response
-    from ..trim import trim
+    from trimopt.io.catalog import load_model
+    from trimopt.io.writers import write_atomic
+    from trimopt.linear.analysis import analyse
+    from trimopt.linear.derivatives import compare_with_exact
+    from trimopt.linear.responses import step_response
+    from trimopt.steady.trimming import trim
 
     outdir = Path(outdir)
     figs = []

@@ -8,14 +8,14 @@ from pathlib import Path
 
 import numpy as np
 
-from ..catalog import load_model
-from ..cli.common import write_atomic
-from ..plots import plot_static_stability, plot_trim_table
-from ..stability import static_stability
-from ..sweep import trim_table
-from ..table_problem import read_table_problem
-from ..trim import trim
-from . import Section
+from trimopt.io.catalog import load_model
+from trimopt.io.writers import write_atomic
+from trimopt.plots.figures import plot_static_stability, plot_trim_table
+from trimopt.steady.statics import static_stability
+from trimopt.steady.tables import trim_table
+from trimopt.io.table_problem import read_table_problem
+from trimopt.steady.trimming import trim
+from trimopt.report import Section
 
 DEG = 180 / math.pi
 

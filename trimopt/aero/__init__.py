@@ -1,1 +1,0 @@
-"""Aerodynamics as small pure functions of floats or CasADi expressions."""

@@ -1,0 +1,3 @@
+"""File formats and the catalog: model-file schema and validation, embedded models,
+problem-file readers and atomic writers.
+"""

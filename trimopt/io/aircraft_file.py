@@ -1,0 +1,250 @@
+"""Aircraft model files: the schema of ``kind = "longitudinal_aircraft"`` and its loader.
+
+A model file is data only: every parameter carries its unit (checked against the schema
+below) and its source. Options select which equations the data feed:
+
+- ``options.flap_aero``: ``"aerosim"`` (AeroSim's CLdf, Cmdf) or ``"thin_airfoil"``
+  (thesis Eqs. 2.1-2.6, section ``[thin_airfoil_flap]``);
+- ``options.drag``: ``"aerosim"`` (thesis Eq. 2.7) or ``"flap_polar"`` (Eq. 2.8,
+  section ``[flap_polar]``);
+- ``options.propulsion``: ``"thrust"`` (thrust is a bounded input) or ``"engine"``
+  (AeroSim propeller and piston engine, sections ``[propeller]`` and ``[engine]``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from trimopt.errors import ModelFileError
+from trimopt.io.schema import Param, check_keys, in_range, nonnegative, positive, take_param, take_value
+
+__all__ = ["AircraftData", "read_aircraft", "SCHEMA", "OPTIONS"]
+
+OPTIONS = {
+    "flap_aero": ("aerosim", "thin_airfoil"),
+    "drag": ("aerosim", "flap_polar"),
+    "propulsion": ("thrust", "engine"),
+}
+
+
+def _vec3(v):
+    return None if len(v) == 3 else "must have 3 components [x, y, z] (body x forward, z down)"
+
+
+def _increasing(v):
+    return None if all(b > a for a, b in zip(v, v[1:])) else "must be strictly increasing"
+
+
+def _bounds(v):
+    return None if len(v) == 2 and v[0] < v[1] else "must be [lower, upper] with lower < upper"
+
+
+SCHEMA: dict[str, dict[str, Param]] = {
+    "environment": {
+        "g": Param("m/s^2", check=positive, doc="gravitational acceleration"),
+    },
+    "geometry": {
+        "S": Param("m^2", check=positive, doc="wing reference area"),
+        "c": Param("m", check=positive, doc="mean aerodynamic chord"),
+        "b": Param("m", check=positive, doc="wing span"),
+        "r_ac": Param("m", "vector", _vec3, doc="point where the aerodynamic forces act"),
+        "r_hub": Param("m", "vector", _vec3, doc="point where the thrust acts"),
+    },
+    "aero": {
+        "CL0": Param("-"), "CLa": Param("1/rad"), "CLdf": Param("1/rad"),
+        "CLde": Param("1/rad"), "CLalphadot": Param("1/rad"), "CLq": Param("1/rad"),
+        "CLM": Param("-"), "CLmind": Param("-"), "CDmin": Param("-", check=nonnegative),
+        "CDdf": Param("1/rad"), "CDde": Param("1/rad"), "CDM": Param("-"),
+        "osw": Param("-", check=in_range(0.05, 1.5), doc="Oswald efficiency"),
+        "Cm0": Param("-"), "Cma": Param("1/rad"), "Cmdf": Param("1/rad"),
+        "Cmde": Param("1/rad"), "Cmalphadot": Param("1/rad"), "Cmq": Param("1/rad"),
+        "CmM": Param("-"),
+    },
+    "mass": {
+        "mass_empty": Param("kg", check=positive),
+        "mass_gross": Param("kg", check=positive),
+        "mass_default": Param("kg", check=positive),
+        "cg_empty": Param("m", "vector", _vec3),
+        "cg_gross": Param("m", "vector", _vec3),
+        "Jy_empty": Param("kg m^2", check=positive),
+        "Jy_gross": Param("kg m^2", check=positive),
+    },
+    "bounds": {
+        "elevator_deg": Param("deg", "vector", _bounds),
+        "flap_deg": Param("deg", "vector", _bounds),
+        "throttle": Param("-", "vector", _bounds),
+        "thrust_N": Param("N", "vector", _bounds),
+        "alpha_deg": Param("deg", "vector", _bounds, doc="validity range of the aero data"),
+        "speed_m_s": Param("m/s", "vector", _bounds, doc="validity range of the aero data"),
+    },
+    "thin_airfoil_flap": {
+        "hinge_x_c": Param("-", check=in_range(0.0, 1.0), doc="hinge position x_f/c"),
+        "K_f": Param("-", check=positive, doc="flap effectiveness factor (thesis Eq. 2.4)"),
+        "K_3d": Param("-", check=positive, doc="3-D correction (the 0.9 of thesis Eq. 2.4)"),
+        "S_flapped_ratio": Param("-", check=in_range(0.0, 1.0), doc="S_flapped / S_ref"),
+        "S_t": Param("m^2", check=positive, doc="horizontal tail area"),
+        "l_t": Param("m", check=positive, doc="tail arm to the wing aerodynamic centre"),
+        "eta_CLa_t": Param("1/rad", check=nonnegative, doc="tail efficiency x lift slope"),
+    },
+    "flap_polar": {
+        "CD0": Param("-", check=nonnegative), "CD_fus": Param("-", check=nonnegative),
+        "K2D": Param("-", check=nonnegative), "k_induced": Param("-", check=nonnegative),
+        "CL_ideal0": Param("-", doc="aircraft CL at the drag-bucket centre at zero flap"),
+        "hinge_x_c": Param("-", check=in_range(0.0, 1.0)),
+        "CL_range": Param("-", "vector", _bounds, doc="CL range the calibration covers"),
+    },
+    "propeller": {
+        "D": Param("m", check=positive), "J_prop": Param("kg m^2", check=positive),
+        "J": Param("-", "vector", _increasing), "CT": Param("-", "vector"),
+        "CP": Param("-", "vector"),
+    },
+    "engine": {
+        "rpm": Param("rpm", "vector", _increasing), "map": Param("kPa", "vector", _increasing),
+        "fuel_flow": Param("g/h", "matrix"), "power": Param("W", "matrix"),
+        "p_sl": Param("Pa", check=positive), "T_sl": Param("K", check=positive),
+        "map_min": Param("kPa", check=positive), "J_eng": Param("kg m^2", check=positive),
+    },
+}
+
+REQUIRED_SECTIONS = ("environment", "geometry", "aero", "mass", "bounds")
+SECTION_FOR_OPTION = {
+    ("flap_aero", "thin_airfoil"): "thin_airfoil_flap",
+    ("drag", "flap_polar"): "flap_polar",
+    ("propulsion", "engine"): ("propeller", "engine"),
+}
+
+
+@dataclass(frozen=True)
+class AircraftData:
+    """Parsed and validated parameters of a longitudinal aircraft model file (SI, rad)."""
+
+    name: str
+    description: str
+    options: dict[str, str]
+    sections: dict[str, dict[str, Any]]
+    source: str = ""
+    sources: dict[str, str] = field(default_factory=dict)
+
+    def __getitem__(self, dotted: str):
+        sec, key = dotted.split(".")
+        return self.sections[sec][key]
+
+    def has(self, section: str) -> bool:
+        return section in self.sections
+
+    # derived quantities used in several places
+    @property
+    def AR(self) -> float:
+        g = self.sections["geometry"]
+        return g["b"] ** 2 / g["S"]
+
+    @property
+    def fuel_capacity(self) -> float:
+        m = self.sections["mass"]
+        return m["mass_gross"] - m["mass_empty"]
+
+    def bound(self, name: str) -> tuple[float, float]:
+        """Bounds in SI/radians of an input or state (from the ``[bounds]`` section)."""
+        b = self.sections["bounds"]
+        if name in ("elevator", "flap", "alpha"):
+            lo, hi = b[f"{name}_deg"]
+            return math.radians(lo), math.radians(hi)
+        if name == "throttle":
+            return tuple(b["throttle"])
+        if name == "thrust":
+            return tuple(b["thrust_N"])
+        if name == "V":
+            return tuple(b["speed_m_s"])
+        raise KeyError(name)
+
+
+def read_aircraft(table: dict, file: str | Path, propulsion: str | None = None) -> AircraftData:
+    """Validate a parsed aircraft model file and return its :class:`AircraftData`.
+
+    Parameters
+    ----------
+    table : dict
+        The parsed TOML.
+    file : str or Path
+        Its path (for messages).
+    propulsion : {"thrust", "engine"}, optional
+        Overrides ``options.propulsion``.
+    """
+    allowed = ("model", "options", *SCHEMA)
+    check_keys(table, allowed, file=file, where="")
+    meta = table.get("model", {})
+    check_keys(meta, ("name", "kind", "description", "sources"), file=file, where="model")
+    name = take_value(meta, "name", file=file, where="model")
+    description = take_value(meta, "description", file=file, where="model", required=False,
+                             default="")
+    sources = meta.get("sources", {})
+    if not isinstance(sources, dict):
+        raise ModelFileError(f"{file}: model.sources must be a table of id = \"text\"")
+    opts_in = table.get("options", {})
+    check_keys(opts_in, tuple(OPTIONS), file=file, where="options")
+    options = {
+        k: take_value(opts_in, k, file=file, where="options", choices=v, required=False,
+                      default=v[0])
+        for k, v in OPTIONS.items()
+    }
+    if propulsion is not None:
+        if propulsion not in OPTIONS["propulsion"]:
+            raise ModelFileError(
+                f"propulsion {propulsion!r} is not allowed; choose one of "
+                + ", ".join(OPTIONS["propulsion"])
+            )
+        options["propulsion"] = propulsion
+    needed = list(REQUIRED_SECTIONS)
+    for (opt, val), secs in SECTION_FOR_OPTION.items():
+        if options[opt] == val:
+            needed += [secs] if isinstance(secs, str) else list(secs)
+    sections: dict[str, dict[str, Any]] = {}
+    for sec, spec in SCHEMA.items():
+        if sec not in table:
+            if sec in needed:
+                raise ModelFileError(f"{file}: missing section [{sec}] (needed by the options "
+                                     f"{options})")
+            continue
+        raw = table[sec]
+        if not isinstance(raw, dict):
+            raise ModelFileError(f"{file}: [{sec}] must be a table")
+        check_keys(raw, tuple(spec), file=file, where=sec)
+        sections[sec] = {k: take_param(raw, k, p, file=file, where=sec) for k, p in spec.items()}
+    _cross_checks(sections, file)
+    return AircraftData(name=name, description=description, options=options,
+                        sections=sections, source=str(file), sources=dict(sources))
+
+
+def _cross_checks(s: dict, file) -> None:
+    m = s["mass"]
+    if not m["mass_empty"] < m["mass_gross"]:
+        raise ModelFileError(f"{file}: mass.mass_empty = {m['mass_empty']} must be below "
+                             f"mass.mass_gross = {m['mass_gross']}")
+    if not m["mass_empty"] <= m["mass_default"] <= m["mass_gross"]:
+        raise ModelFileError(f"{file}: mass.mass_default = {m['mass_default']} must lie in "
+                             f"[mass_empty, mass_gross] = [{m['mass_empty']}, {m['mass_gross']}]")
+    b = s["bounds"]
+    if b["throttle"][0] < 0 or b["throttle"][1] > 1:
+        raise ModelFileError(f"{file}: bounds.throttle = {b['throttle']} must lie within [0, 1]")
+    if b["speed_m_s"][0] <= 0:
+        raise ModelFileError(f"{file}: bounds.speed_m_s = {b['speed_m_s']} must be positive")
+    if "propeller" in s:
+        p = s["propeller"]
+        if not len(p["J"]) == len(p["CT"]) == len(p["CP"]):
+            raise ModelFileError(f"{file}: propeller.J, CT and CP must have the same length "
+                                 f"(found {len(p['J'])}, {len(p['CT'])}, {len(p['CP'])})")
+    if "engine" in s:
+        e = s["engine"]
+        shape = (len(e["rpm"]), len(e["map"]))
+        for key in ("fuel_flow", "power"):
+            got = (len(e[key]), len(e[key][0]))
+            if got != shape:
+                raise ModelFileError(f"{file}: engine.{key} is {got[0]}x{got[1]}; it must be "
+                                     f"{shape[0]}x{shape[1]} (rows rpm, columns map)")
+        if np.any(np.asarray(e["fuel_flow"]) < 0):
+            raise ModelFileError(f"{file}: engine.fuel_flow has negative entries")

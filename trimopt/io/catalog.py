@@ -1,0 +1,102 @@
+"""Finding and loading model files: embedded by name, or any file by path."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Callable
+
+from trimopt.errors import ModelFileError
+from trimopt.io.schema import embedded_names, read_toml, resolve_file, take_value
+
+__all__ = ["load_model", "load_model_data", "model_kind", "list_models", "MODEL_KINDS"]
+
+
+def _aircraft(table, path, **kw):
+    from trimopt.io.aircraft_file import read_aircraft
+    from trimopt.physics.longitudinal import longitudinal_model
+
+    return longitudinal_model(read_aircraft(table, path, propulsion=kw.get("propulsion")))
+
+
+def _aircraft_data(table, path, **kw):
+    from trimopt.io.aircraft_file import read_aircraft
+
+    return read_aircraft(table, path, propulsion=kw.get("propulsion"))
+
+
+def _airfoil(table, path, **kw):
+    from trimopt.io.airfoil_file import build_model
+
+    return build_model(table, path, **kw)
+
+
+def _airfoil_data(table, path, **kw):
+    from trimopt.io.airfoil_file import read_airfoil
+
+    return read_airfoil(table, path)
+
+
+# kind -> (builder of a Model or model object, reader of the plain data); the modules are
+# imported when a file of that kind is loaded
+MODEL_KINDS: dict[str, tuple[Callable, Callable]] = {
+    "longitudinal_aircraft": (_aircraft, _aircraft_data),
+    "airfoil_flap": (_airfoil, _airfoil_data),
+}
+
+
+def model_kind(name_or_path: str | Path) -> tuple[str, Path, dict]:
+    """``(kind, path, table)`` of a model file."""
+    path = resolve_file("models", name_or_path)
+    table = read_toml(path)
+    meta = table.get("model")
+    if not isinstance(meta, dict):
+        raise ModelFileError(f"{path}: missing section [model] (name, kind, description)")
+    kind = take_value(meta, "kind", file=path, where="model", choices=tuple(MODEL_KINDS))
+    return kind, path, table
+
+
+def load_model(name_or_path: str | Path, **options):
+    """Load a model file and build its model.
+
+    Parameters
+    ----------
+    name_or_path : str or Path
+        An embedded model name (see :func:`list_models`) or a path to a ``.toml`` file.
+    **options
+        Option overrides, for example ``propulsion="engine"``.
+
+    Returns
+    -------
+    Model
+        For aircraft files a :class:`~trimopt.model.Model`.
+
+    Raises
+    ------
+    ModelFileError
+        If the file is missing or fails validation (the message names the key).
+
+    Examples
+    --------
+    >>> m = load_model("aerosonde")
+    >>> m.states
+    ('V', 'alpha', 'q', 'theta', 'h', 'x')
+    """
+    kind, path, table = model_kind(name_or_path)
+    return MODEL_KINDS[kind][0](table, path, **options)
+
+
+def load_model_data(name_or_path: str | Path, **options):
+    """The validated data of a model file, without building equations."""
+    kind, path, table = model_kind(name_or_path)
+    return MODEL_KINDS[kind][1](table, path, **options)
+
+
+def list_models() -> list[tuple[str, str, str]]:
+    """``(name, kind, description)`` of every embedded model file."""
+    out = []
+    for stem in embedded_names("models"):
+        kind, path, table = model_kind(stem)
+        out.append((stem, kind, table["model"].get("description", "")))
+    return out
+
+

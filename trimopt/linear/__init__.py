@@ -1,0 +1,4 @@
+"""Linear analysis: linearisation into python-control systems, modes, handling qualities,
+controllability and observability, classical derivatives, responses and the ``analyse``
+pipeline.
+"""

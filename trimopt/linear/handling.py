@@ -1,0 +1,246 @@
+"""Longitudinal handling qualities: MIL-F-8785C levels for Class I (small, light) aircraft.
+
+Requirements applied (MIL-F-8785C, 5 November 1980; limits as quoted in
+``docs/linearization.md``):
+
+* **3.2.1.2 Phugoid stability.** Level 1: ``zeta_p >= 0.04``; Level 2: ``zeta_p >= 0``;
+  Level 3: ``T2 >= 55 s`` (time to double amplitude, when the phugoid is unstable).
+* **3.2.2.1.2 Short-period damping** (Table IV), ``zeta_sp`` within:
+
+  ========  ===============  ===============  ========
+  Category  Level 1          Level 2          Level 3
+  ========  ===============  ===============  ========
+  A, C      0.35 .. 1.30     0.25 .. 2.00     >= 0.15
+  B         0.30 .. 2.00     0.20 .. 2.00     >= 0.15
+  ========  ===============  ===============  ========
+
+* **3.2.2.1.1 Short-period frequency and acceleration sensitivity** (Figs. 1-3) as the
+  control anticipation parameter ``CAP = wn_sp^2 / (n/alpha)``, with the minimum
+  frequencies of Figs. 1 and 3 for Class I:
+
+  ========  ===================================  ===================================  ==========
+  Category  Level 1                              Level 2                              Level 3
+  ========  ===================================  ===================================  ==========
+  A         0.28 .. 3.6, wn_sp >= 1.0 rad/s      0.16 .. 10, wn_sp >= 0.6 rad/s       >= 0.16
+  B         0.085 .. 3.6                         0.038 .. 10                          >= 0.038
+  C         0.16 .. 3.6, wn_sp >= 0.87 rad/s     0.096 .. 10, wn_sp >= 0.6 rad/s      >= 0.096
+  ========  ===================================  ===================================  ==========
+
+  The lower ``n/alpha`` boundaries of Figs. 1 and 3 are not applied (they bind only for
+  ``n/alpha`` below about 3.5 g/rad; the Aerosonde has about 30).
+
+Flight-phase categories: **A** non-terminal phases with rapid manoeuvring or precise
+tracking; **B** non-terminal phases with gradual manoeuvres (climb, cruise, loiter, descent;
+the default here); **C** terminal phases (take-off, approach, landing).
+
+``n/alpha`` is the steady load factor per radian of angle of attack at constant speed,
+taken from the linearisation's ``load_factor`` output row (``d n / d alpha``), which is
+``qbar S CL_alpha / W`` plus the thrust and alpha-dot terms of the model.
+
+A level is 1, 2 or 3, or 4 for "worse than Level 3"; the overall level is the worst.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from trimopt.errors import InputError
+
+__all__ = ["CATEGORIES", "Requirement", "HandlingQualities", "handling_qualities",
+           "short_period_damping_level", "cap_level", "phugoid_level", "LIMITS"]
+
+CATEGORIES = ("A", "B", "C")
+INF = math.inf
+
+# (lo, hi) per level 1..3; MIL-F-8785C Table IV (short-period damping)
+LIMITS = {
+    "short_period_damping": {
+        "A": [(0.35, 1.30), (0.25, 2.00), (0.15, INF)],
+        "B": [(0.30, 2.00), (0.20, 2.00), (0.15, INF)],
+        "C": [(0.35, 1.30), (0.25, 2.00), (0.15, INF)],
+    },
+    # CAP (1/s^2 per g/rad) and the minimum wn_sp (rad/s), Figs. 1-3, Class I
+    "cap": {
+        "A": [(0.28, 3.6, 1.0), (0.16, 10.0, 0.6), (0.16, INF, 0.0)],
+        "B": [(0.085, 3.6, 0.0), (0.038, 10.0, 0.0), (0.038, INF, 0.0)],
+        "C": [(0.16, 3.6, 0.87), (0.096, 10.0, 0.6), (0.096, INF, 0.0)],
+    },
+    # phugoid: Level 1 zeta >= 0.04, Level 2 zeta >= 0, Level 3 T2 >= 55 s (3.2.1.2)
+    "phugoid": {"zeta_1": 0.04, "zeta_2": 0.0, "T2_3": 55.0},
+}
+
+
+@dataclass
+class Requirement:
+    """One requirement's verdict: the value, the level reached and the limits used."""
+
+    name: str
+    clause: str
+    value: float
+    level: int
+    limits: str
+
+    def to_dict(self) -> dict:
+        v = self.value
+        return {"name": self.name, "clause": self.clause,
+                "value": v if math.isfinite(v) else None, "level": self.level,
+                "limits": self.limits}
+
+
+@dataclass
+class HandlingQualities:
+    """MIL-F-8785C longitudinal levels at one flight condition.
+
+    Attributes
+    ----------
+    category : str
+        Flight-phase category A, B or C.
+    requirements : list of Requirement
+    level : int
+        Overall level (the worst requirement); 4 means worse than Level 3.
+    n_alpha : float
+        Load factor per rad of alpha (g/rad).
+    cap : float
+        Control anticipation parameter (1/(s^2 g/rad)).
+    """
+
+    category: str
+    requirements: list = field(default_factory=list)
+    level: int = 1
+    n_alpha: float = float("nan")
+    cap: float = float("nan")
+
+    def __getitem__(self, name: str) -> Requirement:
+        for r in self.requirements:
+            if r.name == name:
+                return r
+        raise KeyError(name)
+
+    def to_dict(self) -> dict:
+        return {"class": "I", "category": self.category, "level": self.level,
+                "n_alpha_g_rad": self.n_alpha if math.isfinite(self.n_alpha) else None,
+                "cap": self.cap if math.isfinite(self.cap) else None,
+                "requirements": [r.to_dict() for r in self.requirements],
+                "levels": {r.name: r.level for r in self.requirements}}
+
+
+def _check_category(category: str) -> str:
+    c = str(category).upper()
+    if c not in CATEGORIES:
+        raise InputError(f"flight-phase category {category!r} is not known; choose A "
+                         "(rapid manoeuvring), B (cruise, climb; default) or C (terminal)")
+    return c
+
+
+def short_period_damping_level(zeta: float, category: str = "B") -> int:
+    """Level of the short-period damping ratio (MIL-F-8785C 3.2.2.1.2, Table IV)."""
+    c = _check_category(category)
+    if not math.isfinite(zeta):
+        return 4
+    for lvl, (lo, hi) in enumerate(LIMITS["short_period_damping"][c], start=1):
+        if lo <= zeta <= hi:
+            return lvl
+    return 4
+
+
+def cap_level(cap: float, wn_sp: float, category: str = "B") -> int:
+    """Level of the control anticipation parameter (MIL-F-8785C 3.2.2.1.1, Figs. 1-3)."""
+    c = _check_category(category)
+    if not (math.isfinite(cap) and math.isfinite(wn_sp)):
+        return 4
+    for lvl, (lo, hi, wmin) in enumerate(LIMITS["cap"][c], start=1):
+        if lo <= cap <= hi and wn_sp >= wmin:
+            return lvl
+    return 4
+
+
+def phugoid_level(zeta: float, t_double: float | None = None) -> int:
+    """Level of the phugoid (MIL-F-8785C 3.2.1.2)."""
+    L = LIMITS["phugoid"]
+    if math.isfinite(zeta) and zeta >= L["zeta_1"]:
+        return 1
+    if math.isfinite(zeta) and zeta >= L["zeta_2"]:
+        return 2
+    if t_double is not None and t_double >= L["T2_3"]:
+        return 3
+    return 4
+
+
+def _fmt(lims) -> str:
+    out = []
+    for lvl, lim in enumerate(lims, start=1):
+        lo, hi = lim[0], lim[1]
+        s = f"L{lvl}: {lo:g}..{hi:g}" if math.isfinite(hi) else f"L{lvl}: >= {lo:g}"
+        if len(lim) > 2 and lim[2] > 0:
+            s += f", wn_sp >= {lim[2]:g} rad/s"
+        out.append(s)
+    return "; ".join(out)
+
+
+def handling_qualities(modes, n_alpha: float, category: str = "B") -> HandlingQualities:
+    """MIL-F-8785C Class I longitudinal levels from identified modes.
+
+    Parameters
+    ----------
+    modes : ModeSet
+        From :func:`trimopt.linear.modal.modal_analysis` (needs ``short_period`` and ``phugoid``).
+    n_alpha : float
+        Load factor per rad of angle of attack (g/rad).
+    category : {"A", "B", "C"}
+        Flight-phase category.
+
+    Returns
+    -------
+    HandlingQualities
+
+    Examples
+    --------
+    >>> short_period_damping_level(0.5, "A"), short_period_damping_level(0.2, "B")
+    (1, 2)
+    """
+    c = _check_category(category)
+    names = [m.name for m in modes.modes]
+    reqs = []
+    cap = float("nan")
+    if "short_period" in names:
+        sp = modes["short_period"]
+        reqs.append(Requirement("short_period_damping", "3.2.2.1.2", sp.zeta,
+                                short_period_damping_level(sp.zeta, c),
+                                _fmt(LIMITS["short_period_damping"][c])))
+        cap = sp.wn**2 / n_alpha if n_alpha > 0 else float("nan")
+        reqs.append(Requirement("cap", "3.2.2.1.1", cap, cap_level(cap, sp.wn, c),
+                                _fmt(LIMITS["cap"][c])))
+    else:
+        reqs.append(Requirement("short_period_damping", "3.2.2.1.2", float("nan"), 4,
+                                "no short-period mode identified"))
+    if "phugoid" in names:
+        ph = modes["phugoid"]
+        L = LIMITS["phugoid"]
+        reqs.append(Requirement("phugoid_damping", "3.2.1.2", ph.zeta,
+                                phugoid_level(ph.zeta, ph.t_double),
+                                f"L1: zeta >= {L['zeta_1']:g}; L2: zeta >= {L['zeta_2']:g}; "
+                                f"L3: T2 >= {L['T2_3']:g} s"))
+    else:
+        reqs.append(Requirement("phugoid_damping", "3.2.1.2", float("nan"), 4,
+                                "no phugoid identified"))
+    level = max(r.level for r in reqs)
+    return HandlingQualities(category=c, requirements=reqs, level=level,
+                             n_alpha=float(n_alpha), cap=float(cap))
+
+
+def n_alpha_from(lin) -> float:
+    """``d(load_factor)/d(alpha)`` (g/rad) from a linearisation with a ``load_factor``
+    output and an ``alpha`` (or ``w``, divided by V) state."""
+    if "load_factor" not in lin.outputs:
+        raise InputError("n/alpha needs the output 'load_factor' in the linearisation; "
+                         "outputs are " + ", ".join(lin.outputs))
+    row = lin.C[lin.outputs.index("load_factor")]
+    if "alpha" in lin.states:
+        return float(row[lin.states.index("alpha")])
+    if "w" in lin.states:  # d alpha = d w / V (at w ~ 0, stability axes)
+        return float(row[lin.states.index("w")] * lin.point.get("V", 1.0))
+    raise InputError("n/alpha needs alpha (or w) among the states")
+
+
+__all__.append("n_alpha_from")

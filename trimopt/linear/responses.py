@@ -1,0 +1,300 @@
+"""Open-loop responses to a control step: nonlinear, linear and static (thesis Fig. 4.3).
+
+From a trim point, one input (the flap by default) steps by ``amplitude`` at ``t = 0``
+while the other inputs (elevator, thrust or throttle) are held. Three answers:
+
+* **nonlinear**: the full model ``f(x, u, p)`` (every state, altitude and distance
+  included, so the density follows the altitude) integrated with CasADi's CVODES
+  integrator (BDF, relative and absolute tolerance 1e-10);
+* **linear**: the exact linearisation at the trim point (states ``V, alpha, q, theta, h``,
+  plus ``omega`` with the engine) driven by the same step with python-control's
+  ``forced_response``; it agrees with the nonlinear answer to first order in the
+  amplitude (the difference shrinks like amplitude^2). At zero deflection the AeroSim
+  drag ``CDdf |flap|`` has a kink; the linear model then uses the one-sided derivative
+  in the direction of the step (see the comment in :func:`step_response`);
+* **static**: the new steady state with the stepped input and the others held, at the
+  starting altitude's density: ``dV/dt = dalpha/dt = dq/dt (= domega/dt) = 0``, ``q = 0``,
+  solved for ``V, alpha, theta (, omega)``; the flight path angle ``gamma = theta - alpha``
+  is what results (with thrust held, a flap step turns level flight into a climb or
+  descent). This is what the thesis calls the static prediction.
+
+With the engine, the fuel mass is held (``burn_fuel=False``): fuel burn would otherwise
+drift the trim itself (about 1e-5 of the mass per second).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+from trimopt.errors import InputError, SolverError
+from trimopt.model import Model
+
+__all__ = ["StepResponse", "step_response", "static_prediction", "OUTPUTS"]
+
+OUTPUTS = ("V", "alpha", "q", "theta", "h", "gamma")
+DEG = 180 / math.pi
+
+
+@dataclass
+class StepResponse:
+    """Nonlinear, linear and static responses to one input step.
+
+    Attributes
+    ----------
+    model : str
+    input : str
+        The stepped input.
+    amplitude : float
+        Step size (rad for surfaces, N for thrust, - for throttle).
+    t : ndarray (N,)
+        Time (s).
+    outputs : tuple of str
+        ``V, alpha, q, theta, h, gamma``.
+    nonlinear, linear : dict
+        ``name -> (N,)`` absolute values (SI, rad).
+    static : dict
+        ``name -> value`` of the new steady state.
+    initial : dict
+        ``name -> value`` at the trim point.
+    static_status : str
+        ``"converged"`` or why not.
+    linear_states : tuple of str
+    units : dict
+    """
+
+    model: str
+    input: str
+    amplitude: float
+    t: np.ndarray
+    outputs: tuple
+    nonlinear: dict
+    linear: dict
+    static: dict
+    initial: dict
+    static_status: str
+    linear_states: tuple
+    units: dict = field(default_factory=dict)
+
+    def difference(self, name: str) -> float:
+        """Largest |nonlinear - linear| of one output over the run."""
+        return float(np.max(np.abs(self.nonlinear[name] - self.linear[name])))
+
+    def columns(self) -> dict:
+        """Flat columns for CSV: ``t_s`` and ``<name>_<method>`` with degrees for angles."""
+        cols = {"t_s": self.t}
+        for n in self.outputs:
+            k = 1.0
+            label = n
+            if self.units.get(n) == "rad":
+                k, label = DEG, f"{n}_deg"
+            elif self.units.get(n) == "rad/s":
+                k, label = DEG, f"{n}_deg_s"
+            elif self.units.get(n) == "m/s":
+                label = f"{n}_m_s"
+            elif self.units.get(n) == "m":
+                label = f"{n}_m"
+            cols[f"{label}_nonlinear"] = self.nonlinear[n] * k
+            cols[f"{label}_linear"] = self.linear[n] * k
+            cols[f"{label}_static"] = np.full_like(self.t, self.static.get(n, np.nan) * k)
+        return cols
+
+    def to_csv(self) -> str:
+        cols = self.columns()
+        buf = io.StringIO()
+        w = csv.writer(buf, lineterminator="\n")
+        w.writerow(list(cols))
+        for row in zip(*cols.values()):
+            w.writerow([f"{v:.10g}" for v in row])
+        return buf.getvalue()
+
+    def to_dict(self) -> dict:
+        def num(v):
+            v = float(v)
+            return v if math.isfinite(v) else None
+
+        return {"model": self.model, "input": self.input, "amplitude": self.amplitude,
+                "amplitude_deg": self.amplitude * DEG if self.units.get(self.input) == "rad"
+                else None,
+                "duration_s": float(self.t[-1]), "samples": int(self.t.size),
+                "outputs": list(self.outputs), "linear_states": list(self.linear_states),
+                "initial": {k: num(v) for k, v in self.initial.items()},
+                "static": {k: num(v) for k, v in self.static.items()},
+                "static_status": self.static_status,
+                "final_nonlinear": {n: num(self.nonlinear[n][-1]) for n in self.outputs},
+                "final_linear": {n: num(self.linear[n][-1]) for n in self.outputs},
+                "max_difference_linear_nonlinear": {n: self.difference(n)
+                                                    for n in self.outputs},
+                "units": {n: self.units.get(n, "-") for n in self.outputs}}
+
+    def to_json(self) -> str:
+        return json.dumps(self.to_dict(), indent=2, allow_nan=False)
+
+
+def _gamma(model: Model, X):
+    return X[model.index("states", "theta")] - X[model.index("states", "alpha")]
+
+
+def static_prediction(model: Model, x0, u1, p, *, tol: float = 1e-10, max_iter: int = 50):
+    """Steady state with inputs ``u1`` held, at the altitude of ``x0`` (Newton).
+
+    Returns
+    -------
+    x : ndarray
+        Model-order state (``q = 0``; ``h``, ``x``, ``m_fuel`` as in ``x0``).
+    status : str
+        ``"converged"`` or ``"not converged: ..."``.
+    """
+    free = ["V", "alpha", "theta"] + (["omega"] if "omega" in model.states else [])
+    eqs = ["V", "alpha", "q"] + (["omega"] if "omega" in model.states else [])
+    iz = [model.index("states", s) for s in free]
+    ie = [model.index("states", s) for s in eqs]
+    z = ca.SX.sym("z", len(free))
+    xs = [ca.SX(float(v)) for v in x0]
+    for k, i in enumerate(iz):
+        xs[i] = z[k]
+    xs[model.index("states", "q")] = ca.SX(0.0)
+    X = ca.vertcat(*xs)
+    F = model.f(X, ca.DM(u1), ca.DM(p))[ie]
+    step = ca.Function("static_newton", [z], [z - ca.solve(ca.jacobian(F, z), F), F, X])
+    zk = np.array([x0[i] for i in iz], float)
+    res = np.inf
+    for _ in range(max_iter):
+        zn, Fk, Xk = (np.array(v).ravel() for v in step(zk))
+        res = float(np.max(np.abs(Fk)))
+        if res < tol:
+            return Xk, "converged"
+        if not np.all(np.isfinite(zn)):
+            break
+        dz = zn - zk
+        # damp steps that would take alpha beyond +-0.5 rad in one go
+        zk = zk + dz * min(1.0, 0.2 / max(abs(dz[1]), 1e-300))
+    Xk = np.array(step(zk)[2]).ravel()
+    return Xk, f"not converged: residual {res:.3g} after {max_iter} Newton steps"
+
+
+def step_response(model: Model, point, *, input: str = "flap", amplitude: float,
+                  duration: float = 300.0, samples: int = 601,
+                  linear_states=None, burn_fuel: bool = False) -> StepResponse:
+    """Response of a trimmed aircraft to a step of one input, three ways.
+
+    Parameters
+    ----------
+    model : Model
+    point : TrimResult
+        The trim point (must have converged).
+    input : str
+        Input to step (``flap``, ``elevator``, ``thrust`` or ``throttle``).
+    amplitude : float
+        Step size in the input's unit (rad, N or -).
+    duration : float
+        Simulated time (s).
+    samples : int
+        Output times, evenly spaced over ``[0, duration]``.
+    linear_states : sequence of str, optional
+        States of the linear model (default ``V, alpha, q, theta, h`` (+ ``omega``)).
+    burn_fuel : bool
+        Let the fuel mass decrease in the nonlinear run (engine model only).
+
+    Returns
+    -------
+    StepResponse
+
+    Raises
+    ------
+    InputError
+        Unknown input, non-finite amplitude, bad duration or sample count.
+    SolverError
+        The integrator failed (its message is carried).
+    """
+    from trimopt.linear.linearization import linearize
+
+    if input not in model.inputs:
+        raise InputError(f"input {input!r} is not an input of model {model.name!r}; its "
+                         "inputs are " + ", ".join(model.inputs))
+    if not math.isfinite(amplitude):
+        raise InputError(f"amplitude = {amplitude} must be a finite number")
+    if not (math.isfinite(duration) and duration > 0):
+        raise InputError(f"duration = {duration} s must be a positive number")
+    if int(samples) < 2:
+        raise InputError(f"samples = {samples} must be at least 2")
+    if not getattr(point, "ok", True):
+        raise InputError(f"the starting point is not a converged trim ({point.status}: "
+                         f"{getattr(point, 'message', '')})")
+    j = model.index("inputs", input)
+    lo, hi = model.bounds.get(input, (-np.inf, np.inf))
+    u0 = np.asarray(point.u, float)
+    u1 = u0.copy()
+    u1[j] += amplitude
+    if not (lo - 1e-12 <= u1[j] <= hi + 1e-12):
+        unit = model.units.get(input, "-")
+        val = f"{u1[j] * DEG:.4g} deg" if unit == "rad" else f"{u1[j]:.4g} {unit}"
+        rng = (f"[{lo * DEG:g}, {hi * DEG:g}] deg" if unit == "rad"
+               else f"[{lo:g}, {hi:g}] {unit}")
+        raise InputError(f"{input} after the step would be {val}, outside its bound {rng}")
+    x0, p = np.asarray(point.x, float), np.asarray(point.p, float)
+    t = np.linspace(0.0, float(duration), int(samples))
+
+    # -- nonlinear: CVODES on the full model ----------------------------------------------
+    X = ca.SX.sym("x", model.nx)
+    Pu = ca.SX.sym("pu", model.nu + model.np)
+    ode = model.f(X, Pu[:model.nu], Pu[model.nu:])
+    if "m_fuel" in model.states and not burn_fuel:
+        ode[model.index("states", "m_fuel")] = 0
+    integ = ca.integrator("step_nonlinear", "cvodes", {"x": X, "p": Pu, "ode": ode},
+                          0.0, t[1:], {"abstol": 1e-10, "reltol": 1e-10,
+                                       "max_num_steps": 100000})
+    try:
+        sol = integ(x0=x0, p=np.concatenate([u1, p]))
+    except RuntimeError as exc:
+        raise SolverError(f"the nonlinear integration failed: {exc}",
+                          status="integrator") from None
+    Xn = np.hstack([x0[:, None], np.array(sol["xf"])])
+    nl = {}
+    for n in OUTPUTS:
+        if n == "gamma":
+            nl[n] = Xn[model.index("states", "theta")] - Xn[model.index("states", "alpha")]
+        else:
+            nl[n] = Xn[model.index("states", n)]
+
+    # -- linear: exact Jacobians, python-control ------------------------------------------
+    import control
+
+    ls = linear_states
+    if ls is None:
+        ls = ["V", "alpha", "q", "theta", "h"] + (["omega"] if "omega" in model.states else [])
+    # The AeroSim drag has |flap| and |elevator| terms: at zero deflection its derivative
+    # jumps, and the symmetric (CasADi, central-difference) derivative there is the mean
+    # of the two sides. A step of one sign follows the one-sided derivative, so the
+    # Jacobian is taken a hair (1e-9 rad) into the step's direction: exact for the side
+    # the step goes, and O(1e-9) away from the trim elsewhere.
+    u_side = u0.copy()
+    u_side[j] += math.copysign(1e-9, amplitude) if amplitude != 0 else 0.0
+    lin = linearize(model, x=x0, u=u_side, p=p, states=ls, inputs=[input],
+                    outputs=list(OUTPUTS), residualize=[])
+    sys = lin.to_statespace()
+    resp = control.forced_response(sys, T=t, U=np.full((1, t.size), amplitude), X0=0)
+    y0 = {"V": x0[model.index("states", "V")], "alpha": x0[model.index("states", "alpha")],
+          "q": x0[model.index("states", "q")], "theta": x0[model.index("states", "theta")],
+          "h": x0[model.index("states", "h")]}
+    y0["gamma"] = y0["theta"] - y0["alpha"]
+    Y = np.atleast_2d(resp.outputs)
+    li = {n: y0[n] + Y[i] for i, n in enumerate(OUTPUTS)}
+
+    # -- static: the new steady state ------------------------------------------------------
+    xs, status = static_prediction(model, x0, u1, p)
+    st = {n: float(xs[model.index("states", n)]) for n in ("V", "alpha", "q", "theta", "h")}
+    st["gamma"] = st["theta"] - st["alpha"]
+    if not status.startswith("converged"):
+        st = {k: float("nan") for k in st}
+    units = {n: model.units.get(n, "-") for n in (*OUTPUTS, *model.inputs)}
+    units["gamma"] = "rad"
+    return StepResponse(model=model.name, input=input, amplitude=float(amplitude), t=t,
+                        outputs=OUTPUTS, nonlinear=nl, linear=li, static=st, initial=y0,
+                        static_status=status, linear_states=tuple(lin.states), units=units)

@@ -1,0 +1,3 @@
+"""Optimal control: minimum-drag flap schedules, handling-quality constraints and
+optimal trajectories (OCP problem, transcriptions and results).
+"""

@@ -1,0 +1,812 @@
+"""Minimum-drag (or thrust, or fuel-flow) flap schedules: one Ipopt NLP per flight condition.
+
+At each condition (speed, altitude, mass, flight-path angle) the NLP is::
+
+    minimise    J(x, u)                       drag, thrust or fuel_flow (a model output)
+    over        alpha, q, theta, elevator, flap, thrust | throttle (+ omega with the engine)
+    subject to  the trim equations of TrimProblem(model, fixed=("V",))   (= 0)
+                bounds of alpha, every control (and omega)
+
+The condition enters as the NLP parameter vector ``p`` (the ``TrimProblem`` condition
+vector ``altitude, gamma, load_factor, mass, V``), so one ``nlpsol`` is built once and
+called per point, warm-started from the previous optimum (primal and both multipliers).
+
+The drag build-ups contain ``CDde |elevator|``, which has a kink at zero elevator; for the
+Aerosonde the minimum often sits exactly there (the flap that trims the aircraft with the
+elevator unloaded). The NLP is therefore solved on the two branches ``elevator >= 0`` and
+``elevator <= 0`` (same compiled NLP, different ``lbx``/``ubx``), where everything is
+smooth, and the better branch is kept: an exact treatment, not a smoothing. An optimum at
+the branch bound is reported as the active bound ``elevator=0``. AeroSim's build-up
+(Eq. 2.7) also has ``CDdf |flap|``; its flap sign is branched the same way.
+
+Each optimum is compared with the trim at zero flap and with the trim that follows the
+automated cruise-flap law (thesis Eq. 4.1) -- solved as one extra equation
+``flap - (CL - CL_ideal0)/(2 sin theta_f) = 0`` in the trim, because CL depends on the flap
+-- and cross-checked against a dense scan of trims over the flap angle.
+
+With ``stability=`` the NLP also carries the handling-quality constraints of
+:mod:`trimopt.optimal.hq_constraints` (exact quadratic factorisation of the 4-state
+characteristic polynomial, damping ratios at or above the Level 1 limits).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+from trimopt.optimal import hq_constraints as sc
+from trimopt.physics.thin_airfoil import cruise_flap_law, hinge_angle
+from trimopt.errors import InputError
+from trimopt.model import Model
+from trimopt.steady.trimming import TrimProblem, solve_newton_batch
+
+__all__ = [
+    "OBJECTIVES",
+    "FlapSchedule",
+    "ScheduleNLP",
+    "flap_schedule",
+    "law_constants",
+    "law_trim",
+    "read_schedule_problem",
+]
+
+#: objective name -> model output it minimises
+OBJECTIVES = {"drag": "drag", "thrust": "thrust", "fuel": "fuel_flow"}
+#: scale of each objective (the NLP minimises J / scale, of order one)
+_OBJ_SCALE = {"drag": 10.0, "thrust": 10.0, "fuel": 1e-4}
+DEG = 180 / math.pi
+
+
+def law_constants(model: Model) -> tuple[float, float] | None:
+    """``(CL_ideal0, theta_f)`` of the cruise-flap law (Eq. 4.1), or None if the model has
+    no flap polar / thin-airfoil flap data (then no law is defined)."""
+    s = model.data.sections
+    if "flap_polar" in s:
+        fp = s["flap_polar"]
+        return float(fp["CL_ideal0"]), float(hinge_angle(fp["hinge_x_c"]))
+    return None
+
+
+def _check_objective(model: Model, objective: str) -> str:
+    if objective not in OBJECTIVES:
+        raise InputError(f"objective {objective!r} is not allowed; choose one of "
+                         + ", ".join(OBJECTIVES))
+    out = OBJECTIVES[objective]
+    if objective == "fuel" and "omega" not in model.states:
+        raise InputError("objective 'fuel' needs the engine model: load the model with "
+                         "propulsion='engine' (CLI: --propulsion engine)")
+    if out not in model.outputs:
+        raise InputError(f"objective {objective!r} needs output {out!r}, which model "
+                         f"{model.name!r} does not have")
+    return out
+
+
+# ---------------------------------------------------------------------------------------
+# The NLP, built once
+# ---------------------------------------------------------------------------------------
+class ScheduleNLP:
+    """The minimum-objective trim NLP of a model, compiled once, parametric in the condition.
+
+    Parameters
+    ----------
+    model : Model
+        Longitudinal aircraft model.
+    objective : {"drag", "thrust", "fuel"}
+        Output minimised (``fuel`` needs the engine model).
+    stability : dict, optional
+        ``{"zeta_sp": 0.3, "zeta_ph": 0.04}``: add the exact quadratic-factor
+        constraints of :mod:`trimopt.optimal.hq_constraints` with these damping minima.
+    flap_bounds : (float, float), optional
+        Flap range in rad (default the model's bounds).
+    tol : float
+        Ipopt ``tol`` (scaled KKT error accepted).
+
+    Attributes
+    ----------
+    problem : TrimProblem
+        The trim equations (``fixed=("V",)``); the NLP constraints are its ``F_sym``.
+    names : list of str
+        NLP variable names (trim unknowns, then ``a1, a0, b1, b0`` with stability).
+    """
+
+    def __init__(self, model: Model, objective: str = "drag", *, stability: dict | None = None,
+                 flap_bounds: tuple[float, float] | None = None, tol: float = 1e-10):
+        t0 = time.perf_counter()
+        self.model = model
+        self.objective = objective
+        self.output = _check_objective(model, objective)
+        self.problem = tp = TrimProblem(model, fixed=("V",))
+        self.stability = dict(stability) if stability else None
+        z, c, F = tp.z_sym, tp.c_sym, tp.F_sym
+        x, u, p = tp.xup_fn(z, c)
+        y = model.g(x, u, p)
+        J = y[model.outputs.index(self.output)] / _OBJ_SCALE[objective]
+        nz = len(tp.unknowns)
+        self.scale = np.array([max(abs(model.nominal.get(n, 1.0)), 1e-3) for n in tp.unknowns])
+        lb, ub = [], []
+        for n in tp.unknowns:
+            lo, hi = model.bounds.get(n, (-np.inf, np.inf))
+            if n == "flap" and flap_bounds is not None:
+                lo, hi = flap_bounds
+            lb.append(lo)
+            ub.append(hi)
+        self.names = list(tp.unknowns)
+        g_list, self.g_names = [F], list(tp.equations)
+        lbg, ubg = [0.0] * tp.n_eq, [0.0] * tp.n_eq
+        w = ca.SX.sym("w", 0)
+        if self.stability:
+            # Exact factorisation of det(sI - A) (stability_constraints module docstring).
+            A = sc.longitudinal_A(model, x, u, p)
+            coeffs = sc.char_poly(A)
+            w = ca.SX.sym("w", 4)  # a1, a0 (short period), b1, b0 (phugoid)
+            a1, a0, b1, b0 = w[0], w[1], w[2], w[3]
+            res = sc.quadratic_factor_residual(coeffs, a1, a0, b1, b0)
+            # coefficient scales so each residual is of order one at the Aerosonde's modes
+            res_scale = [10.0, 100.0, 10.0, 10.0]
+            g_list += [r / s for r, s in zip(res, res_scale)]
+            self.g_names += ["factor_s3", "factor_s2", "factor_s1", "factor_s0"]
+            lbg += [0.0] * 4
+            ubg += [0.0] * 4
+            g_list += [a0 - b0,
+                       sc.damping_margin(a1, a0, self.stability["zeta_sp"]),
+                       sc.damping_margin(b1, b0, self.stability["zeta_ph"])]
+            self.g_names += ["mode_order", "short_period_damping", "phugoid_damping"]
+            lbg += [0.0, 0.0, 0.0]
+            ubg += [np.inf] * 3
+            self.names += ["a1", "a0", "b1", "b0"]
+            self.scale = np.r_[self.scale, 10.0, 100.0, 0.1, 0.1]
+            lb += [-np.inf, 1e-6, -np.inf, 1e-8]
+            ub += [np.inf] * 4
+            self.coeff_fn = ca.Function("char_poly", [z, c], [ca.vertcat(*coeffs)])
+            self.A_fn = ca.Function("A", [z, c], [A])
+        wz = ca.vertcat(z, w)
+        ws = ca.SX.sym("ws", wz.numel())
+        wsub = ws * ca.DM(self.scale)
+        G = ca.substitute(ca.vertcat(*g_list), wz, wsub)
+        Js = ca.substitute(J, wz, wsub)
+        self.lbx = np.array(lb) / self.scale
+        self.ubx = np.array(ub) / self.scale
+        self.lbg, self.ubg = np.array(lbg), np.array(ubg)
+        self.nz = nz
+        opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
+                "ipopt.tol": tol, "ipopt.constr_viol_tol": 1e-10,
+                "ipopt.warm_start_init_point": "yes", "ipopt.warm_start_bound_push": 1e-9,
+                "ipopt.warm_start_mult_bound_push": 1e-9, "ipopt.mu_init": 1e-4,
+                "ipopt.max_iter": 200, "error_on_fail": False}
+        self.solver = ca.nlpsol("flap_schedule", "ipopt",
+                                {"x": ws, "p": c, "f": Js, "g": G}, opts)
+        self.out_fn = ca.Function("outputs", [ws, c], [ca.substitute(y, wz, wsub)])
+        # variables behind an |.| in the drag: the elevator always (CDde |elevator|), the
+        # flap with AeroSim's build-up Eq. 2.7 (CDdf |flap|)
+        self.kinks = ["elevator"]
+        a = model.data.sections["aero"]
+        if model.options.get("drag") == "aerosim" and a.get("CDdf", 0.0) != 0.0:
+            self.kinks.append("flap")
+        self.build_seconds = time.perf_counter() - t0
+
+    def branches(self) -> list[tuple[int, ...]]:
+        """Sign patterns of :attr:`kinks` (one smooth NLP each); empty ones left out."""
+        import itertools
+
+        out = []
+        for signs in itertools.product((+1, -1), repeat=len(self.kinks)):
+            lbx, ubx = self._branch_bounds(signs)
+            if np.all(lbx <= ubx):
+                out.append(signs)
+        return out
+
+    def _branch_bounds(self, signs):
+        lbx, ubx = self.lbx.copy(), self.ubx.copy()
+        for name, sign in zip(self.kinks, signs):
+            i = self.names.index(name)
+            if sign > 0:
+                lbx[i] = max(lbx[i], 0.0)
+            elif sign < 0:
+                ubx[i] = min(ubx[i], 0.0)
+        return lbx, ubx
+
+    def solve(self, c: np.ndarray, w0: np.ndarray, lam_x0=None, lam_g0=None,
+              signs: tuple[int, ...] = ()) -> dict:
+        """One solve at condition vector ``c`` from ``w0`` (unscaled); ``signs`` (+1/-1 per
+        entry of :attr:`kinks`) restricts those variables to one branch (module docstring)."""
+        lbx, ubx = self._branch_bounds(signs)
+        ws0 = np.clip(np.asarray(w0, float) / self.scale, lbx, ubx)
+        args = dict(x0=ws0, p=c, lbx=lbx, ubx=ubx, lbg=self.lbg, ubg=self.ubg)
+        if lam_x0 is not None:
+            args["lam_x0"] = lam_x0
+            args["lam_g0"] = lam_g0
+        sol = self.solver(**args)
+        st = self.solver.stats()
+        it = st.get("iterations", {})
+        ws = np.array(sol["x"]).ravel()
+        return {"w": ws * self.scale, "f": float(sol["f"]) * _OBJ_SCALE[self.objective],
+                "lam_x": np.array(sol["lam_x"]).ravel(), "lam_g": np.array(sol["lam_g"]).ravel(),
+                "g": np.array(sol["g"]).ravel(), "status": st["return_status"],
+                "success": bool(st["success"]), "iterations": int(st["iter_count"]),
+                "inf_pr": float(it["inf_pr"][-1]) if it.get("inf_pr") else float("nan"),
+                "inf_du": float(it["inf_du"][-1]) if it.get("inf_du") else float("nan"),
+                "lbx": lbx, "ubx": ubx}
+
+    def outputs(self, w: np.ndarray, c: np.ndarray) -> dict:
+        y = np.array(self.out_fn(np.asarray(w) / self.scale, c)).ravel()
+        return dict(zip(self.model.outputs, y.tolist()))
+
+    def active_bounds(self, r: dict, tol: float = 1e-7) -> list[str]:
+        """Names of the bounds and inequality constraints active at a solution ``r``."""
+        out = []
+        ws = r["w"] / self.scale
+        for i, n in enumerate(self.names):
+            lo, hi = r["lbx"][i], r["ubx"][i]
+            mult = r["lam_x"][i]
+            kink = n in self.kinks
+            if np.isfinite(lo) and (ws[i] - lo) <= tol * max(1, abs(lo)) and mult < -1e-9:
+                out.append(f"{n}=0" if lo == 0 and kink else f"{n}:lower")
+            elif np.isfinite(hi) and (hi - ws[i]) <= tol * max(1, abs(hi)) and mult > 1e-9:
+                out.append(f"{n}=0" if hi == 0 and kink else f"{n}:upper")
+        for j, n in enumerate(self.g_names):
+            if np.isfinite(self.ubg[j]) or not np.isfinite(self.lbg[j]):
+                continue  # equalities
+            if r["g"][j] - self.lbg[j] <= 1e-7 and r["lam_g"][j] < -1e-9:
+                out.append(n)
+        return out
+
+
+# ---------------------------------------------------------------------------------------
+# Reference trims: zero flap, the Eq. 4.1 law, the dense scan
+# ---------------------------------------------------------------------------------------
+def _newton(step_fn, res_fn, z0, c, tol=1e-10, max_iter=40):
+    N = c.shape[1]
+    step = step_fn.map(N) if N > 1 else step_fn
+    z = np.array(z0, float)
+    done = np.zeros(N, bool)
+    iters = np.full(N, max_iter + 1)
+    for k in range(max_iter + 1):
+        z_next, F = step(z, c)
+        F = np.array(F)
+        ok = np.all(np.abs(F) < tol, axis=0) & np.all(np.isfinite(F), axis=0)
+        iters[ok & ~done] = k
+        done |= ok
+        if done.all():
+            break
+        z = np.where(done[None, :], z, np.array(z_next))
+    F = np.array((res_fn.map(N) if N > 1 else res_fn)(z, c))
+    return z, F, iters
+
+
+def law_trim(model: Model, c: np.ndarray, z0: np.ndarray | None = None, tol: float = 1e-10):
+    """Trims that follow the cruise-flap law (thesis Eq. 4.1) at conditions ``c``.
+
+    The law ``flap = (CL - CL_ideal0)/(2 sin theta_f)`` is appended to the trim equations
+    of ``TrimProblem(model, fixed=("V",))`` as one more equation (CL depends on the flap,
+    so the law is a fixed point), and the square system is solved by Newton's method on
+    its exact Jacobian, vectorised over the columns of ``c``.
+
+    Returns
+    -------
+    z : ndarray (n_unknowns, N)
+    F : ndarray (n_eq + 1, N)
+        Residuals (the last row is the law's).
+    iterations : ndarray (N,)
+    problem : TrimProblem
+    """
+    lc = law_constants(model)
+    if lc is None:
+        raise InputError(f"model {model.name!r} has no [flap_polar] data, so the cruise-flap "
+                         "law (Eq. 4.1) is not defined for it")
+    tp = TrimProblem(model, fixed=("V",))
+    z, cs = tp.z_sym, tp.c_sym
+    x, u, p = tp.xup_fn(z, cs)
+    CL = model.g(x, u, p)[model.outputs.index("CL")]
+    flap = u[model.inputs.index("flap")]
+    F = ca.vertcat(tp.F_sym, flap - cruise_flap_law(CL, lc[0], lc[1]))
+    res_fn = ca.Function("law_residual", [z, cs], [F])
+    step_fn = ca.Function("law_step", [z, cs], [z - ca.solve(ca.jacobian(F, z), F), F])
+    if z0 is None:
+        z0 = tp.guess(c)
+    z, Fv, iters = _newton(step_fn, res_fn, z0, c, tol=tol)
+    return z, Fv, iters, tp
+
+
+def _objective_values(model, problem, z, c, output):
+    N = c.shape[1]
+    fn = problem.xup_fn.map(N) if N > 1 else problem.xup_fn
+    x, u, p = fn(z, c)
+    g = model.g.map(N) if N > 1 else model.g
+    y = np.array(g(x, u, p))
+    return y, np.array(u)
+
+
+def _within_bounds(model, problem, z, tol=1e-9):
+    ok = np.ones(z.shape[1], bool)
+    for i, n in enumerate(problem.unknowns):
+        if n in model.bounds:
+            lo, hi = model.bounds[n]
+            ok &= (z[i] >= lo - tol) & (z[i] <= hi + tol)
+    return ok
+
+
+# ---------------------------------------------------------------------------------------
+# The result
+# ---------------------------------------------------------------------------------------
+@dataclass
+class FlapSchedule:
+    """Optimal flap per flight condition, with its evidence and references.
+
+    All arrays have one entry per condition (SI units, radians). ``value*`` are objective
+    values (N for drag/thrust, kg/s for fuel); ``saving_*`` are reference minus optimum
+    (positive = the optimum is better), ``saving_*_pct`` the same in percent of the
+    reference.
+
+    Attributes
+    ----------
+    model, objective, output : str
+        Model name, objective name and the output it minimises.
+    speed, altitude, mass, gamma : ndarray
+        Conditions.
+    flap, alpha, elevator, thrust, throttle, CL, CD, drag, fuel_flow, value : ndarray
+        The optimum.
+    status : list of str
+        Ipopt's return status per point (``"Solve_Succeeded"`` when converged and the
+        trim re-check passed; otherwise why not).
+    iterations : ndarray of int
+        Ipopt iterations (both elevator branches).
+    inf_pr, inf_du : ndarray
+        Ipopt's final primal and dual infeasibility (scaled) of the kept branch.
+    residual : ndarray
+        Trim residual re-evaluated from ``f`` at the optimum.
+    active : list of list of str
+        Active bounds/inequalities (``"flap:upper"``, ``"elevator=0"``, ``"phugoid_damping"``).
+    value_zero, flap_law, value_law : ndarray
+        References: objective at zero flap; flap and objective of the Eq. 4.1 law trim,
+        with the flap saturated at its travel where the law asks for more (as the
+        thesis's controller does); NaN where no such trim exists within the bounds.
+    scan_flap, scan_value : ndarray
+        Best point of the dense scan of trims over the flap angle.
+    zeta_sp, wn_sp, zeta_ph, wn_ph : ndarray
+        Short-period and phugoid modes of the 4-state linearisation at the optimum.
+    stability : dict or None
+        The damping minima that were imposed, if any.
+    build_seconds, solve_seconds : float
+        Time to build the NLP once and to solve all points.
+    """
+
+    model: str
+    objective: str
+    output: str
+    speed: np.ndarray
+    altitude: np.ndarray
+    mass: np.ndarray
+    gamma: np.ndarray
+    flap: np.ndarray
+    alpha: np.ndarray
+    elevator: np.ndarray
+    thrust: np.ndarray
+    throttle: np.ndarray
+    CL: np.ndarray
+    CD: np.ndarray
+    drag: np.ndarray
+    fuel_flow: np.ndarray
+    value: np.ndarray
+    status: list
+    iterations: np.ndarray
+    inf_pr: np.ndarray
+    inf_du: np.ndarray
+    residual: np.ndarray
+    active: list
+    value_zero: np.ndarray
+    flap_law: np.ndarray
+    value_law: np.ndarray
+    scan_flap: np.ndarray
+    scan_value: np.ndarray
+    zeta_sp: np.ndarray
+    wn_sp: np.ndarray
+    zeta_ph: np.ndarray
+    wn_ph: np.ndarray
+    stability: dict | None = None
+    build_seconds: float = 0.0
+    solve_seconds: float = 0.0
+    units: dict = field(default_factory=dict)
+
+    @property
+    def ok(self) -> np.ndarray:
+        return np.array([s == "Solve_Succeeded" for s in self.status])
+
+    @property
+    def saving_zero(self) -> np.ndarray:
+        return self.value_zero - self.value
+
+    @property
+    def saving_zero_pct(self) -> np.ndarray:
+        return 100 * self.saving_zero / self.value_zero
+
+    @property
+    def saving_law(self) -> np.ndarray:
+        return self.value_law - self.value
+
+    @property
+    def saving_law_pct(self) -> np.ndarray:
+        return 100 * self.saving_law / self.value_law
+
+    def __len__(self) -> int:
+        return len(self.speed)
+
+    def points(self) -> list[dict]:
+        """One JSON-ready dict per condition (degrees in ``_deg`` keys, NaN as null)."""
+        vu = {"drag": "N", "thrust": "N", "fuel": "kg_s"}[self.objective]
+        pts = []
+        for i in range(len(self)):
+            d = {
+                "speed_m_s": self.speed[i], "altitude_m": self.altitude[i],
+                "mass_kg": self.mass[i], "gamma_deg": self.gamma[i] * DEG,
+                "flap_rad": self.flap[i], "flap_deg": self.flap[i] * DEG,
+                "alpha_deg": self.alpha[i] * DEG, "elevator_deg": self.elevator[i] * DEG,
+                "thrust_N": self.thrust[i], "throttle": self.throttle[i],
+                "CL": self.CL[i], "CD": self.CD[i], "drag_N": self.drag[i],
+                "fuel_flow_kg_s": self.fuel_flow[i], f"objective_{vu}": self.value[i],
+                f"objective_zero_flap_{vu}": self.value_zero[i],
+                "saving_vs_zero_flap_pct": self.saving_zero_pct[i],
+                "flap_law_deg": self.flap_law[i] * DEG,
+                f"objective_law_{vu}": self.value_law[i],
+                "saving_vs_law_pct": self.saving_law_pct[i],
+                "scan_flap_deg": self.scan_flap[i] * DEG,
+                f"scan_objective_{vu}": self.scan_value[i],
+                "zeta_short_period": self.zeta_sp[i], "wn_short_period_rad_s": self.wn_sp[i],
+                "zeta_phugoid": self.zeta_ph[i], "wn_phugoid_rad_s": self.wn_ph[i],
+                "status": self.status[i], "iterations": int(self.iterations[i]),
+                "inf_pr": self.inf_pr[i], "inf_du": self.inf_du[i],
+                "residual": self.residual[i], "active_bounds": list(self.active[i]),
+            }
+            pts.append({k: _json_value(v) for k, v in d.items()})
+        return pts
+
+    def to_dict(self) -> dict:
+        """``{"model", "objective", "stability", "points": [...], timings}`` (JSON-ready)."""
+        return {"model": self.model, "objective": self.objective, "output": self.output,
+                "stability": self.stability, "build_seconds": self.build_seconds,
+                "solve_seconds": self.solve_seconds, "points": self.points()}
+
+    def to_csv(self) -> str:
+        """The points as CSV (active bounds joined with ``;``)."""
+        pts = self.points()
+        buf = io.StringIO()
+        wr = csv.DictWriter(buf, fieldnames=list(pts[0]) if pts else ["speed_m_s"])
+        wr.writeheader()
+        for p in pts:
+            wr.writerow({k: (";".join(v) if isinstance(v, list) else ("" if v is None else v))
+                         for k, v in p.items()})
+        return buf.getvalue()
+
+    def interpolant(self) -> ca.Function:
+        """A smooth schedule ``flap(V)`` for a controller: a cubic B-spline through the
+        converged optima (CasADi Function; call it on floats or symbols)."""
+        ok = self.ok & np.isfinite(self.flap)
+        if ok.sum() < 2:
+            raise InputError("need at least two converged points for a schedule interpolant")
+        V = self.speed[ok]
+        order = np.argsort(V)
+        return ca.interpolant("flap_schedule", "bspline", [V[order]], self.flap[ok][order])
+
+
+def _json_value(v):
+    if isinstance(v, (list, str, int)) or v is None:
+        return v
+    v = float(v)
+    return v if math.isfinite(v) else None
+
+
+# ---------------------------------------------------------------------------------------
+# The sweep
+# ---------------------------------------------------------------------------------------
+def flap_schedule(model: Model, speed: Sequence[float] | float, altitude: float = 0.0, *,
+                  mass: float | Sequence[float] | None = None, gamma: float = 0.0,
+                  objective: str = "drag", stability: dict | str | None = None,
+                  flap_bounds: tuple[float, float] | None = None, scan: int = 81,
+                  tol: float = 1e-10, nlp: ScheduleNLP | None = None) -> FlapSchedule:
+    """Optimal flap schedule over a range of conditions, one NLP built once.
+
+    Parameters
+    ----------
+    model : Model
+        Longitudinal aircraft model (``aerosonde-adaptive`` is the thesis configuration).
+    speed : float or sequence of float
+        Airspeeds in m/s (solved in this order, each warm-started from the previous).
+    altitude : float
+        Altitude in m (ISA); one value for all points.
+    mass : float or sequence, optional
+        Mass in kg per point (default the model's); broadcast against ``speed``.
+    gamma : float
+        Flight-path angle in rad.
+    objective : {"drag", "thrust", "fuel"}
+        What the flap minimises (``fuel`` = fuel flow, needs ``propulsion="engine"``).
+    stability : dict or str, optional
+        Handling-quality constraints: a flight-phase category ``"A"``, ``"B"``, ``"C"``
+        (MIL-F-8785C Level 1 limits) or ``{"zeta_sp": ..., "zeta_ph": ...}``.
+    flap_bounds : (float, float), optional
+        Flap range in rad (default the model's bounds).
+    scan : int
+        Number of flap angles of the dense cross-check scan (0 to skip it).
+    tol : float
+        Ipopt tolerance.
+    nlp : ScheduleNLP, optional
+        A compiled NLP to reuse (must match model, objective, stability and flap bounds).
+
+    Returns
+    -------
+    FlapSchedule
+
+    Examples
+    --------
+    >>> from trimopt import load_model
+    >>> s = flap_schedule(load_model("aerosonde-adaptive"), [25.0, 30.0], 200.0, mass=11.0)
+    >>> [st for st in s.status]
+    ['Solve_Succeeded', 'Solve_Succeeded']
+    """
+    from trimopt.physics.atmosphere import ALTITUDE_RANGE
+
+    V = np.atleast_1d(np.asarray(speed, float))
+    if V.size == 0:
+        raise InputError("speed: give at least one airspeed")
+    vlo, vhi = model.bounds.get("V", (0.0, np.inf))
+    bad = [v for v in V if not (np.isfinite(v) and vlo <= v <= vhi)]
+    if bad:
+        raise InputError(f"speed = {bad[0]:g} m/s is outside the model's range "
+                         f"[{vlo:g}, {vhi:g}] m/s")
+    if not (ALTITUDE_RANGE[0] <= altitude <= ALTITUDE_RANGE[1]):
+        raise InputError(f"altitude = {altitude:g} m is outside [{ALTITUDE_RANGE[0]:g}, "
+                         f"{ALTITUDE_RANGE[1]:g}] m")
+    if not (-math.pi / 2 < gamma < math.pi / 2):
+        raise InputError(f"gamma = {gamma * DEG:g} deg must lie in (-90, 90) deg")
+    mass = model.nominal["mass"] if mass is None else mass
+    M = np.broadcast_to(np.asarray(mass, float), V.shape).copy()
+    mlo, mhi = model.bounds["mass"]
+    if np.any((M < mlo) | (M > mhi)):
+        raise InputError(f"mass = {M[(M < mlo) | (M > mhi)][0]:g} kg is outside the model's "
+                         f"range [{mlo:g}, {mhi:g}] kg (empty to gross)")
+    if isinstance(stability, str):
+        zs, zp = sc.level1_limits(stability)
+        stability = {"zeta_sp": zs, "zeta_ph": zp, "category": stability.upper()}
+    if stability is not None:
+        unknown = set(stability) - {"zeta_sp", "zeta_ph", "category"}
+        if unknown or not {"zeta_sp", "zeta_ph"} <= set(stability):
+            raise InputError(f"stability = {stability!r}: give a category A/B/C or a dict "
+                             "with keys zeta_sp and zeta_ph")
+    if flap_bounds is not None:
+        flo, fhi = model.bounds["flap"]
+        if not (flo <= flap_bounds[0] < flap_bounds[1] <= fhi):
+            raise InputError(f"flap_bounds = {flap_bounds} rad must be increasing and within "
+                             f"the model's flap bounds [{flo:g}, {fhi:g}] rad")
+    if nlp is None:
+        nlp = ScheduleNLP(model, objective, stability=stability, flap_bounds=flap_bounds,
+                          tol=tol)
+    output = nlp.output
+    tp = nlp.problem
+    N = V.size
+    C = tp.conditions(altitude, gamma, 1.0, M, {"V": V})
+
+    # zero-flap references (also the cold start of the first NLP solve)
+    tp0 = TrimProblem(model, fixed=("V", "flap"))
+    C0 = tp0.conditions(altitude, gamma, 1.0, M, {"V": V, "flap": np.zeros(N)})
+    z0, F0, _ = solve_newton_batch(tp0, C0, tp0.guess(C0))
+    ok0 = np.all(np.abs(F0) < 1e-8, axis=0) & _within_bounds(model, tp0, z0)
+    y0, _ = _objective_values(model, tp0, z0, C0, output)
+    value_zero = np.where(ok0, y0[model.outputs.index(output)], np.nan)
+
+    # Eq. 4.1 law references
+    lc = law_constants(model)
+    flap_law = np.full(N, np.nan)
+    value_law = np.full(N, np.nan)
+    if lc is not None:
+        zl_guess = np.vstack([z0[tp0.unknowns.index(n)] if n in tp0.unknowns else np.zeros(N)
+                              for n in tp.unknowns])
+        zl, Fl, _, _ = law_trim(model, C, zl_guess)
+        okl = np.all(np.abs(Fl) < 1e-8, axis=0) & _within_bounds(model, tp, zl)
+        yl, ul = _objective_values(model, tp, zl, C, output)
+        flap_law = np.where(okl, ul[model.inputs.index("flap")], np.nan)
+        value_law = np.where(okl, yl[model.outputs.index(output)], np.nan)
+        # Where the law asks for more than the flap's travel, the thesis's flap
+        # controller saturates at the deflection limit (Sec. 4.3.2): trim there.
+        flo, fhi = flap_bounds or model.bounds["flap"]
+        fi = tp.unknowns.index("flap")
+        sat = ~okl & np.all(np.abs(Fl) < 1e-8, axis=0) & ((zl[fi] > fhi) | (zl[fi] < flo))
+        if sat.any():
+            fs = np.clip(zl[fi, sat], flo, fhi)
+            Cs = tp0.conditions(altitude, gamma, 1.0, M[sat], {"V": V[sat], "flap": fs})
+            zs, Fs, _ = solve_newton_batch(tp0, Cs, z0[:, sat])
+            oks = np.all(np.abs(Fs) < 1e-8, axis=0) & _within_bounds(model, tp0, zs)
+            ys, _ = _objective_values(model, tp0, zs, Cs, output)
+            flap_law[sat] = np.where(oks, fs, np.nan)
+            value_law[sat] = np.where(oks, ys[model.outputs.index(output)], np.nan)
+
+    # the NLP sweep, warm-started branch by branch
+    t0 = time.perf_counter()
+    nw = len(nlp.names)
+    W = np.full((nw, N), np.nan)
+    rows = {k: np.full(N, np.nan) for k in ("value", "inf_pr", "inf_du")}
+    status, active, iters = [], [], np.zeros(N, int)
+    branches = nlp.branches()
+    warm = {b: None for b in branches}
+    for i in range(N):
+        cold = np.array([z0[tp0.unknowns.index(n)][i] if n in tp0.unknowns else 0.0
+                         for n in tp.unknowns])
+        if not ok0[i]:  # no zero-flap trim here: start from the previous optimum or a guess
+            prev = next((warm[b] for b in branches if warm[b] and warm[b]["success"]), None)
+            cold = prev["w"][:nlp.nz].copy() if prev else tp.guess(C[:, i:i + 1])[:, 0]
+        if nlp.stability:
+            A0 = np.array(nlp.A_fn(cold, C[:, i]))
+            cold = np.r_[cold, sc.factor_guess(A0) if np.all(np.isfinite(A0))
+                         else [10.0, 100.0, 0.1, 0.2]]
+        best = None
+        for sign in branches:
+            prev = warm[sign]
+            if prev is not None and prev["success"]:
+                r = nlp.solve(C[:, i], prev["w"], prev["lam_x"], prev["lam_g"], sign)
+            else:
+                r = nlp.solve(C[:, i], cold, None, None, sign)
+            if not r["success"]:  # retry from the zero-flap trim without multipliers
+                r2 = nlp.solve(C[:, i], cold, None, None, sign)
+                r2["iterations"] += r["iterations"]
+                r = r2
+            warm[sign] = r
+            iters[i] += r["iterations"]
+            if best is None or (r["success"] and (not best["success"] or r["f"] < best["f"])):
+                best = r
+        W[:, i] = best["w"]
+        rows["value"][i] = best["f"]
+        rows["inf_pr"][i] = best["inf_pr"]
+        rows["inf_du"][i] = best["inf_du"]
+        status.append(best["status"])
+        active.append(nlp.active_bounds(best))
+    solve_seconds = time.perf_counter() - t0
+
+    # re-check every optimum from f, and collect outputs
+    Z = W[:nlp.nz]
+    resid = np.array((tp.residual_fn.map(N) if N > 1 else tp.residual_fn)(Z, C))
+    residual = np.max(np.abs(resid), axis=0)
+    flo, fhi = flap_bounds or model.bounds["flap"]
+    zero_feasible = nlp.stability is None and flo <= 0.0 <= fhi
+    for i in range(N):
+        if status[i] == "Solve_Succeeded" and not residual[i] < 1e-8:
+            status[i] = f"not trimmed (residual {residual[i]:.1e})"
+        elif status[i] == "Solve_Succeeded" and zero_feasible and \
+                rows["value"][i] > value_zero[i] + 1e-9 * max(1.0, abs(value_zero[i])):
+            # a KKT point of its branch, but the zero-flap trim (a feasible point of this
+            # NLP) is better: a local optimum, never passed off as the schedule
+            status[i] = "local optimum (worse than zero flap)"
+    Y, U = _objective_values(model, tp, Z, C, output)
+    oi = model.outputs.index
+
+    def out(name):
+        return Y[oi(name)] if name in model.outputs else np.full(N, np.nan)
+
+    # modes of the 4-state linearisation at each optimum
+    modes = np.full((4, N), np.nan)
+    X = np.array((tp.xup_fn.map(N) if N > 1 else tp.xup_fn)(Z, C)[0])
+    P = np.array((tp.xup_fn.map(N) if N > 1 else tp.xup_fn)(Z, C)[2])
+    for i in range(N):
+        A = np.array(sc.longitudinal_A(model, X[:, i], U[:, i], P[:, i] if P.size else []))
+        if not np.all(np.isfinite(A)):
+            continue
+        f = sc.factor_guess(A)
+        md = sc.factor_modes(*f)
+        modes[:, i] = [md["short_period"]["zeta"], md["short_period"]["wn_rad_s"],
+                       md["phugoid"]["zeta"], md["phugoid"]["wn_rad_s"]]
+
+    scan_flap, scan_value = (_dense_scan(model, tp0, z0, altitude, gamma, M, V, output,
+                                         flap_bounds or model.bounds["flap"], scan)
+                             if scan else (np.full(N, np.nan), np.full(N, np.nan)))
+    zi = {n: i for i, n in enumerate(tp.unknowns)}
+    thrust = U[model.inputs.index("thrust")] if "thrust" in model.inputs else out("thrust")
+    throttle = U[model.inputs.index("throttle")] if "throttle" in model.inputs \
+        else np.full(N, np.nan)
+    return FlapSchedule(
+        model=model.name, objective=objective, output=output, speed=V,
+        altitude=np.full(N, float(altitude)), mass=M, gamma=np.full(N, float(gamma)),
+        flap=Z[zi["flap"]], alpha=Z[zi["alpha"]], elevator=Z[zi["elevator"]],
+        thrust=thrust, throttle=throttle, CL=out("CL"), CD=out("CD"), drag=out("drag"),
+        fuel_flow=out("fuel_flow"), value=rows["value"], status=status, iterations=iters,
+        inf_pr=rows["inf_pr"], inf_du=rows["inf_du"], residual=residual, active=active,
+        value_zero=value_zero, flap_law=flap_law, value_law=value_law,
+        scan_flap=scan_flap, scan_value=scan_value, zeta_sp=modes[0], wn_sp=modes[1],
+        zeta_ph=modes[2], wn_ph=modes[3], stability=stability,
+        build_seconds=nlp.build_seconds, solve_seconds=solve_seconds, units=dict(model.units))
+
+
+def _dense_scan(model, tp0, z0, altitude, gamma, M, V, output, flap_range, n):
+    """Best trim over ``n`` flap angles per speed (Newton, continued outward from zero).
+
+    Returns ``(flap, value)`` of the best converged in-bounds scan point per speed.
+    """
+    N = V.size
+    lo, hi = flap_range
+    grid = np.linspace(lo, hi, n)
+    best_v = np.full(N, np.inf)
+    best_f = np.full(N, np.nan)
+    start = int(np.argmin(np.abs(grid)))
+    oi = model.outputs.index(output)
+    for direction in (range(start, n), range(start, -1, -1)):
+        z = z0.copy()
+        for k in direction:
+            C = tp0.conditions(altitude, gamma, 1.0, M, {"V": V, "flap": np.full(N, grid[k])})
+            z_new, F, _ = solve_newton_batch(tp0, C, z)
+            ok = np.all(np.abs(F) < 1e-8, axis=0)
+            inb = ok & _within_bounds(model, tp0, z_new)
+            z = np.where(ok[None, :], z_new, z)
+            y, _ = _objective_values(model, tp0, z_new, C, output)
+            v = np.where(inb, y[oi], np.inf)
+            better = v < best_v
+            best_v[better] = v[better]
+            best_f[better] = grid[k]
+    best_v[~np.isfinite(best_v)] = np.nan
+    return best_f, best_v
+
+
+# ---------------------------------------------------------------------------------------
+# Problem files (kind "schedule")
+# ---------------------------------------------------------------------------------------
+SCHEDULE_KEYS = ("model", "propulsion", "objective", "speed_m_s", "altitude_m", "mass_kg",
+                 "gamma_deg", "stability", "flap_bounds_deg", "scan_points")
+
+
+def read_schedule_problem(name_or_path) -> dict:
+    """Read a ``kind = "schedule"`` problem file into keyword arguments.
+
+    The ``[schedule]`` section holds ``model``, ``propulsion`` (``"thrust"``/``"engine"``),
+    ``objective`` (``drag``/``thrust``/``fuel``), ``speed_m_s = {value = [start, stop,
+    step], unit = "m/s"}`` (stop included), ``altitude_m``, ``mass_kg``, ``gamma_deg``,
+    ``stability`` (``"none"``, ``"A"``, ``"B"``, ``"C"``), ``flap_bounds_deg`` and
+    ``scan_points``. Unknown keys are errors.
+
+    Returns
+    -------
+    dict
+        ``model``, ``propulsion``, ``speed`` (list, m/s), ``altitude``, ``mass``, ``gamma``
+        (rad), ``objective``, ``stability``, ``flap_bounds`` (rad or None), ``scan``.
+    """
+    from trimopt.errors import ProblemFileError
+    from trimopt.io.schema import Param, take_param, take_value
+    from trimopt.io.problem_file import read_problem_section
+
+    path, sec = read_problem_section(name_or_path, "schedule", SCHEDULE_KEYS)
+    E = dict(file=path, where="schedule", error=ProblemFileError)
+
+    def three(v):
+        if len(v) != 3 or v[2] <= 0 or v[1] < v[0]:
+            return "must be [start, stop, step] with start <= stop and step > 0"
+        return None
+
+    def bounds2(v):
+        return None if len(v) == 2 and v[0] < v[1] else "must be [lower, upper], lower < upper"
+
+    out = {
+        "model": take_value(sec, "model", **E),
+        "propulsion": take_value(sec, "propulsion", choices=("thrust", "engine"),
+                                 required=False, default=None, **E),
+        "objective": take_value(sec, "objective", choices=tuple(OBJECTIVES),
+                                required=False, default="drag", **E),
+    }
+    a, b, st = take_param(sec, "speed_m_s", Param("m/s", "vector", three), **E)
+    n = int(math.floor((b - a) / st + 1e-9)) + 1
+    out["speed"] = [a + i * st for i in range(n)]
+    out["altitude"] = take_param(sec, "altitude_m", Param("m", required=False, default=0.0),
+                                 **E)
+    out["mass"] = take_param(sec, "mass_kg", Param("kg", required=False, default=None), **E)
+    out["gamma"] = take_param(sec, "gamma_deg", Param("deg", required=False, default=0.0),
+                              **E) / DEG
+    stab = take_value(sec, "stability", choices=("none", "A", "B", "C"), required=False,
+                      default="none", **E)
+    out["stability"] = None if stab == "none" else stab
+    fb = take_param(sec, "flap_bounds_deg",
+                    Param("deg", "vector", bounds2, required=False, default=None), **E)
+    out["flap_bounds"] = None if fb is None else (fb[0] / DEG, fb[1] / DEG)
+    out["scan"] = int(take_value(sec, "scan_points", kind=int, required=False, default=81,
+                                 **E))
+    if out["scan"] < 0:
+        raise ProblemFileError(f"{path}: schedule.scan_points = {out['scan']} must be >= 0")
+    return out

@@ -1,0 +1,3 @@
+"""Figure functions: each takes a result and a path, draws with the Agg backend and saves
+atomically.
+"""

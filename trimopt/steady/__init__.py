@@ -1,0 +1,2 @@
+"""Steady flight: the trim problem, Newton's method, trim, trim tables and static stability.
+"""

@@ -1,0 +1,137 @@
+"""Static longitudinal stability: Cm about the CG against alpha at fixed elevator.
+
+For each flap setting the curve Cm_cg(alpha) is evaluated with the elevator and thrust held
+at the trim of a reference condition (thesis Fig. 3.1), with q = 0 and alpha_dot = 0 (static
+derivatives only). The trim alpha of each flap is where the curve crosses zero (found by
+Newton on the same expression); the slope dCm_cg/dalpha < 0 says the aircraft is
+statically stable, and -dCm/dCL is the static margin (stick fixed, in chords).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+from trimopt.physics.longitudinal import aero_loads
+from trimopt.errors import InputError
+from trimopt.model import Model
+from trimopt.steady.trimming import trim
+
+__all__ = ["StaticStability", "static_stability"]
+
+
+@dataclass
+class StaticStability:
+    """Cm_cg(alpha) curves at fixed elevator, one per flap angle.
+
+    Attributes
+    ----------
+    alpha : ndarray (n_alpha,)
+        Angles of attack, rad.
+    flaps : ndarray (n_flap,)
+        Flap angles, rad.
+    Cm_cg : ndarray (n_flap, n_alpha)
+        Pitching-moment coefficient about the CG (nose up positive).
+    CL : ndarray (n_flap, n_alpha)
+    alpha_trim : ndarray (n_flap,)
+        Zero crossing of each curve, rad (NaN where the curve does not cross in range).
+    Cm_alpha : ndarray (n_flap,)
+        dCm_cg/dalpha at the trim alpha, per rad.
+    static_margin : ndarray (n_flap,)
+        -dCm_cg/dCL at the trim alpha (fraction of the chord).
+    elevator, thrust : float
+        The held controls (rad, N).
+    reference : dict
+        The reference condition (speed, altitude, mass, flap) the controls were trimmed at.
+    """
+
+    alpha: np.ndarray
+    flaps: np.ndarray
+    Cm_cg: np.ndarray
+    CL: np.ndarray
+    alpha_trim: np.ndarray
+    Cm_alpha: np.ndarray
+    static_margin: np.ndarray
+    elevator: float
+    thrust: float
+    reference: dict = field(default_factory=dict)
+
+    def to_dict(self) -> dict:
+        """JSON-ready dict with angles in degrees (NaN written as null)."""
+        def clean(a):
+            a = np.asarray(a, float)
+            return [None if not np.isfinite(v) else float(v) for v in a.ravel()]
+
+        return {"alpha_deg": clean(np.degrees(self.alpha)),
+                "flap_deg": clean(np.degrees(self.flaps)),
+                "Cm_cg": [clean(r) for r in self.Cm_cg], "CL": [clean(r) for r in self.CL],
+                "alpha_trim_deg": clean(np.degrees(self.alpha_trim)),
+                "Cm_alpha_per_rad": clean(self.Cm_alpha),
+                "static_margin": clean(self.static_margin),
+                "elevator_deg": float(np.degrees(self.elevator)), "thrust_N": self.thrust,
+                "reference": self.reference}
+
+
+def static_stability(model: Model, speed: float, altitude: float = 0.0, *,
+                     mass: float | None = None, flaps=(0.0, 5 * np.pi / 180),
+                     alpha=None, reference_flap: float = 0.0) -> StaticStability:
+    """Cm_cg against alpha at fixed elevator for several flaps (thesis Fig. 3.1).
+
+    Parameters
+    ----------
+    model : Model
+        A thrust-input longitudinal aircraft model.
+    speed, altitude : float
+        Reference condition (m/s, m) at which elevator and thrust are trimmed and held.
+    mass : float, optional
+        kg, default the model's.
+    flaps : sequence of float
+        Flap angles, rad.
+    alpha : array_like, optional
+        Angles of attack, rad (default -5..15 deg).
+    reference_flap : float
+        Flap angle of the reference trim, rad.
+
+    Returns
+    -------
+    StaticStability
+    """
+    if "thrust" not in model.inputs:
+        raise InputError("static_stability holds the thrust fixed: load the model with "
+                         "propulsion='thrust'")
+    mass = model.nominal["mass"] if mass is None else float(mass)
+    ref = trim(model, speed, altitude, flap=reference_flap, mass=mass)
+    de, T = ref.inputs["elevator"], ref.inputs["thrust"]
+    alpha = np.radians(np.linspace(-5, 15, 81)) if alpha is None else np.asarray(alpha, float)
+    flaps = np.atleast_1d(np.asarray(flaps, float))
+    a, f = ca.SX.sym("alpha"), ca.SX.sym("flap")
+    loads = aero_loads(model.data, model.constants, speed, a, 0.0, 0.0, altitude, de, f, T,
+                       mass)
+    Cm, CL = loads["Cm_cg"], loads["CL"]
+    fn = ca.Function("cm", [a, f], [Cm, CL, ca.jacobian(Cm, a), ca.jacobian(CL, a)])
+    Cm_grid = np.zeros((flaps.size, alpha.size))
+    CL_grid = np.zeros_like(Cm_grid)
+    a_trim = np.full(flaps.size, np.nan)
+    cma = np.full(flaps.size, np.nan)
+    sm = np.full(flaps.size, np.nan)
+    for i, fl in enumerate(flaps):
+        vals = [np.array(v).ravel() for v in fn.map(alpha.size)(alpha, fl)]
+        Cm_grid[i], CL_grid[i] = vals[0], vals[1]
+        sign = np.flatnonzero(np.diff(np.sign(Cm_grid[i])) != 0)
+        if sign.size == 0:
+            continue
+        x = alpha[sign[0]]
+        for _ in range(30):  # Newton on Cm_cg(alpha) = 0 from the bracketing grid point
+            cm, _, dcm, _ = (float(v) for v in fn(x, fl))
+            x -= cm / dcm
+            if abs(cm) < 1e-14:
+                break
+        cm, _, dcm, dcl = (float(v) for v in fn(x, fl))
+        a_trim[i], cma[i], sm[i] = x, dcm, -dcm / dcl
+    return StaticStability(alpha=alpha, flaps=flaps, Cm_cg=Cm_grid, CL=CL_grid,
+                           alpha_trim=a_trim, Cm_alpha=cma, static_margin=sm, elevator=de,
+                           thrust=T, reference={"speed_m_s": speed, "altitude_m": altitude,
+                                                "mass_kg": mass,
+                                                "flap_deg": float(np.degrees(reference_flap))})

@@ -1,0 +1,382 @@
+"""Trim tables: trims over N-dimensional grids, solved in batches.
+
+A table is one :class:`~trimopt.steady.trimming.TrimProblem` evaluated over every grid point at once:
+each Newton iteration is a single mapped CasADi call over all points, so the per-point
+cost is that of the compiled arithmetic, not of Python. Points that do not converge from
+the lift-balance start are retried from their converged grid neighbours (warm start), as
+often as that makes progress. Infeasible points stay in the table, marked with the
+reason (the bound or equation that stops them).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+from dataclasses import dataclass, field
+from functools import lru_cache
+from itertools import product
+
+import numpy as np
+
+from trimopt.errors import InputError
+from trimopt.model import Model
+from trimopt.steady.trimming import (DEG, TrimProblem, _nan_hint, _validate_conditions, bound_message,
+                   outside_bounds, solve_newton_batch)
+
+__all__ = ["TrimTable", "trim_table", "AXES"]
+
+AXES = ("speed", "altitude", "gamma", "flap", "mass")
+_AXIS_UNITS = {"speed": "m/s", "altitude": "m", "gamma": "rad", "flap": "rad", "mass": "kg"}
+
+
+@dataclass
+class TrimTable:
+    """A grid of trim points, flattened in C order over ``shape``.
+
+    Attributes
+    ----------
+    model : str
+    axes : dict
+        ``name -> 1-D array`` of every axis that varies (SI, rad), in grid order.
+    fixed : dict
+        Conditions held constant over the table.
+    shape : tuple of int
+    states, inputs, params, outputs : tuple of str
+        Names of the columns of ``x``, ``u``, ``p``, ``y``.
+    x, u, p, y : ndarray (N, n)
+        Per-point states, inputs, parameters, outputs.
+    conditions : dict
+        ``speed, altitude, gamma, flap, mass, load_factor`` per point, (N,) arrays.
+    residual : ndarray (N,)
+        Largest trim-equation residual, re-evaluated from ``f``.
+    iterations : ndarray (N,)
+    status : ndarray (N,) of str
+        ``"converged"``, ``"bound"`` or ``"not converged"``.
+    reason : ndarray (N,) of str
+        Why a point is not a valid trim ('' where it is).
+    units : dict
+    """
+
+    model: str
+    axes: dict
+    fixed: dict
+    shape: tuple
+    states: tuple
+    inputs: tuple
+    params: tuple
+    outputs: tuple
+    x: np.ndarray
+    u: np.ndarray
+    p: np.ndarray
+    y: np.ndarray
+    conditions: dict
+    residual: np.ndarray
+    iterations: np.ndarray
+    status: np.ndarray
+    reason: np.ndarray
+    units: dict = field(default_factory=dict)
+
+    @property
+    def n(self) -> int:
+        return int(np.prod(self.shape))
+
+    @property
+    def ok(self) -> np.ndarray:
+        return self.status == "converged"
+
+    @property
+    def columns(self) -> dict[str, np.ndarray]:
+        """``name -> (N,)`` array of every condition, state, input and output (SI, rad)."""
+        cols = {k: np.asarray(v) for k, v in self.conditions.items()}
+        for names, arr in ((self.states, self.x), (self.inputs, self.u),
+                           (self.params, self.p), (self.outputs, self.y)):
+            for j, n in enumerate(names):
+                cols.setdefault(n, arr[:, j])
+        return cols
+
+    def grid(self, name: str) -> np.ndarray:
+        """A column reshaped to the grid ``shape``."""
+        return self.columns[name].reshape(self.shape)
+
+    def records(self) -> list[dict]:
+        """One dict per point with units in the key names (degrees for angles)."""
+        cols = self.columns
+        keys = []
+        for name, arr in cols.items():
+            unit = self.units.get(name, _AXIS_UNITS.get(name, "-"))
+            keys.append((name, unit, arr))
+        out = []
+        for i in range(self.n):
+            rec = {}
+            for name, unit, arr in keys:
+                v = float(arr[i])
+                if unit == "rad":
+                    rec[f"{name}_deg"] = v * DEG
+                elif unit in ("-", ""):
+                    rec[name] = v
+                else:
+                    rec[f"{name}_{unit.replace('/', '_').replace('^', '')}"] = v
+            rec.update(residual=float(self.residual[i]), iterations=int(self.iterations[i]),
+                       status=str(self.status[i]), reason=str(self.reason[i]))
+            out.append(rec)
+        return out
+
+    def to_csv(self) -> str:
+        """CSV text, one row per point; non-converged points keep their values and reason."""
+        recs = self.records()
+        buf = io.StringIO()
+        w = csv.DictWriter(buf, fieldnames=list(recs[0]))
+        w.writeheader()
+        for r in recs:
+            w.writerow({k: (f"{v:.12g}" if isinstance(v, float) else v) for k, v in r.items()})
+        return buf.getvalue()
+
+    def to_json(self) -> str:
+        """JSON text: axes, fixed conditions and the per-point records (no NaN)."""
+        def clean(v):
+            return v if not (isinstance(v, float) and not math.isfinite(v)) else None
+
+        recs = [{k: clean(v) for k, v in r.items()} for r in self.records()]
+        doc = {"model": self.model, "shape": list(self.shape),
+               "axes": {k: np.asarray(v).tolist() for k, v in self.axes.items()},
+               "fixed": self.fixed, "points": recs,
+               "summary": {"points": self.n, "converged": int(self.ok.sum())}}
+        return json.dumps(doc, indent=1, allow_nan=False)
+
+    def to_pandas(self):
+        """A ``pandas.DataFrame`` of :meth:`records` (needs pandas)."""
+        try:
+            import pandas as pd
+        except ImportError:  # pragma: no cover - optional
+            raise InputError("to_pandas needs pandas: pip install 'trimopt[tables]'") from None
+        return pd.DataFrame(self.records())
+
+    def to_xarray(self):
+        """An ``xarray.Dataset`` on the grid axes (needs xarray)."""
+        try:
+            import xarray as xr
+        except ImportError:  # pragma: no cover - optional
+            raise InputError("to_xarray needs xarray: pip install 'trimopt[tables]'") from None
+        dims = list(self.axes)
+        data = {n: (dims, np.asarray(a, float).reshape(self.shape))
+                for n, a in self.columns.items() if n not in self.axes}
+        data["status"] = (dims, self.status.reshape(self.shape))
+        data["residual"] = (dims, self.residual.reshape(self.shape))
+        return xr.Dataset(data, coords={k: np.asarray(v) for k, v in self.axes.items()})
+
+
+def _as_axis(name, value):
+    arr = np.atleast_1d(np.asarray(value, float))
+    if arr.ndim != 1 or arr.size == 0:
+        raise InputError(f"{name}: give a number or a 1-D list of numbers")
+    if not np.all(np.isfinite(arr)):
+        raise InputError(f"{name}: {value!r} contains non-finite values")
+    return arr
+
+
+def trim_table(model: Model, *, speed, altitude=0.0, gamma=0.0, flap=0.0, mass=None,
+               load_factor: float | None = None, tol: float = 1e-10, max_iter: int = 30,
+               parallel: int = 1) -> TrimTable:
+    """Trim every point of the grid ``speed x altitude x gamma x flap x mass``.
+
+    Parameters
+    ----------
+    model : Model
+    speed, altitude, gamma, flap, mass : float or array_like
+        A number fixes the condition; a 1-D array makes it an axis of the grid. SI units
+        and radians (gamma and flap in rad). ``mass`` defaults to the model's.
+    load_factor : float, optional
+        Steady pull-up at this load factor at every point.
+    tol : float
+        Largest accepted residual in any trim equation.
+    max_iter : int
+        Newton iterations per attempt.
+    parallel : int
+        Threads for the mapped CasADi evaluation (1: serial).
+
+    Returns
+    -------
+    TrimTable
+
+    Examples
+    --------
+    >>> from trimopt import load_model
+    >>> t = trim_table(load_model("aerosonde"), speed=[20, 30], altitude=[0, 1000])
+    >>> t.shape, bool(t.ok.all())
+    ((2, 2), True)
+    """
+    mass = model.nominal["mass"] if mass is None else mass
+    given = {"speed": speed, "altitude": altitude, "gamma": gamma, "flap": flap, "mass": mass}
+    arrays = {k: _as_axis(k, v) for k, v in given.items()}
+    axes = {k: v for k, v in arrays.items() if np.ndim(given[k]) > 0}
+    fixed = {k: float(v[0]) for k, v in arrays.items() if k not in axes}
+    for V in arrays["speed"]:
+        _validate_conditions(model, V, 0.0, 0.0, load_factor, float(arrays["mass"][0]))
+    for h in arrays["altitude"]:
+        _validate_conditions(model, 1.0, h, 0.0, load_factor, float(arrays["mass"][0]))
+    for gm in arrays["gamma"]:
+        _validate_conditions(model, 1.0, 0.0, gm, load_factor, float(arrays["mass"][0]))
+    for m in arrays["mass"]:
+        _validate_conditions(model, 1.0, 0.0, 0.0, load_factor, m)
+    shape = tuple(len(arrays[k]) for k in AXES if k in axes)
+    mesh = np.array(list(product(*[arrays[k] for k in AXES])), float)  # C order over AXES
+    cols = {k: mesh[:, i] for i, k in enumerate(AXES)}
+    N = mesh.shape[0]
+    problem = _problem(model, load_factor is not None)
+    n = 1.0 if load_factor is None else float(load_factor)
+    c = problem.conditions(cols["altitude"], cols["gamma"], np.full(N, n), cols["mass"],
+                           {"V": cols["speed"], "flap": cols["flap"]})
+    z0 = problem.guess(c)
+    ev = _evaluate(problem, z0, c, parallel)
+    conv = ev["norms"][-1] < tol
+    iters = np.argmax(ev["norms"] < tol, axis=0)
+    iters[~conv] = problem_iterations(ev) + 1
+    if not conv.all():
+        # first more Newton iterations from where the fused pass stopped, then warm starts
+        # from converged neighbours for what is left
+        z = ev["z"].copy()
+        it2 = iters.copy()
+        rest = np.flatnonzero(~conv)
+        zr, Fr, itr = solve_newton_batch(problem, c[:, rest], z[:, rest], tol=tol,
+                                         max_iter=max_iter)
+        okr = np.all(np.abs(Fr) < tol, axis=0)
+        z[:, rest[okr]] = zr[:, okr]
+        it2[rest[okr]] += itr[okr]
+        conv2 = conv.copy()
+        conv2[rest[okr]] = True
+        z, conv2, it2 = _warm_start_from_neighbours(problem, c, z, conv2, it2, shape, tol,
+                                                    max_iter)
+        redo = np.flatnonzero(conv2 & ~conv)
+        if redo.size:
+            sub = _evaluate(problem, z[:, redo], c[:, redo], parallel)
+            for k in ev:
+                ev[k][..., redo] = sub[k]
+            iters[redo] = it2[redo]
+    return _assemble_table(model, problem, ev, c, iters, axes, fixed, shape, cols, n, tol)
+
+
+_NEWTON_STEPS = 4  # from the lift-balance start the residual is ~1e-16 after 4 (measured)
+
+
+def problem_iterations(ev) -> int:
+    return ev["norms"].shape[0] - 1
+
+
+@lru_cache(maxsize=32)
+def _problem(model: Model, pullup: bool) -> TrimProblem:
+    """One TrimProblem (and its compiled batch Function) per model and manoeuvre."""
+    return TrimProblem(model, fixed=("V", "flap"), pullup=pullup)
+
+
+def _evaluate(problem: TrimProblem, z0, c, parallel: int = 1) -> dict:
+    """Run the fused Newton-and-evaluate Function over all columns of ``c``.
+
+    The mapped Function is cached per problem and size, and evaluated through CasADi's
+    buffer interface straight into numpy arrays (no DM conversion).
+    """
+    N = c.shape[1]
+    cache = problem.__dict__.setdefault("_map_cache", {})
+    key = (N, parallel)
+    if key not in cache:
+        fn = problem.batch_fn(_NEWTON_STEPS)
+        if N > 1:
+            fn = fn.map(N, "thread", parallel) if parallel > 1 else fn.map(N)
+        cache.clear()  # keep one size: tables of one shape are evaluated repeatedly
+        cache[key] = fn
+    fn = cache[key]
+    names = ("z", "F", "x", "u", "p", "xdot", "y", "norms")
+    buf, f_eval = fn.buffer()
+    # CasADi is column-major: an (n x N) matrix is a C-contiguous (N, n) numpy array.
+    args = [np.ascontiguousarray(np.asarray(z0, float).T), np.ascontiguousarray(c.T)]
+    for i, a in enumerate(args):
+        buf.set_arg(i, memoryview(a))
+    res = []
+    for i in range(fn.n_out()):
+        r = np.empty((N, fn.size1_out(i) * fn.size2_out(i) // N if N > 1
+                      else fn.size1_out(i)))
+        buf.set_res(i, memoryview(r))
+        res.append(r)
+    f_eval()
+    return {k: r.T for k, r in zip(names, res)}
+
+
+def _warm_start_from_neighbours(problem, c, z, conv, iters, shape, tol, max_iter):
+    """Retry failed points from converged grid neighbours until nothing more converges."""
+    N = c.shape[1]
+    idx = np.arange(N).reshape(shape)
+    while True:
+        failed = np.flatnonzero(~conv)
+        if failed.size == 0:
+            break
+        starts, targets = [], []
+        for i in failed:
+            pos = np.unravel_index(i, shape)
+            best = None
+            for d in range(len(shape)):
+                for step in (-1, 1):
+                    q = list(pos)
+                    q[d] += step
+                    if 0 <= q[d] < shape[d]:
+                        j = idx[tuple(q)]
+                        if conv[j]:
+                            best = j
+                            break
+                if best is not None:
+                    break
+            if best is not None:
+                starts.append(best)
+                targets.append(i)
+        if not targets:
+            break
+        targets = np.array(targets)
+        zt, Ft, it = solve_newton_batch(problem, c[:, targets], z[:, starts], tol=tol,
+                                        max_iter=max_iter)
+        ok = np.all(np.abs(Ft) < tol, axis=0)
+        if not ok.any():
+            break
+        z[:, targets[ok]] = zt[:, ok]
+        conv[targets[ok]] = True
+        iters[targets[ok]] = iters[targets[ok]] + it[ok]
+    return z, conv, iters
+
+
+def _assemble_table(model, problem, ev, c, iters, axes, fixed, shape, cols, n, tol):
+    N = c.shape[1]
+    x, u, y, xdot, F = ev["x"].T, ev["u"].T, ev["y"].T, ev["xdot"].T, ev["F"]
+    p = ev["p"].T if model.np else np.zeros((N, 0))
+    si = {s: i for i, s in enumerate(model.states)}
+    rate_idx = [si[s] for s in ("V", "alpha", "q", "omega") if s in si]
+    with np.errstate(invalid="ignore"):
+        residual = np.maximum(np.max(np.abs(F), axis=0),
+                              np.max(np.abs(xdot[:, rate_idx]), axis=1))
+    residual[~np.isfinite(residual)] = np.inf
+    status = np.full(N, "converged", dtype=object)
+    reason = np.full(N, "", dtype=object)
+    bad = residual > tol
+    for i in np.flatnonzero(bad):
+        Fi = np.where(np.isfinite(F[:, i]), F[:, i], np.inf)
+        k = int(np.argmax(np.abs(Fi)))
+        status[i] = "not converged"
+        reason[i] = (f"Newton did not converge (from the lift-balance start and from "
+                     f"converged neighbours): residual of {problem.equations[k]} is "
+                     f"{F[k, i]:.3g}{_nan_hint(problem, F[:, i])}")
+    values = {n_: x[:, j] for j, n_ in enumerate(model.states)}
+    values.update({n_: u[:, j] for j, n_ in enumerate(model.inputs)})
+    values["mass"] = cols["mass"]
+    for name, mask in outside_bounds(model, values).items():
+        lo, hi = model.bounds[name]
+        for i in np.flatnonzero(mask & ~bad):
+            msg = bound_message(name, values[name][i], lo, hi, model.units.get(name, "-"))
+            status[i] = "bound"
+            reason[i] = msg if not reason[i] else reason[i] + "; " + msg
+    conditions = {"speed": cols["speed"], "altitude": cols["altitude"], "gamma": cols["gamma"],
+                  "flap": cols["flap"], "mass": cols["mass"], "load_factor": np.full(N, n)}
+    units = dict(model.units)
+    units.update(_AXIS_UNITS)
+    return TrimTable(model=model.name, axes=axes, fixed=fixed, shape=shape,
+                     states=model.states, inputs=model.inputs, params=model.params,
+                     outputs=model.outputs, x=x, u=u, p=p, y=y, conditions=conditions,
+                     residual=residual, iterations=np.asarray(iters), status=status.astype(str),
+                     reason=reason.astype(str), units=units)
