@@ -6,7 +6,7 @@ import time
 from pathlib import Path
 
 from trimopt.io.catalog import load_model
-from trimopt.plots.figures import plot_trim_table
+from trimopt.plots.steady import plot_trim_table
 from trimopt.steady.tables import trim_table
 from trimopt.io.table_problem import read_table_problem
 from trimopt.io.writers import write_atomic

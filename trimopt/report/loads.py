@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from trimopt.plots.figures import pyplot, save_figure
+from trimopt.plots.common import pyplot, save_figure
 from trimopt.report import Section
 
 __all__ = [

@@ -18,13 +18,13 @@ DEG = 180 / math.pi
 
 
 def _plt():
-    from trimopt.plots.figures import pyplot  # matplotlib with the Agg backend
+    from trimopt.plots.common import pyplot  # matplotlib with the Agg backend
 
     return pyplot()
 
 
 def _save(fig, path) -> Path:
-    from trimopt.plots.figures import save_figure  # temporary file and rename, then close
+    from trimopt.plots.common import save_figure  # temporary file and rename, then close
 
     return save_figure(fig, path, dpi=110)
 

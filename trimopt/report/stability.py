@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from trimopt.plots.figures import pyplot, save_figure
+from trimopt.plots.common import pyplot, save_figure
 from trimopt.report import Section
 
 __all__ = ["section", "plot_step", "plot_roots", "plot_modes_vs_speed", "speed_study"]

@@ -10,7 +10,7 @@ import numpy as np
 
 from trimopt.io.catalog import load_model
 from trimopt.io.writers import write_atomic
-from trimopt.plots.figures import plot_static_stability, plot_trim_table
+from trimopt.plots.steady import plot_static_stability, plot_trim_table
 from trimopt.steady.statics import static_stability
 from trimopt.steady.tables import trim_table
 from trimopt.io.table_problem import read_table_problem

@@ -9,43 +9,16 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["plot_trim_table", "plot_static_stability", "pyplot", "save_figure"]
+from trimopt.plots.common import pyplot, save_figure
 
-
-def pyplot():
-    """``matplotlib.pyplot`` with the non-interactive Agg backend."""
-    return _plt()
-
-
-def save_figure(fig, path, dpi: int = 110) -> Path:
-    """Save ``fig`` as PNG through a temporary file and a rename, then close it."""
-    return _save(fig, path, dpi)
-
-
-def _plt():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
-def _save(fig, path, dpi: int = 110) -> Path:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")
-    fig.savefig(tmp, dpi=dpi, bbox_inches="tight")
-    tmp.replace(path)
-    _plt().close(fig)
-    return path
+__all__ = ["plot_trim_table", "plot_static_stability"]
 
 
 def plot_trim_table(table, path, *, curves: str | None = None) -> Path:
     """alpha, elevator, thrust/throttle and CD against speed; one line per value of the
     second axis (``curves``, default the first varying axis other than speed). Points that
     are not valid trims are left out of the lines and marked with an x."""
-    plt = _plt()
+    plt = pyplot()
     if "speed" not in table.axes:
         raise ValueError("plot_trim_table needs speed as an axis of the table")
     other = [k for k in table.axes if k != "speed"]
@@ -85,13 +58,13 @@ def plot_trim_table(table, path, *, curves: str | None = None) -> Path:
     if curves:
         axs[0, 0].legend(fontsize=7)
     fig.suptitle(f"Trim table, {table.model} (x: outside a bound or not converged)")
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def plot_static_stability(st, path) -> Path:
     """Cm_cg against alpha at fixed elevator, one line per flap, trim alphas marked
     (thesis Fig. 3.1)."""
-    plt = _plt()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(7, 5))
     for i, fl in enumerate(st.flaps):
         line, = ax.plot(np.degrees(st.alpha), st.Cm_cg[i],
@@ -109,4 +82,4 @@ def plot_static_stability(st, path) -> Path:
                  f"(trim at {r['speed_m_s']:g} m/s, {r['altitude_m']:g} m)")
     ax.grid(True, alpha=0.3)
     ax.legend()
-    return _save(fig, path)
+    return save_figure(fig, path)
