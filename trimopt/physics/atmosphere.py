@@ -9,7 +9,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-__all__ = ["isa", "T0", "P0", "RHO0", "R_AIR", "GAMMA_AIR", "G0", "ALTITUDE_RANGE"]
+__all__ = ["ALTITUDE_RANGE", "G0", "GAMMA_AIR", "P0", "RHO0", "R_AIR", "T0", "isa"]
 
 T0 = 288.15  # K, sea-level temperature
 P0 = 101325.0  # Pa, sea-level pressure

@@ -8,14 +8,11 @@ from __future__ import annotations
 
 import math
 
-import casadi as ca
 import numpy as np
 
-__all__ = ["drag_aerosim", "drag_flap_polar", "calibrate_flap_polar"]
+from trimopt.physics.numeric import fabs, sin
 
-
-def _abs(x):
-    return abs(x) if isinstance(x, (int, float)) else ca.fabs(x)
+__all__ = ["calibrate_flap_polar", "drag_aerosim", "drag_flap_polar"]
 
 
 def drag_aerosim(CL, elevator, flap, *, CDmin, CLmind, osw, AR, CDdf, CDde, CDM=0.0, mach=0.0):
@@ -26,8 +23,8 @@ def drag_aerosim(CL, elevator, flap, *, CDmin, CLmind, osw, AR, CDdf, CDde, CDM=
     return (
         CDmin
         + (CL - CLmind) ** 2 / (math.pi * osw * AR)
-        + CDdf * _abs(flap)
-        + CDde * _abs(elevator)
+        + CDdf * fabs(flap)
+        + CDde * fabs(elevator)
         + CDM * mach
     )
 
@@ -43,13 +40,13 @@ def drag_flap_polar(CL, elevator, flap, *, CD0, CD_fus, K2D, k_induced, CL_ideal
     ``k_induced`` is the 1/(pi AR e) of the printed equation, kept as its own parameter (see
     :func:`calibrate_flap_polar` for why the calibrated value is 0).
     """
-    shift = 2 * (ca.sin(theta_f) if not isinstance(theta_f, (int, float)) else math.sin(theta_f))
+    shift = 2 * sin(theta_f)
     return (
         CD0
         + K2D * (CL - CL_ideal0 - shift * flap) ** 2
         + k_induced * CL**2
         + CD_fus
-        + CDde * _abs(elevator)
+        + CDde * fabs(elevator)
         + CDM * mach
     )
 

@@ -27,14 +27,14 @@ import math
 
 import casadi as ca
 
+from trimopt.model import Model
 from trimopt.physics import coefficients as coef
 from trimopt.physics import drag as dragmod
 from trimopt.physics import thin_airfoil as ta
 from trimopt.physics.atmosphere import isa
-from trimopt.model import Model
 from trimopt.physics.propulsion import piston_engine, propeller, propulsion_tables, shaft_accel
 
-__all__ = ["longitudinal_model", "aero_loads", "STATE_UNITS"]
+__all__ = ["STATE_UNITS", "aero_loads", "longitudinal_model"]
 
 STATE_UNITS = {"V": "m/s", "alpha": "rad", "q": "rad/s", "theta": "rad", "h": "m", "x": "m",
                "omega": "rad/s", "m_fuel": "kg"}
@@ -150,7 +150,7 @@ def longitudinal_model(data) -> Model:
         T = U[2]
         fuel = ca.SX(0)
 
-    x_cg, z_cg, Jy = _mass_properties(msec, mass)
+    _x_cg, _z_cg, Jy = _mass_properties(msec, mass)
     # Lift without the alpha_dot term, then alpha_dot solved exactly (see module docstring).
     CL0 = aero_loads(data, flap_d, V, alpha, q, 0.0, h, de, df, T, mass)["CL"]
     num = mass * V * q - qbar * S * CL0 - T * ca.sin(alpha) + mass * g0 * ca.cos(gamma)

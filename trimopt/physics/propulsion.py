@@ -21,7 +21,7 @@ import numpy as np
 
 from trimopt.physics.interpolation import Spline1D, Spline2D
 
-__all__ = ["PropulsionTables", "propulsion_tables", "propeller", "piston_engine", "shaft_accel"]
+__all__ = ["PropulsionTables", "piston_engine", "propeller", "propulsion_tables", "shaft_accel"]
 
 
 @dataclass(frozen=True)

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import math
 
-import casadi as ca
+from trimopt.physics.numeric import acos, cos, sin
 
 __all__ = [
     "alpha_ideal",
@@ -35,18 +35,6 @@ __all__ = [
 ]
 
 
-def _cos(x):
-    return math.cos(x) if isinstance(x, (int, float)) else ca.cos(x)
-
-
-def _sin(x):
-    return math.sin(x) if isinstance(x, (int, float)) else ca.sin(x)
-
-
-def _acos(x):
-    return math.acos(x) if isinstance(x, (int, float)) else ca.acos(x)
-
-
 def hinge_angle(hinge_x_c):
     """Angular hinge position theta_f = acos(1 - 2 x_f/c) (thesis Eq. 2.1), in rad.
 
@@ -55,7 +43,7 @@ def hinge_angle(hinge_x_c):
     >>> round(hinge_angle(0.8), 4)
     2.2143
     """
-    return _acos(1 - 2 * hinge_x_c)
+    return acos(1 - 2 * hinge_x_c)
 
 
 def fourier_coefficients(alpha, delta, theta_f, n: int = 3):
@@ -69,7 +57,7 @@ def fourier_coefficients(alpha, delta, theta_f, n: int = 3):
     A0, [A1, ..., An]
     """
     A0 = alpha + delta * (math.pi - theta_f) / math.pi
-    An = [2 * delta * _sin(k * theta_f) / (k * math.pi) for k in range(1, n + 1)]
+    An = [2 * delta * sin(k * theta_f) / (k * math.pi) for k in range(1, n + 1)]
     return A0, An
 
 
@@ -85,18 +73,18 @@ def cl_alpha() -> float:
 
 def cl_delta(theta_f):
     """dCl/d delta = 2 (pi - theta_f) + 2 sin(theta_f) (thesis Eq. 2.2), per rad."""
-    return 2 * (math.pi - theta_f) + 2 * _sin(theta_f)
+    return 2 * (math.pi - theta_f) + 2 * sin(theta_f)
 
 
 def cm_c4_delta(theta_f):
     """dCm_c/4 / d delta = (pi/4)(A2 - A1)/delta = sin(2 theta_f)/4 - sin(theta_f)/2
     (thesis Eq. 2.3), per rad; negative (a trailing-edge-down flap pitches nose down)."""
-    return _sin(2 * theta_f) / 4 - _sin(theta_f) / 2
+    return sin(2 * theta_f) / 4 - sin(theta_f) / 2
 
 
 def cl_ideal_delta(theta_f):
     """d Cl_ideal / d delta = pi A1/delta = 2 sin(theta_f) (thesis Eq. 3.5), per rad."""
-    return 2 * _sin(theta_f)
+    return 2 * sin(theta_f)
 
 
 def alpha_ideal(delta, theta_f, alpha_ideal0=0.0):
@@ -119,8 +107,8 @@ def moment_coefficient_c4(alpha, delta, theta_f):
 
 def _hinge_terms(theta_f):
     # Theodorsen's hinge position c = x_h/b = -cos(theta_f), arccos(c) = pi - theta_f
-    cT = -_cos(theta_f)
-    s = _sin(theta_f)
+    cT = -cos(theta_f)
+    s = sin(theta_f)
     ph = math.pi - theta_f
     T4 = -ph + cT * s  # Theodorsen 1935, T4
     T5 = -(1 - cT**2) - ph**2 + 2 * cT * s * ph  # T5

@@ -11,7 +11,7 @@ import numpy as np
 
 from trimopt.plots.common import pyplot, save_figure
 
-__all__ = ["plot_trim_table", "plot_static_stability"]
+__all__ = ["plot_static_stability", "plot_trim_table"]
 
 
 def plot_trim_table(table, path, *, curves: str | None = None) -> Path:
