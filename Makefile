@@ -16,13 +16,14 @@ demo: $(STAMP)
 	$(BIN)/trimopt demo --out report
 
 test: $(STAMP)
+	$(BIN)/ruff check trimopt tests benchmarks
 	$(BIN)/python -m pytest -q -m "not slow"
 
 bench: $(STAMP)
 	for b in benchmarks/*.py; do $(BIN)/python $$b || exit 1; done
 
 lint: $(STAMP)
-	$(BIN)/python -m pip install --quiet ruff && $(BIN)/ruff check trimopt tests
+	$(BIN)/ruff check trimopt tests benchmarks
 
 clean:
 	rm -rf $(VENV) report build *.egg-info

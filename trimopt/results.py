@@ -91,7 +91,7 @@ def ipopt_status(return_status: str) -> str:
     return _IPOPT.get(str(return_status), "failed")
 
 
-def combine_status(statuses) -> str:
+def combine_status(statuses: object) -> str:
     """The status of a collection: ``converged`` only if every member is.
 
     Parameters
@@ -132,7 +132,7 @@ def unit_suffix(unit: str) -> str:
     return unit.replace(" ", "_").replace("/", "_").replace("^", "").replace("*", "_")
 
 
-def unit_keys(name: str, value, unit: str) -> dict:
+def unit_keys(name: str, value: object, unit: str) -> dict:
     """``{key: value}`` entries of one quantity, with its unit in the key name.
 
     Parameters
@@ -166,7 +166,7 @@ def _scale(value, k):
     return value * k
 
 
-def json_ready(obj):
+def json_ready(obj: object) -> object:
     """A copy of ``obj`` that :func:`json.dumps` accepts with ``allow_nan=False``.
 
     Parameters
@@ -330,7 +330,7 @@ class TabularResult(Result):
             write_atomic(path, text)
         return text
 
-    def to_dataframe(self):
+    def to_dataframe(self) -> "pandas.DataFrame":  # noqa: F821
         """A ``pandas.DataFrame`` with one row per point (needs pandas).
 
         Returns
@@ -344,7 +344,7 @@ class TabularResult(Result):
             raise InputError("to_dataframe needs pandas: pip install 'trimopt[tables]'") from None
         return pd.DataFrame({k: np.asarray(v) for k, v in self.table_columns().items()})
 
-    def to_xarray(self):
+    def to_xarray(self) -> "xarray.Dataset":  # noqa: F821
         """An ``xarray.Dataset`` on the grid's dimensions (needs xarray).
 
         Returns

@@ -14,7 +14,7 @@ import sys
 
 from trimopt.errors import TrimoptError
 
-__all__ = ["main", "COMMANDS"]
+__all__ = ["main", "build_parser", "COMMANDS"]
 
 # Sub-command modules, in the order ``trimopt --help`` lists them.
 COMMANDS = ["models", "trim", "table", "linearize", "step", "loads", "schedule", "ocp", "demo"]
@@ -26,6 +26,13 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The ``trimopt`` parser with every sub-command registered.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        The parser.
+    """
     parser = _Parser(prog="trimopt", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
@@ -41,6 +48,18 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run the ``trimopt`` command line.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        Arguments (default ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        Exit status: 0 success, 2 bad input or a typed trimopt error, 130 interrupted.
+    """
     parser = build_parser()
     args = parser.parse_args(argv)
     try:

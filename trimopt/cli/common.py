@@ -8,11 +8,23 @@ from pathlib import Path
 
 from trimopt.errors import InputError
 
-__all__ = ["add_condition_options", "positive_float", "dump_json",
+__all__ = ["add_condition_options", "finite_float", "positive_float", "dump_json",
            "parse_range"]
 
 
 def finite_float(text: str) -> float:
+    """An ``argparse`` type: a finite float.
+
+    Parameters
+    ----------
+    text : str
+        The option's text.
+
+    Returns
+    -------
+    float
+        The number (NaN and inf refused with ``ArgumentTypeError``).
+    """
     import argparse
 
     try:
@@ -25,11 +37,41 @@ def finite_float(text: str) -> float:
 
 
 def positive_float(text: str) -> float:
-    return finite_float(text)
+    """An ``argparse`` type: a finite float greater than zero.
+
+    Parameters
+    ----------
+    text : str
+        The option's text.
+
+    Returns
+    -------
+    float
+        The number (zero, negative, NaN and inf refused with ``ArgumentTypeError``).
+    """
+    import argparse
+
+    v = finite_float(text)
+    if v <= 0:
+        raise argparse.ArgumentTypeError(f"{text!r} must be greater than zero")
+    return v
 
 
 def parse_range(text: str, name: str) -> list[float]:
-    """``"20:40:1"`` (start:stop:step, stop included), ``"20,25,30"`` or ``"30"``."""
+    """Parse a range of values given on the command line.
+
+    Parameters
+    ----------
+    text : str
+        ``"20:40:1"`` (start:stop:step, stop included), ``"20,25,30"`` or ``"30"``.
+    name : str
+        The option's name, for messages.
+
+    Returns
+    -------
+    list of float
+        The values in the order given.
+    """
     try:
         parts = [float(t) for t in text.split(":")] if ":" in text else None
         values = None if parts else [float(t) for t in text.split(",")]
@@ -49,10 +91,18 @@ def parse_range(text: str, name: str) -> list[float]:
     return [a + i * s for i in range(n)]
 
 
-def add_condition_options(p, *, speed_help="airspeed V in m/s", speed_required=True):
-    """The options that set a flight condition (shared by trim, linearize, schedule, ...).
+def add_condition_options(p: "argparse.ArgumentParser", *, speed_help: str = "airspeed V in m/s",
+                          speed_required: bool = True) -> None:
+    """Add the options that set a flight condition (shared by trim, linearize, schedule).
 
-    ``speed_required=False`` for commands that can take the condition from a problem file.
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The sub-command's parser.
+    speed_help : str
+        Help text of ``--speed``.
+    speed_required : bool
+        ``False`` for commands that can take the condition from a problem file.
     """
     p.add_argument("--model", default="aerosonde",
                    help="embedded model name or path to a model file (default aerosonde)")
@@ -71,6 +121,17 @@ def add_condition_options(p, *, speed_help="airspeed V in m/s", speed_required=T
                    help="thrust as an input, or the propeller and piston engine")
 
 
-def dump_json(obj) -> str:
-    """JSON with NaN/inf refused (they are not JSON)."""
+def dump_json(obj: object) -> str:
+    """JSON text of a result dict, NaN and inf refused (they are not JSON).
+
+    Parameters
+    ----------
+    obj : object
+        JSON-ready data (see :func:`trimopt.results.json_ready`).
+
+    Returns
+    -------
+    str
+        Indented JSON.
+    """
     return json.dumps(obj, indent=2, allow_nan=False)

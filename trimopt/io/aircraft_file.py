@@ -135,6 +135,18 @@ class AircraftData:
         return self.sections[sec][key]
 
     def has(self, section: str) -> bool:
+        """Whether the file has a section.
+
+        Parameters
+        ----------
+        section : str
+            Section name, e.g. ``"engine"``.
+
+        Returns
+        -------
+        bool
+            ``True`` if the section was given.
+        """
         return section in self.sections
 
     # derived quantities used in several places
@@ -149,7 +161,18 @@ class AircraftData:
         return m["mass_gross"] - m["mass_empty"]
 
     def bound(self, name: str) -> tuple[float, float]:
-        """Bounds in SI/radians of an input or state (from the ``[bounds]`` section)."""
+        """Bounds in SI/radians of an input or state (from the ``[bounds]`` section).
+
+        Parameters
+        ----------
+        name : {"elevator", "flap", "alpha", "throttle", "thrust", "V"}
+            The bounded quantity.
+
+        Returns
+        -------
+        tuple of float
+            ``(lower, upper)`` in SI units and radians.
+        """
         b = self.sections["bounds"]
         if name in ("elevator", "flap", "alpha"):
             lo, hi = b[f"{name}_deg"]
@@ -174,6 +197,11 @@ def read_aircraft(table: dict, file: str | Path, propulsion: str | None = None) 
         Its path (for messages).
     propulsion : {"thrust", "engine"}, optional
         Overrides ``options.propulsion``.
+
+    Returns
+    -------
+    AircraftData
+        The checked sections in SI units and radians.
     """
     allowed = ("model", "options", *SCHEMA)
     check_keys(table, allowed, file=file, where="")

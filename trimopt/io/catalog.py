@@ -45,7 +45,22 @@ MODEL_KINDS: dict[str, tuple[Callable, Callable]] = {
 
 
 def model_kind(name_or_path: str | Path) -> tuple[str, Path, dict]:
-    """``(kind, path, table)`` of a model file."""
+    """The kind of a model file, with its resolved path and parsed table.
+
+    Parameters
+    ----------
+    name_or_path : str or Path
+        An embedded model name or a path to a ``.toml`` model file.
+
+    Returns
+    -------
+    kind : str
+        A key of :data:`MODEL_KINDS` (``"longitudinal_aircraft"``, ``"airfoil_flap"``).
+    path : Path
+        The file that was read.
+    table : dict
+        Its parsed TOML.
+    """
     path = resolve_file("models", name_or_path)
     table = read_toml(path)
     meta = table.get("model")
@@ -55,7 +70,7 @@ def model_kind(name_or_path: str | Path) -> tuple[str, Path, dict]:
     return kind, path, table
 
 
-def load_model(name_or_path: str | Path, **options):
+def load_model(name_or_path: str | Path, **options: object) -> object:
     """Load a model file and build its model.
 
     Parameters
@@ -67,8 +82,9 @@ def load_model(name_or_path: str | Path, **options):
 
     Returns
     -------
-    Model
-        For aircraft files a :class:`~trimopt.model.Model`.
+    Model or UnsteadyAirfoil
+        For aircraft files a :class:`~trimopt.model.Model`; for airfoil files the
+        unsteady airfoil-and-flap model.
 
     Raises
     ------
@@ -85,14 +101,33 @@ def load_model(name_or_path: str | Path, **options):
     return MODEL_KINDS[kind][0](table, path, **options)
 
 
-def load_model_data(name_or_path: str | Path, **options):
-    """The validated data of a model file, without building equations."""
+def load_model_data(name_or_path: str | Path, **options: object) -> object:
+    """The validated data of a model file, without building equations.
+
+    Parameters
+    ----------
+    name_or_path : str or Path
+        An embedded model name or a path to a ``.toml`` model file.
+    **options
+        Option overrides, for example ``propulsion="engine"``.
+
+    Returns
+    -------
+    AircraftData or AirfoilFlapData
+        The checked parameters in SI units and radians.
+    """
     kind, path, table = model_kind(name_or_path)
     return MODEL_KINDS[kind][1](table, path, **options)
 
 
 def list_models() -> list[tuple[str, str, str]]:
-    """``(name, kind, description)`` of every embedded model file."""
+    """Every embedded model file.
+
+    Returns
+    -------
+    list of tuple of str
+        ``(name, kind, description)`` per model, sorted by name.
+    """
     out = []
     for stem in embedded_names("models"):
         kind, path, table = model_kind(stem)

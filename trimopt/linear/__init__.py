@@ -2,3 +2,5 @@
 controllability and observability, classical derivatives, responses and the ``analyse``
 pipeline.
 """
+
+__all__: list[str] = []

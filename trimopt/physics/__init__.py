@@ -3,3 +3,5 @@ interpolation, the aircraft aerodynamic build-up and the longitudinal equations.
 
 Nothing here imports a solver or a file reader.
 """
+
+__all__: list[str] = []

@@ -12,6 +12,7 @@ import importlib
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Callable
 
 __all__ = ["Section", "build_report", "SECTIONS"]
 
@@ -28,8 +29,24 @@ class Section:
     seconds: float = 0.0
 
 
-def build_report(outdir: str | Path, sections: list[str] | None = None, log=print) -> Path:
-    """Run the report sections and write ``outdir/report.md``; returns its path."""
+def build_report(outdir: str | Path, sections: list[str] | None = None,
+                 log: Callable[[str], object] = print) -> Path:
+    """Run the report sections and write ``outdir/report.md``.
+
+    Parameters
+    ----------
+    outdir : str or Path
+        Output folder; figures go to ``outdir/figures``.
+    sections : list of str, optional
+        Section modules to run (default :data:`SECTIONS`).
+    log : callable
+        Called with one line per finished section.
+
+    Returns
+    -------
+    Path
+        The written ``report.md``.
+    """
     from trimopt.io.writers import write_atomic
 
     outdir = Path(outdir)

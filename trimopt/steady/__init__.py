@@ -1,2 +1,4 @@
 """Steady flight: the trim problem, Newton's method, trim, trim tables and static stability.
 """
+
+__all__: list[str] = []
