@@ -13,7 +13,11 @@ from trimopt.linear.linearization import linearize, linearize_batch, linearize_t
 from trimopt.steady.tables import trim_table
 from trimopt.steady.trimming import trim
 
-DEG = math.pi / 180
+
+
+def converged(table):
+    """Points of a trim table that converged (boolean array)."""
+    return np.asarray(table.status, dtype=object) == "converged"
 
 
 @pytest.fixture(scope="module")
@@ -37,10 +41,10 @@ def test_exact_jacobian_matches_central_differences_on_a_table(which, axes):
     m = load_model(which)
     tab = trim_table(m, speed=np.linspace(18, 45, 5), altitude=[0.0, 2000.0],
                      flap=np.radians([-10, 0, 10]), mass=11.0)
-    assert tab.ok.sum() >= 20
+    assert converged(tab).sum() >= 20
     batch = linearize_table(m, tab, axes=axes,
                             states=None if axes == "wind" else "u,w,q,theta,h")
-    for i in np.flatnonzero(tab.ok):
+    for i in np.flatnonzero(converged(tab)):
         lin = batch.point(i)
         chk = lin.finite_difference_check()
         assert chk.ok, (i, chk.max_ratio)
@@ -119,7 +123,7 @@ def test_batch_equals_pointwise(aerosonde, table):
     batch = linearize_table(aerosonde, table, outputs="V,CL,load_factor")
     assert batch.A.shape == (table.x.shape[0], 4, 4)
     for i in (0, 5, len(table.x) - 1):
-        if not table.ok[i]:
+        if not converged(table)[i]:
             assert np.isnan(batch.A[i]).all()
             continue
         one = linearize(aerosonde, x=table.x[i], u=table.u[i], p=table.p[i],
@@ -161,7 +165,8 @@ def test_untrimmed_general_point(aerosonde, thesis_point):
     x = thesis_point.x.copy()
     x[1] += 0.05
     lin = linearize(aerosonde, x=x, u=thesis_point.u, p=thesis_point.p)
-    assert lin.status == "not trimmed"
+    assert lin.point_status == "not trimmed" and not lin.trimmed
+    assert lin.status == "converged"  # the linearisation itself is exact at any point
     assert abs(lin.xdot0[0]) > 1e-3  # not an equilibrium, and it says so
     assert lin.finite_difference_check().ok
 
@@ -198,9 +203,9 @@ def test_engine_model_jacobian_matches_central_differences():
     with the shaft speed as a state (engine limits leave some points untrimmed)."""
     m = load_model("aerosonde", propulsion="engine")
     tab = trim_table(m, speed=np.linspace(20, 40, 5), altitude=[0.0, 1000.0], mass=11.0)
-    assert tab.ok.sum() >= 4
+    assert converged(tab).sum() >= 4
     batch = linearize_table(m, tab, states="V,alpha,q,theta,omega")
-    for i in np.flatnonzero(tab.ok):
+    for i in np.flatnonzero(converged(tab)):
         chk = batch.point(i).finite_difference_check()
         assert chk.ok, (i, chk.max_ratio)
 
@@ -222,7 +227,7 @@ def test_select_is_a_sub_model(aerosonde, thesis_point):
 def test_batch_chunking_does_not_change_results(aerosonde, table, chunk):
     ref = linearize_table(aerosonde, table)
     other = linearize_table(aerosonde, table, chunk=chunk)
-    ok = table.ok
+    ok = converged(table)
     np.testing.assert_array_equal(ref.A[ok], other.A[ok])
     np.testing.assert_array_equal(ref.B[ok], other.B[ok])
     assert np.isnan(other.A[~ok]).all()

@@ -41,16 +41,17 @@ D = 0), as in the thesis.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
 import casadi as ca
+import control
 import numpy as np
 
 from trimopt.errors import InputError, TrimError
 from trimopt.model import Model
+from trimopt.results import STATUSES, Result, TabularResult, unit_keys
 
 __all__ = [
     "AXES",
@@ -69,13 +70,29 @@ __all__ = [
 AXES = ("wind", "body", "stability")
 EPS = np.finfo(float).eps
 CHUNK = 256  # default points per evaluation of the mapped batch Function
+# units of the trim-table axes (trimopt.steady.tables), for the batch's column keys
+_AXIS_UNITS = {"speed": "m/s", "altitude": "m", "gamma": "rad", "flap": "rad", "mass": "kg",
+               "load_factor": "-"}
 
 
 # ---------------------------------------------------------------------------------------
 # coordinates
 # ---------------------------------------------------------------------------------------
 def coordinate_names(model: Model, axes: str = "wind") -> tuple[str, ...]:
-    """State names in the chosen coordinates (``V, alpha`` become ``u, w`` in body axes)."""
+    """State names in the chosen coordinates (``V, alpha`` become ``u, w`` in body axes).
+
+    Parameters
+    ----------
+    model : Model
+        The aircraft model.
+    axes : {"wind", "body", "stability"}
+        State coordinates.
+
+    Returns
+    -------
+    tuple of str
+        Every model state, renamed for the axes.
+    """
     _check_axes(axes)
     if axes == "wind":
         return tuple(model.states)
@@ -83,7 +100,20 @@ def coordinate_names(model: Model, axes: str = "wind") -> tuple[str, ...]:
 
 
 def coordinate_nominal(model: Model, name: str) -> float:
-    """Typical magnitude of a state, input or output for scaling (``u, w`` from ``V, alpha``)."""
+    """Typical magnitude of a state, input or output for scaling (``u, w`` from ``V, alpha``).
+
+    Parameters
+    ----------
+    model : Model
+        The aircraft model (its ``nominal`` values).
+    name : str
+        State, input or output name in any coordinates.
+
+    Returns
+    -------
+    float
+        The magnitude (1 where the model gives none).
+    """
     nom = model.nominal
     if name == "u":
         return float(nom.get("V", 1.0))
@@ -93,14 +123,39 @@ def coordinate_nominal(model: Model, name: str) -> float:
 
 
 def default_states(model: Model, axes: str = "wind") -> tuple[str, ...]:
-    """``(V, alpha, q, theta)`` or ``(u, w, q, theta)``: the states of the longitudinal modes."""
+    """``(V, alpha, q, theta)`` or ``(u, w, q, theta)``: the states of the longitudinal modes.
+
+    Parameters
+    ----------
+    model : Model
+        The aircraft model.
+    axes : {"wind", "body", "stability"}
+        State coordinates.
+
+    Returns
+    -------
+    tuple of str
+        The four default states.
+    """
     _check_axes(axes)
     return ("V", "alpha", "q", "theta") if axes == "wind" else ("u", "w", "q", "theta")
 
 
 def output_names(model: Model, axes: str = "wind") -> tuple[str, ...]:
-    """Every name usable as an output (or sensor): the model states, ``u, w`` (body or
-    stability axes) and the model outputs."""
+    """Every name usable as an output (or sensor).
+
+    Parameters
+    ----------
+    model : Model
+        The aircraft model.
+    axes : {"wind", "body", "stability"}
+        State coordinates.
+
+    Returns
+    -------
+    tuple of str
+        The model states, ``u, w`` (body or stability axes) and the model outputs.
+    """
     _check_axes(axes)
     return tuple(model.states) + (("u", "w") if axes != "wind" else ()) + tuple(model.outputs)
 
@@ -311,7 +366,7 @@ def _reduce(Af, Bf, Cf, Df, ik, ir, iu, iy):
 # results
 # ---------------------------------------------------------------------------------------
 @dataclass
-class FiniteDifferenceCheck:
+class FiniteDifferenceCheck(Result):
     """Central finite differences against the exact Jacobians.
 
     For entry (i, j) the difference's own error is estimated as truncation plus round-off::
@@ -322,9 +377,11 @@ class FiniteDifferenceCheck:
 
     where ``M_i`` is the size of the terms that make up ``f_i`` (estimated as
     ``|f_i| + sum_j |J_ij| s_j`` with scales ``s_j``), because at trim ``f_i`` is a sum
-    of large terms that cancel. ``tolerance = 2 truncation + round-off``; ``ok`` when every
-    entry's error lies within it. Steps are ``h_j = eps^(1/3) max(|z_j|, s_j)``, the step
-    that balances the two errors for a central difference.
+    of large terms that cancel. ``tolerance = 2 truncation + round-off``; ``ok`` (status
+    ``"converged"``) when every entry's error lies within it, status ``"failed"`` (the
+    message gives the worst ratio) otherwise. Steps are
+    ``h_j = eps^(1/3) max(|z_j|, s_j)``, the step that balances the two errors for a
+    central difference.
 
     Attributes
     ----------
@@ -353,13 +410,44 @@ class FiniteDifferenceCheck:
     max_rel_error: float
 
     @property
-    def ok(self) -> bool:
-        return bool(self.max_ratio <= 1.0)
+    def status(self) -> str:
+        """``"converged"`` when every entry agrees within its tolerance, else ``"failed"``."""
+        return "converged" if self.max_ratio <= 1.0 else "failed"
+
+    @property
+    def message(self) -> str:
+        """Why the check failed ('' when it passed)."""
+        if self.max_ratio <= 1.0:
+            return ""
+        return (f"exact and finite-difference Jacobians differ by up to {self.max_ratio:.3g} "
+                "times the difference's own error estimate")
+
+    def _payload(self) -> dict:
+        return {"states": list(self.names_x), "inputs": list(self.names_u),
+                "max_ratio": self.max_ratio, "max_rel_error": self.max_rel_error,
+                "A_fd": self.A_fd, "B_fd": self.B_fd, "A_error": self.A_error,
+                "B_error": self.B_error, "A_tol": self.A_tol, "B_tol": self.B_tol}
 
 
-@dataclass
-class Linearization:
+def _point_status(status: str) -> tuple[str, bool]:
+    """``(result status, trimmed)`` of an operating-point status (``"trimmed"`` ...)."""
+    if status == "trimmed":
+        return "converged", True
+    if status == "not trimmed":
+        return "converged", False
+    return (status if status in STATUSES else "failed"), False
+
+
+class Linearization(control.StateSpace, Result):
     """A linear model ``dx' = A dx + B du, dy = C dx + D du`` at an operating point.
+
+    A ``control.StateSpace`` (continuous time) with the state, input and output names as
+    its signal labels, so every python-control function takes it as it is
+    (``control.step_response(lin)``, ``control.lqr(lin, Q, R)``,
+    ``control.feedback(lin, K)``, ``control.interconnect`` by signal name,
+    ``control.bode``); python-control's operations return plain ``StateSpace`` objects.
+    The operating point, units, axes and residualised states stay attached, and the
+    result protocol of :mod:`trimopt.results` applies (``ok``, ``status``, ``to_dict``).
 
     Attributes
     ----------
@@ -370,7 +458,8 @@ class Linearization:
     A, B, C, D : ndarray
         The matrices (SI, rad).
     states, inputs, outputs : tuple of str
-        Names of the rows/columns.
+        Names of the rows/columns (the system's ``state_labels``, ``input_labels``,
+        ``output_labels``).
     residualized : tuple of str
         States eliminated as quasi-steady (``omega`` with the engine).
     units : dict
@@ -384,50 +473,103 @@ class Linearization:
     alpha0 : float
         Angle of attack at the point (reference of stability axes).
     status : str
-        ``"trimmed"``, ``"not trimmed"`` (a general ``(x, u)`` point), or the trim status.
+        ``"converged"`` (the Jacobians are exact at the point), or the status of a trim
+        that did not converge (``allow_untrimmed=True``).
+    trimmed : bool
+        Whether the point is a converged trim (``False`` for a general ``(x, u)`` point).
+    point_status : str
+        ``"trimmed"``, ``"not trimmed"`` (a general ``(x, u)`` point) or the trim status.
     point : dict
         Every model state, input, parameter and output at the point.
+    source : Model or None
+        The model differentiated (for :meth:`finite_difference_check`).
     """
 
-    model: str
-    axes: str
-    A: np.ndarray
-    B: np.ndarray
-    C: np.ndarray
-    D: np.ndarray
-    states: tuple
-    inputs: tuple
-    outputs: tuple
-    residualized: tuple
-    units: dict
-    x0: np.ndarray
-    u0: np.ndarray
-    p0: np.ndarray
-    xdot0: np.ndarray
-    y0: np.ndarray
-    alpha0: float
-    status: str
-    point: dict
-    source: Any = field(default=None, repr=False, compare=False)
+    def __init__(self, *, model: str, axes: str, A, B, C, D, states, inputs, outputs,
+                 residualized, units: dict, x0, u0, p0, xdot0, y0, alpha0: float,
+                 status: str, point: dict, source: Any = None, message: str = "",
+                 name: str | None = None) -> None:
+        super().__init__(np.asarray(A, float), np.asarray(B, float), np.asarray(C, float),
+                         np.asarray(D, float), states=list(states), inputs=list(inputs),
+                         outputs=list(outputs), name=name or f"{model}_{axes}")
+        self.model = model
+        self.axes = axes
+        self.residualized = tuple(residualized)
+        self.units = units
+        self.x0, self.u0, self.p0 = x0, u0, p0
+        self.xdot0, self.y0 = np.asarray(xdot0, float), np.asarray(y0, float)
+        self.alpha0 = float(alpha0)
+        self.point_status = str(status)
+        self.status, self.trimmed = _point_status(self.point_status)
+        self.message = message or ("" if self.status == "converged" else
+                                   f"the operating point is not a converged trim "
+                                   f"({self.point_status})")
+        self.point = point
+        self.source = source
+
+    # names: python-control's labels (its deprecated ``states`` count is replaced)
+    @property
+    def states(self) -> tuple:
+        """State names (the rows and columns of A)."""
+        return tuple(self.state_labels)
+
+    @property
+    def inputs(self) -> tuple:
+        """Input names (the columns of B and D)."""
+        return tuple(self.input_labels)
+
+    @property
+    def outputs(self) -> tuple:
+        """Output names (the rows of C and D)."""
+        return tuple(self.output_labels)
 
     @property
     def n(self) -> int:
-        return len(self.states)
+        """Number of states."""
+        return self.nstates
 
     def eigenvalues(self) -> np.ndarray:
-        """Eigenvalues of A (rad/s)."""
+        """Eigenvalues of A.
+
+        Returns
+        -------
+        ndarray of complex
+            The roots (rad/s), in numpy's order.
+        """
         return np.linalg.eigvals(self.A)
 
-    def to_statespace(self):
-        """``control.StateSpace`` with the state, input and output names."""
-        import control
+    def to_statespace(self) -> control.StateSpace:
+        """A plain ``control.StateSpace`` copy with the state, input and output names.
 
+        Returns
+        -------
+        control.StateSpace
+            The same matrices and signal names, without the operating point.
+        """
         return control.ss(self.A, self.B, self.C, self.D, states=list(self.states),
                           inputs=list(self.inputs), outputs=list(self.outputs),
                           name=f"{self.model}_{self.axes}")
 
-    def select(self, states=None, inputs=None, outputs=None) -> Linearization:
-        """A sub-model (rows/columns by name; dropped states held, not residualised)."""
+    def select(self, states: Sequence[str] | str | None = None,
+               inputs: Sequence[str] | str | None = None,
+               outputs: Sequence[str] | str | None = None) -> Linearization:
+        """A sub-model (rows/columns by name; dropped states held, not residualised).
+
+        Parameters
+        ----------
+        states, inputs, outputs : sequence of str or comma string, optional
+            Names to keep (default all of each).
+
+        Returns
+        -------
+        Linearization
+            The selected rows and columns, same operating point.
+
+        Raises
+        ------
+        InputError
+            A name that is not in this linearisation.
+        """
         st = _split_names(states) or list(self.states)
         ins = _split_names(inputs) or list(self.inputs)
         outs = _split_names(outputs) or list(self.outputs)
@@ -446,15 +588,29 @@ class Linearization:
             states=tuple(st), inputs=tuple(ins), outputs=tuple(outs),
             residualized=self.residualized, units=self.units, x0=self.x0, u0=self.u0,
             p0=self.p0, xdot0=self.xdot0[ik], y0=self.y0[iy], alpha0=self.alpha0,
-            status=self.status, point=self.point, source=self.source)
+            status=self.point_status, point=self.point, source=self.source)
 
     def finite_difference_check(self, step: float | None = None) -> FiniteDifferenceCheck:
-        """Compare A and B with central finite differences of ``f`` (see
-        :class:`FiniteDifferenceCheck` for the tolerance).
+        """Compare A and B with central finite differences of ``f``.
 
         The comparison is on the selected (and residualised) states before
         residualisation: the finite difference of a quasi-steady reduction would need a
-        root solve per step.
+        root solve per step. See :class:`FiniteDifferenceCheck` for the tolerance.
+
+        Parameters
+        ----------
+        step : float, optional
+            Relative step (default ``eps^(1/3)``).
+
+        Returns
+        -------
+        FiniteDifferenceCheck
+            Per-entry errors and tolerances; ``ok`` when all agree.
+
+        Raises
+        ------
+        InputError
+            The linearisation was not built from a model.
         """
         if self.source is None:
             raise InputError("this linearisation was not built from a model; nothing to "
@@ -464,45 +620,45 @@ class Linearization:
         return _fd_check(model, self.axes, self.x0, self.u0, self.p0, self.alpha0, names,
                          list(self.inputs), step)
 
-    def to_dict(self) -> dict:
-        """JSON-ready dict (matrices as lists of lists)."""
+    def _payload(self) -> dict:
         ev = self.eigenvalues()
         return {
             "model": self.model, "axes": self.axes,
             "states": list(self.states), "inputs": list(self.inputs),
             "outputs": list(self.outputs), "residualized": list(self.residualized),
-            "A": self.A.tolist(), "B": self.B.tolist(), "C": self.C.tolist(),
-            "D": self.D.tolist(),
+            "A": self.A, "B": self.B, "C": self.C, "D": self.D,
             "units": {k: self.units.get(k, "-") for k in
                       (*self.states, *self.inputs, *self.outputs)},
-            "eigenvalues": [{"re": float(e.real), "im": float(e.imag)} for e in ev],
-            "operating_point": {k: _json_float(v) for k, v in self.point.items()},
-            "xdot0": [_json_float(v) for v in self.xdot0],
-            "status": self.status,
+            "eigenvalues": [complex(e) for e in ev],
+            "operating_point": dict(self.point),
+            "xdot0": self.xdot0,
+            "status": self.status, "trimmed": self.trimmed,
         }
 
 
-def _json_float(v):
-    v = float(v)
-    return v if math.isfinite(v) else None
-
-
 @dataclass
-class LinearizationBatch:
+class LinearizationBatch(TabularResult):
     """Linearisations of many points (leading axis N), same names at every point.
+
+    A table with one row per point (:meth:`table_columns`: the grid axes of the trim
+    table, the operating point, the status, every entry of A, B, C, D and the
+    eigenvalues); ``to_dataframe``, ``to_csv``, ``to_xarray`` come from
+    :class:`~trimopt.results.TabularResult`.
 
     Attributes
     ----------
     A, B, C, D : ndarray
         Shapes ``(N, n, n)``, ``(N, n, m)``, ``(N, p, n)``, ``(N, p, m)``; NaN where the
-        operating point is not a valid trim (``ok`` false).
+        operating point is not a valid trim (``valid`` false).
     xdot0, y0 : ndarray
         ``(N, n)`` and ``(N, p)``.
-    ok : ndarray of bool
-        Whether the point was a converged trim (always true for plain ``(x, u)`` points).
+    valid : ndarray of bool
+        Whether the point was linearised (a converged trim; always true for plain
+        ``(x, u)`` points).
     status : ndarray of str
+        Per point, from :data:`~trimopt.results.STATUSES` (the trim table's).
     axes_values : dict
-        The trim table's axes, if built from one.
+        The trim table's axes (SI, rad), if built from one.
     """
 
     model: str
@@ -521,7 +677,7 @@ class LinearizationBatch:
     p0: np.ndarray
     xdot0: np.ndarray
     y0: np.ndarray
-    ok: np.ndarray
+    valid: np.ndarray
     status: np.ndarray
     axes_values: dict = field(default_factory=dict)
     source: Any = field(default=None, repr=False, compare=False)
@@ -529,15 +685,38 @@ class LinearizationBatch:
     def __len__(self) -> int:
         return self.A.shape[0]
 
+    @property
+    def message(self) -> str:
+        """How many points were not linearised ('' when all were)."""
+        bad = int(np.sum(~np.asarray(self.valid, bool)))
+        return "" if bad == 0 else f"{bad} of {len(self)} points are not valid trims (NaN)"
+
     def eigenvalues(self) -> np.ndarray:
-        """``(N, n)`` eigenvalues (NaN rows where not ok)."""
+        """Eigenvalues of every point.
+
+        Returns
+        -------
+        ndarray
+            ``(N, n)`` complex, NaN rows where not valid.
+        """
         out = np.full(self.A.shape[:2], np.nan + 0j)
-        if self.ok.any():
-            out[self.ok] = np.linalg.eigvals(self.A[self.ok])
+        if self.valid.any():
+            out[self.valid] = np.linalg.eigvals(self.A[self.valid])
         return out
 
     def point(self, i: int) -> Linearization:
-        """The i-th linearisation as a :class:`Linearization`."""
+        """The i-th linearisation.
+
+        Parameters
+        ----------
+        i : int
+            Row index.
+
+        Returns
+        -------
+        Linearization
+            A python-control system at point ``i``.
+        """
         ia = self.source.index("states", "alpha") if self.source is not None else None
         pt = {}
         if self.source is not None:
@@ -545,25 +724,78 @@ class LinearizationBatch:
             pt.update(m.as_dict("states", self.x0[i]))
             pt.update(m.as_dict("inputs", self.u0[i]))
             pt.update(m.as_dict("params", self.p0[i]))
+        st = str(self.status[i])
         return Linearization(
             model=self.model, axes=self.axes, A=self.A[i], B=self.B[i], C=self.C[i],
             D=self.D[i], states=self.states, inputs=self.inputs, outputs=self.outputs,
             residualized=self.residualized, units=self.units, x0=self.x0[i],
             u0=self.u0[i], p0=self.p0[i], xdot0=self.xdot0[i], y0=self.y0[i],
             alpha0=float(self.x0[i][ia]) if ia is not None else 0.0,
-            status=str(self.status[i]), point=pt, source=self.source)
+            status="trimmed" if st == "converged" else st, point=pt, source=self.source)
 
-    def to_dict(self) -> dict:
-        """JSON-ready dict; NaN becomes null."""
-        def lst(a):
-            return [[[_json_float(v) for v in row] for row in mat] for mat in a]
+    def grid_axes(self) -> dict[str, np.ndarray] | None:
+        """The trim table's axes when the rows are their C-order grid.
 
+        Returns
+        -------
+        dict or None
+            ``axis key (unit in the name) -> values``; ``None`` when not a grid.
+        """
+        if not self.axes_values:
+            return None
+        vals = [np.asarray(v).ravel() for v in self.axes_values.values()]
+        if int(np.prod([v.size for v in vals])) != len(self):
+            return None
+        out = {}
+        for k, v in zip(self.axes_values, vals):
+            out.update(dict(list(unit_keys(k, v, _AXIS_UNITS.get(k, "-")).items())[:1]))
+        return out
+
+    def table_columns(self) -> dict[str, np.ndarray]:
+        """One column per grid axis, state and input of the point, status, matrix entry
+        (``A[V,alpha]``) and eigenvalue (``eig_k_re``, ``eig_k_im``).
+
+        Returns
+        -------
+        dict
+            Column key (units in the names) -> (N,) array.
+        """
+        N = len(self)
+        cols: dict[str, np.ndarray] = {}
+        axes = self.grid_axes()
+        if axes:
+            grids = np.meshgrid(*axes.values(), indexing="ij")
+            cols.update({k: g.ravel() for k, g in zip(axes, grids)})
+        names = self.source.states if self.source is not None else ()
+        for j, s in enumerate(names):
+            cols.update(unit_keys(s, self.x0[:, j], self.units.get(s, "-")))
+        inames = self.source.inputs if self.source is not None else ()
+        for j, s in enumerate(inames):
+            cols.update(unit_keys(s, self.u0[:, j], self.units.get(s, "-")))
+        cols["status"] = np.asarray(self.status, dtype=object).reshape(N)
+        for M, rows, colnames in (("A", self.states, self.states),
+                                  ("B", self.states, self.inputs),
+                                  ("C", self.outputs, self.states),
+                                  ("D", self.outputs, self.inputs)):
+            mat = getattr(self, M)
+            for i, r in enumerate(rows):
+                for j, c in enumerate(colnames):
+                    cols[f"{M}[{r},{c}]"] = mat[:, i, j]
+        ev = self.eigenvalues()
+        order = np.argsort(np.where(np.isfinite(ev.real), ev.real, np.inf), axis=1)
+        ev = np.take_along_axis(ev, order, axis=1)
+        for k in range(ev.shape[1]):
+            cols[f"eig_{k}_re"] = ev[:, k].real
+            cols[f"eig_{k}_im"] = ev[:, k].imag
+        return cols
+
+    def _payload(self) -> dict:
         return {"model": self.model, "axes": self.axes, "states": list(self.states),
                 "inputs": list(self.inputs), "outputs": list(self.outputs),
                 "residualized": list(self.residualized),
-                "table_axes": {k: np.asarray(v).tolist() for k, v in self.axes_values.items()},
-                "ok": self.ok.tolist(), "status": self.status.tolist(),
-                "A": lst(self.A), "B": lst(self.B), "C": lst(self.C), "D": lst(self.D)}
+                "table_axes": dict(self.axes_values),
+                "valid": self.valid, "status": list(self.status),
+                "A": self.A, "B": self.B, "C": self.C, "D": self.D}
 
 
 # ---------------------------------------------------------------------------------------
@@ -597,7 +829,8 @@ def _operating_point(model: Model, point, x, u, p, allow_untrimmed: bool):
     return x, u, p, status
 
 
-def linearize(model: Model, point=None, *, x=None, u=None, p=None,
+def linearize(model: Model, point: Any = None, *, x: np.ndarray | None = None,
+              u: np.ndarray | None = None, p: np.ndarray | None = None,
               states: Sequence[str] | str | None = None,
               inputs: Sequence[str] | str | None = None,
               outputs: Sequence[str] | str | None = None, axes: str = "wind",
@@ -629,6 +862,7 @@ def linearize(model: Model, point=None, *, x=None, u=None, p=None,
     Returns
     -------
     Linearization
+        A ``control.StateSpace`` with the operating point attached.
 
     Raises
     ------
@@ -678,8 +912,12 @@ def _units(model: Model, coords, y_names) -> dict:
     return {k: units.get(k, "-") for k in (*coords, *model.inputs, *y_names)}
 
 
-def linearize_batch(model: Model, x, u, p=None, *, states=None, inputs=None, outputs=None,
-                    axes: str = "wind", residualize=None, ok=None, status=None,
+def linearize_batch(model: Model, x: np.ndarray, u: np.ndarray, p: np.ndarray | None = None,
+                    *, states: Sequence[str] | str | None = None,
+                    inputs: Sequence[str] | str | None = None,
+                    outputs: Sequence[str] | str | None = None, axes: str = "wind",
+                    residualize: Sequence[str] | str | None = None,
+                    ok: np.ndarray | None = None, status: Sequence[str] | None = None,
                     axes_values: Mapping | None = None,
                     chunk: int | None = CHUNK) -> LinearizationBatch:
     """Linearise many points with one mapped CasADi Function (chunked, or one call).
@@ -687,6 +925,7 @@ def linearize_batch(model: Model, x, u, p=None, *, states=None, inputs=None, out
     Parameters
     ----------
     model : Model
+        The model whose ``f`` and ``g`` are differentiated.
     x, u, p : array_like
         ``(N, nx)``, ``(N, nu)``, ``(N, np)`` model-order operating points.
     states, inputs, outputs, axes, residualize
@@ -694,6 +933,9 @@ def linearize_batch(model: Model, x, u, p=None, *, states=None, inputs=None, out
     ok : array_like of bool, optional
         Points that are valid; the others get NaN matrices.
     status : array_like of str, optional
+        Per-point status (default ``"converged"``).
+    axes_values : mapping, optional
+        Grid axes of the points (a trim table's), for the table output.
     chunk : int or None
         Points per evaluation of the mapped Function (default 256); ``None`` evaluates
         all points in one call (see :func:`_evaluate_mapped` for the trade-off).
@@ -701,6 +943,12 @@ def linearize_batch(model: Model, x, u, p=None, *, states=None, inputs=None, out
     Returns
     -------
     LinearizationBatch
+        Matrices with a leading point axis.
+
+    Raises
+    ------
+    InputError
+        Shapes that do not match the model, no points, or unknown names.
     """
     _check_axes(axes)
     x = np.atleast_2d(np.asarray(x, float))
@@ -711,7 +959,7 @@ def linearize_batch(model: Model, x, u, p=None, *, states=None, inputs=None, out
         raise InputError(f"x and u must be (N, {model.nx}) and (N, {model.nu}); got "
                          f"{x.shape} and {u.shape}")
     ok = np.ones(N, bool) if ok is None else np.asarray(ok, bool).ravel()
-    status = np.array(["trimmed"] * N if status is None else list(status), dtype=object)
+    status = np.array(["converged"] * N if status is None else list(status), dtype=object)
     st, ins, outs, res, coords, y_names = _select(model, axes, states, inputs, outputs,
                                                   residualize)
     ia = model.index("states", "alpha")
@@ -744,7 +992,7 @@ def linearize_batch(model: Model, x, u, p=None, *, states=None, inputs=None, out
     return LinearizationBatch(model=model.name, axes=axes, A=A, B=B, C=C, D=D,
                               states=tuple(st), inputs=tuple(ins), outputs=tuple(outs),
                               residualized=tuple(res), units=_units(model, coords, y_names),
-                              x0=x, u0=u, p0=p, xdot0=xdot0, y0=y0, ok=ok, status=status,
+                              x0=x, u0=u, p0=p, xdot0=xdot0, y0=y0, valid=ok, status=status,
                               axes_values=dict(axes_values or {}), source=model)
 
 
@@ -819,16 +1067,48 @@ def _safe_point(model: Model, x):
     return np.where(np.isfinite(x), x, nominal)
 
 
-def linearize_table(model: Model, table, *, states=None, inputs=None, outputs=None,
-                    axes: str = "wind", residualize=None,
+def linearize_table(model: Model, table: Any, *, states: Sequence[str] | str | None = None,
+                    inputs: Sequence[str] | str | None = None,
+                    outputs: Sequence[str] | str | None = None, axes: str = "wind",
+                    residualize: Sequence[str] | str | None = None,
                     chunk: int | None = CHUNK) -> LinearizationBatch:
-    """Linearise every point of a trim table (``trimopt.steady.tables.TrimTable``) in one batch:
-    one mapped CasADi Function over all points (``chunk`` as for :func:`linearize_batch`).
+    """Linearise every point of a trim table in one batch.
 
-    Points the table marks as not ``ok`` get NaN matrices and keep their status.
+    One mapped CasADi Function over all points (``chunk`` as for
+    :func:`linearize_batch`). Points whose status is not ``"converged"`` get NaN
+    matrices and keep their status.
+
+    Parameters
+    ----------
+    model : Model
+        The model the table was trimmed with.
+    table : TrimTable
+        A :func:`trimopt.steady.tables.trim_table` result (``x``, ``u``, ``p``,
+        ``status``, ``axes``).
+    states, inputs, outputs, axes, residualize
+        As for :func:`linearize`.
+    chunk : int or None
+        As for :func:`linearize_batch`.
+
+    Returns
+    -------
+    LinearizationBatch
+        One linearisation per table point, with the table's grid axes.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from trimopt import load_model, trim_table
+    >>> m = load_model("aerosonde")
+    >>> b = linearize_table(m, trim_table(m, speed=np.array([25.0, 30.0]), altitude=200.0))
+    >>> b.A.shape
+    (2, 4, 4)
     """
-    ok = np.asarray(getattr(table, "ok", np.ones(len(table.x), bool)), bool)
     status = getattr(table, "status", None)
+    if status is not None:
+        ok = np.asarray(status, dtype=object).ravel() == "converged"
+    else:
+        ok = np.ones(len(table.x), bool)
     return linearize_batch(model, table.x, table.u, getattr(table, "p", None), states=states,
                            inputs=inputs, outputs=outputs, axes=axes, residualize=residualize,
                            ok=ok, status=status, axes_values=getattr(table, "axes", {}),
