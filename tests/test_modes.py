@@ -100,7 +100,7 @@ def test_tracking_along_speed_keeps_branches(aerosonde):
     tab = trim_table(aerosonde, speed=V, altitude=200.0, mass=11.0)
     batch = linearize_table(aerosonde, tab)
     tr = track_modes(batch.A, batch.states, V, V0=V)
-    ok = tab.ok
+    ok = np.asarray(tab.status, dtype=object) == "converged"
     assert ok.sum() > 25
     # no swaps: consecutive roots of a branch move by far less than the gap between modes
     ev = tr.eigenvalues[ok]

@@ -26,11 +26,14 @@ from __future__ import annotations
 
 import itertools
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
 from trimopt.errors import InputError
+from trimopt.results import RAD_TO_DEG, Result, TabularResult, json_ready, unit_keys
 
 __all__ = ["Mode", "ModeSet", "ModeTrack", "modal_analysis", "track_modes", "root_properties"]
 
@@ -44,8 +47,20 @@ _REAL_NAMES = {"V": "speed_subsidence", "u": "speed_subsidence", "alpha": "incid
                "x": "distance", "omega": "shaft_speed", "m_fuel": "fuel"}
 
 
-def root_properties(roots) -> dict:
-    """``wn, zeta, period, t_half, t_double, sigma, omega_d`` of one root or a root pair."""
+def root_properties(roots: Any) -> dict:
+    """Characteristics of one root or a root pair (module docstring).
+
+    Parameters
+    ----------
+    roots : complex or sequence of complex
+        One root, a conjugate pair, or two real roots of one second-order mode.
+
+    Returns
+    -------
+    dict
+        ``wn, zeta, period, t_half, t_double, sigma, omega_d`` (``None`` where undefined,
+        NaN for the damping ratio of a first-order mode).
+    """
     r = np.atleast_1d(np.asarray(roots, complex))
     if r.size == 1 or abs(r[0].imag) > 0 and np.isclose(r[0], np.conj(r[-1])):
         lam = r[0]
@@ -100,31 +115,41 @@ class Mode:
 
     @property
     def stable(self) -> bool:
+        """Whether every root has a negative real part."""
         return bool(np.all(self.roots.real < 0))
 
     def to_dict(self) -> dict:
-        def num(v):
-            return None if v is None or not math.isfinite(v) else float(v)
+        """JSON-ready dict (``wn_rad_s``, ``zeta``, ``period_s`` ...; NaN as ``None``).
 
-        return {"name": self.name, "wn_rad_s": num(self.wn), "zeta": num(self.zeta),
-                "period_s": num(self.period), "t_half_s": num(self.t_half),
-                "t_double_s": num(self.t_double), "stable": self.stable,
-                "roots": [{"re": float(r.real), "im": float(r.imag)} for r in self.roots],
-                "shape": {k: float(v) for k, v in self.shape.items()},
-                "phase_deg": {k: float(v) for k, v in self.phase_deg.items()}}
+        Returns
+        -------
+        dict
+            Name, characteristics with units in the keys, roots, shape and phases.
+        """
+        return json_ready({
+            "name": self.name, "wn_rad_s": self.wn, "zeta": self.zeta,
+            "period_s": self.period, "t_half_s": self.t_half, "t_double_s": self.t_double,
+            "stable": self.stable, "roots": [complex(r) for r in self.roots],
+            "shape": dict(self.shape), "phase_deg": dict(self.phase_deg)})
 
 
 @dataclass
-class ModeSet:
-    """All modes of one linear model.
+class ModeSet(Result):
+    """All modes of one linear model (the modal analysis of one point).
+
+    Status ``"converged"`` (an eigen-decomposition always completes); the message says
+    when no short period or phugoid was identified.
 
     Attributes
     ----------
     states : tuple of str
+        State names (rows of the eigenvectors).
     eigenvalues : ndarray
+        Roots (rad/s).
     eigenvectors : ndarray
         Columns are the (unscaled) right eigenvectors.
     modes : list of Mode
+        The identified modes.
     """
 
     states: tuple
@@ -134,7 +159,14 @@ class ModeSet:
 
     @property
     def stable(self) -> bool:
+        """Whether every eigenvalue has a negative real part."""
         return bool(np.all(self.eigenvalues.real < 0))
+
+    @property
+    def message(self) -> str:
+        """Which of the short period and phugoid were not identified ('' if both were)."""
+        missing = [n for n in ("short_period", "phugoid") if n not in self.names()]
+        return f"not identified: {', '.join(missing)}" if missing else ""
 
     def __getitem__(self, name: str) -> Mode:
         for m in self.modes:
@@ -144,10 +176,29 @@ class ModeSet:
                          + ", ".join(m.name for m in self.modes))
 
     def names(self) -> list[str]:
+        """Names of the modes.
+
+        Returns
+        -------
+        list of str
+            In identification order (short period, phugoid, then the others).
+        """
         return [m.name for m in self.modes]
 
     def to_list(self) -> list[dict]:
+        """The modes as JSON-ready dicts (the ``modes`` list of ``trimopt linearize``).
+
+        Returns
+        -------
+        list of dict
+            :meth:`Mode.to_dict` of every mode.
+        """
         return [m.to_dict() for m in self.modes]
+
+    def _payload(self) -> dict:
+        return {"states": list(self.states), "stable": self.stable,
+                "eigenvalues": [complex(e) for e in self.eigenvalues],
+                "modes": self.to_list()}
 
 
 def _scale_vector(states, V0: float, lam: complex, refs=None) -> np.ndarray:
@@ -180,35 +231,8 @@ def _fraction(states, v, names) -> float:
     return float(np.sum(np.abs(v[idx]) ** 2)) if idx else 0.0
 
 
-def modal_analysis(A, states=None, V0: float | None = None, *, tol: float = 1e-9,
-                   refs: dict | None = None) -> ModeSet:
-    """Eigenvalues, eigenvectors and named modes of ``A`` (or of a Linearization).
-
-    Parameters
-    ----------
-    A : ndarray or Linearization
-        State matrix, or a linearisation (its ``A``, ``states`` and trim speed are used).
-    states : sequence of str
-        State names (ignored when ``A`` is a Linearization; pass ``None``).
-    V0 : float, optional
-        Trim speed for scaling (default: 30 m/s, or the linearisation's).
-    tol : float
-        Relative size of an imaginary part below which a root counts as real.
-    refs : dict, optional
-        Trim values of other scaled states (``omega``: components become
-        ``domega/omega0``); taken from the linearisation when given one.
-
-    Returns
-    -------
-    ModeSet
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> ms = modal_analysis(np.array([[0.0, 1.0], [-4.0, -0.4]]), ["alpha", "q"])
-    >>> round(ms.modes[0].wn, 6), round(ms.modes[0].zeta, 6)
-    (2.0, 0.1)
-    """
+def _as_matrix(A, states, V0, refs):
+    """``(A, states, V0, refs)`` from a matrix or a linearisation, checked."""
     if hasattr(A, "A") and hasattr(A, "states"):
         lin = A
         A, states = lin.A, lin.states
@@ -223,12 +247,15 @@ def modal_analysis(A, states=None, V0: float | None = None, *, tol: float = 1e-9
                          f"for states {', '.join(states)}")
     if not np.all(np.isfinite(A)):
         raise InputError("A contains NaN or inf (a point that did not trim?)")
-    V0 = 30.0 if V0 is None else float(V0)
-    ev, vecs = np.linalg.eig(A)
+    return A, states, 30.0 if V0 is None else float(V0), refs
+
+
+def _candidates(ev, tol):
+    """Real-root flags, conjugate pairs ``(i, j)`` (positive imaginary part first) and
+    real-root indices of the eigenvalues ``ev`` (tiny imaginary parts made real)."""
     scale = max(np.max(np.abs(ev)), 1e-12)
     is_real = np.abs(ev.imag) <= tol * scale
     ev = np.where(is_real, ev.real + 0j, ev)
-    # candidate modes: conjugate pairs (positive imaginary part) and single real roots
     pairs, reals = [], []
     for i, lam in enumerate(ev):
         if is_real[i]:
@@ -236,20 +263,22 @@ def modal_analysis(A, states=None, V0: float | None = None, *, tol: float = 1e-9
         elif lam.imag > 0:
             j = int(np.argmin(np.abs(ev - np.conj(lam)) + (np.arange(len(ev)) == i) * 1e300))
             pairs.append((i, j))
-    # a neutral root would make V0/|lambda| infinite: floor |lambda| at 1 % of the fastest
-    refs = {**(refs or {}), "_floor": 0.01 * scale}
-    sv = {i: _scaled(states, V0, ev[i], vecs[:, i], refs) for i in range(len(ev))}
+    return ev, scale, pairs, reals
+
+
+def _score(c, frac) -> float:
+    return min(frac[i] for i in c)
+
+
+def _identify_short_period_phugoid(ev, states, sv, candidates):
+    """The short period (most alpha-dominated candidate) and the phugoid (the rest's most
+    speed-and-attitude dominated one, with speed taking part); module docstring."""
     alpha_f = {i: _fraction(states, sv[i], _ALPHA) for i in sv}
     speed_f = {i: _fraction(states, sv[i], _SPEED) for i in sv}
-    candidates = [tuple(p) for p in pairs] + list(itertools.combinations(reals, 2))
-
-    def score(c, frac):
-        return min(frac[i] for i in c)
-
     modes, used = [], set()
     if any(s in states for s in _ALPHA) and candidates:
-        sp = max(candidates, key=lambda c: (score(c, alpha_f), -score(c, speed_f)))
-        if score(sp, alpha_f) > 0:
+        sp = max(candidates, key=lambda c: (_score(c, alpha_f), -_score(c, speed_f)))
+        if _score(sp, alpha_f) > 0:
             modes.append(_make_mode("short_period", ev, sp, sv, states))
             used |= set(sp)
     rest = [c for c in candidates if not set(c) & used]
@@ -258,10 +287,16 @@ def modal_analysis(A, states=None, V0: float | None = None, *, tol: float = 1e-9
     # (q/|lambda| and the height h/(V0/|lambda|) move with the attitude, so they count too)
     slow_f = {i: speed_f[i] + _fraction(states, sv[i], ("theta", "q", "h")) for i in sv}
     if any(s in states for s in _SPEED) and rest:
-        ph = max(rest, key=lambda c: (score(c, slow_f), -score(c, alpha_f)))
-        if score(ph, slow_f) > 0.5 and max(speed_f[i] for i in ph) > 0.05:
+        ph = max(rest, key=lambda c: (_score(c, slow_f), -_score(c, alpha_f)))
+        if _score(ph, slow_f) > 0.5 and max(speed_f[i] for i in ph) > 0.05:
             modes.append(_make_mode("phugoid", ev, ph, sv, states))
             used |= set(ph)
+    return modes, used
+
+
+def _name_other_modes(ev, states, sv, pairs, reals, used, scale, modes) -> None:
+    """Append the remaining oscillatory pairs and real roots to ``modes``, named by their
+    dominant component (repeated names numbered)."""
     for i, j in pairs:
         if i not in used:
             dom = states[int(np.argmax(np.abs(sv[i])))]
@@ -286,6 +321,52 @@ def modal_analysis(A, states=None, V0: float | None = None, *, tol: float = 1e-9
         if counts.get(m.name, 0) > 1:
             k = sum(1 for x in modes[:modes.index(m)] if x.name.startswith(m.name))
             m.name = f"{m.name}_{k + 1}"
+
+
+def modal_analysis(A: Any, states: Sequence[str] | None = None, V0: float | None = None, *,
+                   tol: float = 1e-9, refs: dict | None = None) -> ModeSet:
+    """Eigenvalues, eigenvectors and named modes of ``A`` (or of a Linearization).
+
+    Parameters
+    ----------
+    A : ndarray or Linearization
+        State matrix, or a linearisation (its ``A``, ``states`` and trim speed are used).
+    states : sequence of str
+        State names (ignored when ``A`` is a Linearization; pass ``None``).
+    V0 : float, optional
+        Trim speed for scaling (default: 30 m/s, or the linearisation's).
+    tol : float
+        Relative size of an imaginary part below which a root counts as real.
+    refs : dict, optional
+        Trim values of other scaled states (``omega``: components become
+        ``domega/omega0``); taken from the linearisation when given one.
+
+    Returns
+    -------
+    ModeSet
+        The eigen-decomposition and the identified modes.
+
+    Raises
+    ------
+    InputError
+        A matrix that is not square with one row per state, or not finite.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> ms = modal_analysis(np.array([[0.0, 1.0], [-4.0, -0.4]]), ["alpha", "q"])
+    >>> round(ms.modes[0].wn, 6), round(ms.modes[0].zeta, 6)
+    (2.0, 0.1)
+    """
+    A, states, V0, refs = _as_matrix(A, states, V0, refs)
+    ev, vecs = np.linalg.eig(A)
+    ev, scale, pairs, reals = _candidates(ev, tol)
+    # a neutral root would make V0/|lambda| infinite: floor |lambda| at 1 % of the fastest
+    refs = {**(refs or {}), "_floor": 0.01 * scale}
+    sv = {i: _scaled(states, V0, ev[i], vecs[:, i], refs) for i in range(len(ev))}
+    candidates = [tuple(p) for p in pairs] + list(itertools.combinations(reals, 2))
+    modes, used = _identify_short_period_phugoid(ev, states, sv, candidates)
+    _name_other_modes(ev, states, sv, pairs, reals, used, scale, modes)
     return ModeSet(states=states, eigenvalues=ev, eigenvectors=vecs, modes=modes)
 
 
@@ -297,7 +378,7 @@ def _make_mode(name, ev, idx, sv, states) -> Mode:
     v = sv[idx[0]]
     k = int(np.argmax(np.abs(v)))
     ref = v[k] / abs(v[k]) if abs(v[k]) > 0 else 1.0
-    phase = np.degrees(np.angle(v / ref))
+    phase = np.angle(v / ref) * RAD_TO_DEG
     return Mode(name=name, roots=roots, wn=props["wn"], zeta=props["zeta"],
                 period=props["period"], t_half=props["t_half"], t_double=props["t_double"],
                 shape=dict(zip(states, np.abs(v).tolist())),
@@ -308,8 +389,12 @@ def _make_mode(name, ev, idx, sv, states) -> Mode:
 # tracking along a table
 # ---------------------------------------------------------------------------------------
 @dataclass
-class ModeTrack:
+class ModeTrack(TabularResult):
     """Eigenvalues followed continuously along a sequence of linear models.
+
+    A table with one row per point (:meth:`table_columns`): the parameter, the status
+    (``"invalid"`` where A was not finite), ``wn``, ``zeta`` and period of every
+    tracked mode and the eigenvalues of every branch.
 
     Attributes
     ----------
@@ -325,6 +410,10 @@ class ModeTrack:
         ``mode name -> (N,)`` damped period (NaN where not oscillatory).
     reference : int
         Index of the point whose identification names the branches.
+    parameter_name : str
+        Name of the parameter (``"speed"`` ...), for the table's column key.
+    parameter_unit : str
+        Its unit (``"m/s"``; ``"-"`` when unknown).
     """
 
     parameter: np.ndarray
@@ -334,6 +423,44 @@ class ModeTrack:
     zeta: dict
     period: dict
     reference: int
+    parameter_name: str = "parameter"
+    parameter_unit: str = "-"
+
+    @property
+    def status(self) -> np.ndarray:
+        """Per point: ``"converged"``, or ``"invalid"`` where A was not finite."""
+        ok = np.all(np.isfinite(self.eigenvalues), axis=1)
+        return np.where(ok, "converged", "invalid").astype(object)
+
+    @property
+    def message(self) -> str:
+        """How many points were skipped ('' when none)."""
+        bad = int(np.sum(self.status != "converged"))
+        return "" if bad == 0 else f"{bad} points without a finite A matrix were skipped"
+
+    def table_columns(self) -> dict[str, np.ndarray]:
+        """Columns: the parameter, status, ``<mode>_wn_rad_s``, ``<mode>_zeta``,
+        ``<mode>_period_s`` and ``branch_<k>_<mode>_re`` / ``_im``.
+
+        Returns
+        -------
+        dict
+            Column key -> (N,) array.
+        """
+        cols = dict(unit_keys(self.parameter_name, self.parameter, self.parameter_unit))
+        cols["status"] = self.status
+        for name in self.wn:
+            cols[f"{name}_wn_rad_s"] = self.wn[name]
+            cols[f"{name}_zeta"] = self.zeta[name]
+            cols[f"{name}_period_s"] = self.period[name]
+        for b, name in enumerate(self.branch_mode):
+            cols[f"branch_{b}_{name}_re"] = self.eigenvalues[:, b].real
+            cols[f"branch_{b}_{name}_im"] = self.eigenvalues[:, b].imag
+        return cols
+
+    def _payload(self) -> dict:
+        return {"parameter_name": self.parameter_name, "branch_mode": list(self.branch_mode),
+                "reference": self.reference, "points": self.records()}
 
 
 def _match(prev_ev, prev_vec, ev, vec):
@@ -357,7 +484,9 @@ def _match(prev_ev, prev_vec, ev, vec):
     return perm
 
 
-def track_modes(As, states, parameter, V0=None, reference: int | None = None) -> ModeTrack:
+def track_modes(As: np.ndarray, states: Sequence[str], parameter: np.ndarray,
+                V0: np.ndarray | float | None = None, reference: int | None = None, *,
+                parameter_name: str = "parameter", parameter_unit: str = "-") -> ModeTrack:
     """Follow the eigenvalues along a sequence of A matrices so that branches do not swap.
 
     Parameters
@@ -366,17 +495,26 @@ def track_modes(As, states, parameter, V0=None, reference: int | None = None) ->
         State matrices in sequence order (for example increasing airspeed); NaN matrices
         (points that did not trim) are skipped.
     states : sequence of str
+        State names.
     parameter : array_like (N,)
+        The sequence's parameter.
     V0 : array_like (N,), optional
-        Trim speed at each point for the eigenvector scaling (default ``parameter`` if it
-        looks like a speed, else 30 m/s).
+        Trim speed at each point for the eigenvector scaling (default 30 m/s).
     reference : int, optional
         Point whose mode identification names the branches (default the middle valid
         point).
+    parameter_name, parameter_unit : str
+        Name and unit of the parameter for the table (``"speed"``, ``"m/s"``).
 
     Returns
     -------
     ModeTrack
+        Branch eigenvalues and the per-mode frequency, damping and period.
+
+    Raises
+    ------
+    InputError
+        No point has a finite A matrix.
     """
     As = np.asarray(As, float)
     N, n = As.shape[0], As.shape[1]
@@ -416,4 +554,5 @@ def track_modes(As, states, parameter, V0=None, reference: int | None = None) ->
             T[k] = pr["period"] if pr["period"] is not None else np.nan
         wn[m.name], zeta[m.name], period[m.name] = w, z, T
     return ModeTrack(parameter=par, eigenvalues=ev, branch_mode=branch_mode, wn=wn,
-                     zeta=zeta, period=period, reference=ref)
+                     zeta=zeta, period=period, reference=ref, parameter_name=parameter_name,
+                     parameter_unit=parameter_unit)
