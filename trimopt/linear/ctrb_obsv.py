@@ -26,12 +26,15 @@ each sensor row ``c_i`` and ``sigma_min([A - lambda I; C])``.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
 from trimopt.errors import InputError
 from trimopt.linear.modal import modal_analysis
+from trimopt.results import Result
 
 __all__ = ["SENSOR_SETS", "PERTURBATION", "ControllabilityReport", "ObservabilityReport",
            "controllability", "observability", "resolve_sensors", "scaling"]
@@ -61,12 +64,24 @@ PERTURBATION = {"V": 1.5, "u": 1.5, "w": 1.5, "alpha": 0.05, "theta": 0.05, "q":
                 "load_factor": 0.1}
 
 
-def scaling(lin, which: str) -> np.ndarray:
+def scaling(lin: Any, which: str) -> np.ndarray:
     """Typical perturbations of a linearisation's states, inputs or outputs.
 
     :data:`PERTURBATION` where named (both surfaces at 0.05 rad, so flap and elevator are
     compared per unit deflection; thrust 1.5 N, about 10 % of the trim thrust); other
     outputs 5 % of their value at the point (1 where that is zero).
+
+    Parameters
+    ----------
+    lin : Linearization
+        The linear model (its names and operating point).
+    which : {"states", "inputs", "outputs"}
+        Which signals.
+
+    Returns
+    -------
+    ndarray
+        One perturbation per signal, in the linearisation's order.
     """
     names = {"states": lin.states, "inputs": lin.inputs, "outputs": lin.outputs}[which]
     out = []
@@ -95,14 +110,18 @@ def _rank(M):
 
 
 @dataclass
-class ControllabilityReport:
+class ControllabilityReport(Result):
     """Controllability of (A, B) in scaled coordinates.
+
+    Status ``"converged"`` (the measures are computed whatever they show); the message
+    says when the system is not controllable.
 
     Attributes
     ----------
     rank : int
         Rank of the scaled controllability matrix (n is full).
     n : int
+        Number of states.
     singular_values : ndarray
         Of the scaled controllability matrix, descending.
     condition : float
@@ -128,21 +147,44 @@ class ControllabilityReport:
 
     @property
     def controllable(self) -> bool:
+        """Whether the scaled controllability matrix has full rank."""
         return self.rank == self.n
 
-    def to_dict(self) -> dict:
+    @property
+    def message(self) -> str:
+        """'' when controllable, else the rank found."""
+        return "" if self.controllable else f"not controllable: rank {self.rank} of {self.n}"
+
+    def _payload(self) -> dict:
         return {"controllable": self.controllable, "rank": self.rank, "n": self.n,
-                "singular_values": [float(s) for s in self.singular_values],
-                "condition": float(self.condition) if np.isfinite(self.condition) else None,
-                "per_input_rank": self.per_input_rank,
-                "pbh": {m: {k: float(v) for k, v in d.items()} for m, d in self.pbh.items()},
-                "pbh_min_sv": {k: float(v) for k, v in self.pbh_min_sv.items()},
-                "weakest_input": self.weakest}
+                "singular_values": self.singular_values, "condition": self.condition,
+                "per_input_rank": self.per_input_rank, "pbh": self.pbh,
+                "pbh_min_sv": self.pbh_min_sv, "weakest_input": self.weakest}
 
 
 @dataclass
-class ObservabilityReport:
-    """Observability of (A, C_sensors) in scaled coordinates (see ControllabilityReport)."""
+class ObservabilityReport(Result):
+    """Observability of (A, C_sensors) in scaled coordinates (see ControllabilityReport).
+
+    Attributes
+    ----------
+    sensors : tuple of str
+        The outputs used as sensors.
+    sensor_set : str
+        Name of the set (a preset of :data:`SENSOR_SETS` or the comma list).
+    rank, n : int
+        Rank of the scaled observability matrix and the number of states.
+    singular_values : ndarray
+        Of the scaled observability matrix, descending.
+    condition : float
+        sigma_max / sigma_min.
+    pbh : dict
+        ``mode name -> {sensor -> modal output gain}``.
+    pbh_min_sv : dict
+        ``mode name -> sigma_min([A - lambda I; C]) / (|A| + |C|)``.
+    unobservable_modes : list of str
+        Modes no sensor sees.
+    """
 
     sensors: tuple
     sensor_set: str
@@ -156,16 +198,24 @@ class ObservabilityReport:
 
     @property
     def observable(self) -> bool:
+        """Whether the scaled observability matrix has full rank."""
         return self.rank == self.n
 
-    def to_dict(self) -> dict:
+    @property
+    def message(self) -> str:
+        """'' when observable, else the rank and the modes no sensor sees."""
+        if self.observable:
+            return ""
+        modes = f" ({', '.join(self.unobservable_modes)})" if self.unobservable_modes else ""
+        return (f"not observable from {self.sensor_set}: rank {self.rank} of "
+                f"{self.n}{modes}")
+
+    def _payload(self) -> dict:
         return {"observable": self.observable, "sensor_set": self.sensor_set,
                 "sensors": list(self.sensors), "rank": self.rank, "n": self.n,
-                "singular_values": [float(s) for s in self.singular_values],
-                "condition": float(self.condition) if np.isfinite(self.condition) else None,
-                "pbh": {m: {k: float(v) for k, v in d.items()} for m, d in self.pbh.items()},
-                "pbh_min_sv": {k: float(v) for k, v in self.pbh_min_sv.items()},
-                "unobservable_modes": self.unobservable_modes}
+                "singular_values": self.singular_values, "condition": self.condition,
+                "pbh": self.pbh, "pbh_min_sv": self.pbh_min_sv,
+                "unobservable_modes": list(self.unobservable_modes)}
 
 
 def _mode_roots(lin):
@@ -173,8 +223,19 @@ def _mode_roots(lin):
     return [(m.name, m.roots) for m in ms.modes]
 
 
-def controllability(lin) -> ControllabilityReport:
-    """Scaled controllability measures of a :class:`~trimopt.linear.linearization.Linearization`."""
+def controllability(lin: Any) -> ControllabilityReport:
+    """Scaled controllability measures of a linearisation (module docstring).
+
+    Parameters
+    ----------
+    lin : Linearization
+        The linear model.
+
+    Returns
+    -------
+    ControllabilityReport
+        Rank, singular values, per-input ranks and per-mode PBH measures.
+    """
     As, Bs, _, _ = _scaled_system(lin)
     n = As.shape[0]
     K = np.hstack([np.linalg.matrix_power(As, k) @ Bs for k in range(n)])
@@ -204,10 +265,23 @@ def controllability(lin) -> ControllabilityReport:
                                  weakest=weakest)
 
 
-def resolve_sensors(sensors, available, states=None) -> tuple[str, tuple]:
+def resolve_sensors(sensors: str | Sequence[str] | None, available: Sequence[str],
+                    states: Sequence[str] | None = None) -> tuple[str, tuple]:
     """``(set name, outputs)`` of a sensor set: a preset name or a comma list of outputs.
 
-    ``states`` (the linearisation's states) is what ``"all_states"`` means when given.
+    Parameters
+    ----------
+    sensors : str or sequence of str or None
+        A preset of :data:`SENSOR_SETS` (default ``"all_states"``), a comma list or names.
+    available : sequence of str
+        Names that exist as outputs.
+    states : sequence of str, optional
+        The linearisation's states: what ``"all_states"`` means when given.
+
+    Returns
+    -------
+    tuple
+        ``(label, names)``: the set's label and its output names.
 
     Raises
     ------
@@ -245,7 +319,7 @@ def resolve_sensors(sensors, available, states=None) -> tuple[str, tuple]:
     return label, names
 
 
-def observability(lin, sensors=None) -> ObservabilityReport:
+def observability(lin: Any, sensors: str | Sequence[str] | None = None) -> ObservabilityReport:
     """Scaled observability of ``lin`` from a sensor set (rows of ``lin.C`` by name).
 
     Parameters
@@ -254,6 +328,16 @@ def observability(lin, sensors=None) -> ObservabilityReport:
         Must output the sensors (linearise with ``outputs`` including them).
     sensors : str or sequence of str, optional
         A preset of :data:`SENSOR_SETS` (default ``"all_states"``) or output names.
+
+    Returns
+    -------
+    ObservabilityReport
+        Rank, singular values and per-mode PBH measures for the sensors.
+
+    Raises
+    ------
+    InputError
+        A sensor the linearisation does not output.
     """
     label, names = resolve_sensors(sensors, lin.outputs, lin.states)
     As, _, Cs_all, w0 = _scaled_system(lin)

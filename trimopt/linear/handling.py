@@ -44,11 +44,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 from trimopt.errors import InputError
+from trimopt.results import Result, json_ready
 
 __all__ = ["CATEGORIES", "Requirement", "HandlingQualities", "handling_qualities",
-           "short_period_damping_level", "cap_level", "phugoid_level", "LIMITS"]
+           "short_period_damping_level", "cap_level", "phugoid_level", "LIMITS",
+           "n_alpha_from"]
 
 CATEGORIES = ("A", "B", "C")
 INF = math.inf
@@ -73,7 +76,21 @@ LIMITS = {
 
 @dataclass
 class Requirement:
-    """One requirement's verdict: the value, the level reached and the limits used."""
+    """One requirement's verdict: the value, the level reached and the limits used.
+
+    Attributes
+    ----------
+    name : str
+        ``short_period_damping``, ``cap`` or ``phugoid_damping``.
+    clause : str
+        MIL-F-8785C paragraph.
+    value : float
+        The quantity judged (NaN when the mode was not identified).
+    level : int
+        1, 2, 3 or 4 (worse than Level 3).
+    limits : str
+        The limits applied, as text.
+    """
 
     name: str
     clause: str
@@ -82,15 +99,23 @@ class Requirement:
     limits: str
 
     def to_dict(self) -> dict:
-        v = self.value
-        return {"name": self.name, "clause": self.clause,
-                "value": v if math.isfinite(v) else None, "level": self.level,
-                "limits": self.limits}
+        """JSON-ready dict (NaN as ``None``).
+
+        Returns
+        -------
+        dict
+            ``name, clause, value, level, limits``.
+        """
+        return json_ready({"name": self.name, "clause": self.clause, "value": self.value,
+                           "level": self.level, "limits": self.limits})
 
 
 @dataclass
-class HandlingQualities:
+class HandlingQualities(Result):
     """MIL-F-8785C longitudinal levels at one flight condition.
+
+    Status ``"converged"`` (the levels are evaluated, whatever they are); the message
+    names requirements that could not be judged (a mode not identified).
 
     Attributes
     ----------
@@ -111,16 +136,21 @@ class HandlingQualities:
     n_alpha: float = float("nan")
     cap: float = float("nan")
 
+    @property
+    def message(self) -> str:
+        """Requirements that could not be judged ('' when all were)."""
+        bad = [r.limits for r in self.requirements if not math.isfinite(r.value)]
+        return "; ".join(bad)
+
     def __getitem__(self, name: str) -> Requirement:
         for r in self.requirements:
             if r.name == name:
                 return r
         raise KeyError(name)
 
-    def to_dict(self) -> dict:
+    def _payload(self) -> dict:
         return {"class": "I", "category": self.category, "level": self.level,
-                "n_alpha_g_rad": self.n_alpha if math.isfinite(self.n_alpha) else None,
-                "cap": self.cap if math.isfinite(self.cap) else None,
+                "n_alpha_g_rad": self.n_alpha, "cap": self.cap,
                 "requirements": [r.to_dict() for r in self.requirements],
                 "levels": {r.name: r.level for r in self.requirements}}
 
@@ -134,7 +164,20 @@ def _check_category(category: str) -> str:
 
 
 def short_period_damping_level(zeta: float, category: str = "B") -> int:
-    """Level of the short-period damping ratio (MIL-F-8785C 3.2.2.1.2, Table IV)."""
+    """Level of the short-period damping ratio (MIL-F-8785C 3.2.2.1.2, Table IV).
+
+    Parameters
+    ----------
+    zeta : float
+        Short-period damping ratio.
+    category : {"A", "B", "C"}
+        Flight-phase category.
+
+    Returns
+    -------
+    int
+        1, 2, 3, or 4 for worse than Level 3 (also for NaN).
+    """
     c = _check_category(category)
     if not math.isfinite(zeta):
         return 4
@@ -145,7 +188,22 @@ def short_period_damping_level(zeta: float, category: str = "B") -> int:
 
 
 def cap_level(cap: float, wn_sp: float, category: str = "B") -> int:
-    """Level of the control anticipation parameter (MIL-F-8785C 3.2.2.1.1, Figs. 1-3)."""
+    """Level of the control anticipation parameter (MIL-F-8785C 3.2.2.1.1, Figs. 1-3).
+
+    Parameters
+    ----------
+    cap : float
+        ``wn_sp^2 / (n/alpha)`` (1/(s^2 g/rad)).
+    wn_sp : float
+        Short-period natural frequency (rad/s), for the minimum frequencies.
+    category : {"A", "B", "C"}
+        Flight-phase category.
+
+    Returns
+    -------
+    int
+        1, 2, 3, or 4 for worse than Level 3.
+    """
     c = _check_category(category)
     if not (math.isfinite(cap) and math.isfinite(wn_sp)):
         return 4
@@ -156,7 +214,20 @@ def cap_level(cap: float, wn_sp: float, category: str = "B") -> int:
 
 
 def phugoid_level(zeta: float, t_double: float | None = None) -> int:
-    """Level of the phugoid (MIL-F-8785C 3.2.1.2)."""
+    """Level of the phugoid (MIL-F-8785C 3.2.1.2).
+
+    Parameters
+    ----------
+    zeta : float
+        Phugoid damping ratio.
+    t_double : float, optional
+        Time to double amplitude (s) when the phugoid is unstable.
+
+    Returns
+    -------
+    int
+        1, 2, 3, or 4 for worse than Level 3.
+    """
     L = LIMITS["phugoid"]
     if math.isfinite(zeta) and zeta >= L["zeta_1"]:
         return 1
@@ -178,7 +249,7 @@ def _fmt(lims) -> str:
     return "; ".join(out)
 
 
-def handling_qualities(modes, n_alpha: float, category: str = "B") -> HandlingQualities:
+def handling_qualities(modes: Any, n_alpha: float, category: str = "B") -> HandlingQualities:
     """MIL-F-8785C Class I longitudinal levels from identified modes.
 
     Parameters
@@ -193,6 +264,12 @@ def handling_qualities(modes, n_alpha: float, category: str = "B") -> HandlingQu
     Returns
     -------
     HandlingQualities
+        The level of every requirement and the overall level.
+
+    Raises
+    ------
+    InputError
+        An unknown category.
 
     Examples
     --------
@@ -229,9 +306,24 @@ def handling_qualities(modes, n_alpha: float, category: str = "B") -> HandlingQu
                              n_alpha=float(n_alpha), cap=float(cap))
 
 
-def n_alpha_from(lin) -> float:
-    """``d(load_factor)/d(alpha)`` (g/rad) from a linearisation with a ``load_factor``
-    output and an ``alpha`` (or ``w``, divided by V) state."""
+def n_alpha_from(lin: Any) -> float:
+    """``d(load_factor)/d(alpha)`` (g/rad) from a linearisation.
+
+    Parameters
+    ----------
+    lin : Linearization
+        With a ``load_factor`` output and an ``alpha`` (or ``w``, divided by V) state.
+
+    Returns
+    -------
+    float
+        Load factor per radian of angle of attack.
+
+    Raises
+    ------
+    InputError
+        No ``load_factor`` output, or neither ``alpha`` nor ``w`` among the states.
+    """
     if "load_factor" not in lin.outputs:
         raise InputError("n/alpha needs the output 'load_factor' in the linearisation; "
                          "outputs are " + ", ".join(lin.outputs))
@@ -242,5 +334,3 @@ def n_alpha_from(lin) -> float:
         return float(row[lin.states.index("w")] * lin.point.get("V", 1.0))
     raise InputError("n/alpha needs alpha (or w) among the states")
 
-
-__all__.append("n_alpha_from")
