@@ -7,6 +7,7 @@ __all__ = [
     "InputError",
     "TrimError",
     "SolverError",
+    "ModelFileWarning",
 ]
 
 
@@ -42,3 +43,7 @@ class SolverError(TrimoptError):
         super().__init__(message)
         self.status = status
         self.result = result
+
+
+class ModelFileWarning(UserWarning):
+    """A model-file value that is legal but physically unusual (names the key and why)."""

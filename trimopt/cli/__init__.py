@@ -1,16 +1,26 @@
-"""The ``trimopt`` command line.
+"""The ``trimopt`` command line: trim, linearise and optimise aircraft with cruise flaps.
 
 Each sub-command lives in its own module of this package and provides
 ``register(subparsers)`` (adds its parser and sets ``func``). Errors that trimopt raises on
-purpose become a one-line message on stderr and exit status 2; nothing half-written is left
-behind (files are written to a temporary name, then renamed).
+purpose become a one-line message on stderr; nothing half-written is left behind (files are
+written to a temporary name, then renamed).
+
+Exit status, the same for every command:
+
+- 0: it ran and every result converged;
+- 1: it ran, but some results did not converge (their count is printed on stderr);
+- 2: it could not run (bad input, unreadable file; a one-line message);
+- 130: interrupted by SIGINT (Ctrl-C); 143: terminated by SIGTERM (one line naming the
+  files that were completed; no partial or temporary file is left).
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import re
 import sys
+import warnings
 
 from trimopt.errors import TrimoptError
 
@@ -20,9 +30,41 @@ __all__ = ["main", "build_parser", "COMMANDS"]
 COMMANDS = ["models", "trim", "table", "linearize", "step", "loads", "schedule", "ocp", "demo"]
 
 
+EXIT_OK, EXIT_NOT_CONVERGED, EXIT_BAD_INPUT = 0, 1, 2
+
+
+def _plain(text: str) -> str:
+    """Help text without reStructuredText markup (``x``, :func:`x`, *x*)."""
+    text = re.sub(r":\w+:`~?([^`]+)`", r"\1", text)
+    text = re.sub(r"``([^`]+)``", r"'\1'", text)
+    return re.sub(r"(?<![\w*])\*([^*\s][^*]*)\*(?![\w*])", r"\1", text)
+
+
+class _Formatter(argparse.RawDescriptionHelpFormatter):
+    """Plain text; each option's default shown unless its help already says it."""
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        if ("default" not in text and action.default not in (None, False, argparse.SUPPRESS)
+                and action.option_strings and action.nargs != 0):
+            text += " (default: %(default)s)"
+        return _plain(text)
+
+    def _format_text(self, text):
+        return super()._format_text(_plain(text))
+
+
 class _Parser(argparse.ArgumentParser):
+    def __init__(self, *args, **kwargs):
+        kwargs.setdefault("formatter_class", _Formatter)
+        super().__init__(*args, **kwargs)
+
     def error(self, message):  # one line, no usage dump
         self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+def _one_line_warning(message, category, filename, lineno, file=None, line=None):
+    print(f"trimopt: warning: {' '.join(str(message).split())}", file=sys.stderr)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -33,7 +75,11 @@ def build_parser() -> argparse.ArgumentParser:
     argparse.ArgumentParser
         The parser.
     """
-    parser = _Parser(prog="trimopt", description=__doc__.splitlines()[0])
+    from trimopt import __version__
+
+    parser = _Parser(prog="trimopt", description=__doc__.split("\n\n")[0],
+                     epilog="\n".join(__doc__.split("\n\n")[2:]))
+    parser.add_argument("--version", action="version", version=f"trimopt {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
     for name in COMMANDS:
@@ -60,19 +106,31 @@ def main(argv: list[str] | None = None) -> int:
     int
         Exit status: 0 success, 2 bad input or a typed trimopt error, 130 interrupted.
     """
-    parser = build_parser()
-    args = parser.parse_args(argv)
+    from trimopt import interrupts
+    from trimopt.io.writers import written_files
+
+    interrupts.install()
+    warnings.showwarning = _one_line_warning
+    command = "trimopt"
     try:
+        parser = build_parser()
+        args = parser.parse_args(argv)
+        command = f"trimopt {args.command}"
         return int(args.func(args) or 0)
     except TrimoptError as exc:
         msg = " ".join(str(exc).split())
-        print(f"trimopt {args.command}: error: {msg}", file=sys.stderr)
-        return 2
+        print(f"{command}: error: {msg}", file=sys.stderr)
+        return EXIT_BAD_INPUT
     except BrokenPipeError:  # output piped into head & co.
-        return 0
-    except KeyboardInterrupt:
-        print("trimopt: interrupted", file=sys.stderr)
-        return 130
+        return EXIT_OK
+    except KeyboardInterrupt as exc:
+        signum = getattr(exc, "signum", None) or interrupts.interrupted() or 2
+        name = "terminated (SIGTERM)" if signum == 15 else "interrupted (SIGINT)"
+        files = written_files()
+        done = (f"files completed: {', '.join(map(str, files))}" if files
+                else "no file was written")
+        print(f"{command}: {name}; {done}", file=sys.stderr)
+        return 128 + int(signum)
 
 
 if __name__ == "__main__":

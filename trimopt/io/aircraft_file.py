@@ -248,7 +248,36 @@ def read_aircraft(table: dict, file: str | Path, propulsion: str | None = None) 
                         sections=sections, source=str(file), sources=dict(sources))
 
 
+# Physical sanity of the aerodynamic derivatives: (key, sign that is physical, refuse?)
+# A wrong sign of the lift slope, the pitch damping or CDmin is a typo or a sign-convention
+# error and no aircraft flies with it: refused. Static instability (Cma >= 0) and control
+# derivatives of unusual sign exist on real aircraft: warned, with the key named.
+_SIGNS = (
+    ("CLa", +1, True, "the lift slope must be positive"),
+    ("Cmq", -1, True, "pitch damping Cmq must be negative (nose-up rate gives nose-down moment)"),
+    ("Cma", -1, False, "Cma >= 0 means the aircraft is statically unstable"),
+    ("Cmde", -1, False, "Cmde > 0: trailing-edge-down elevator would pitch the nose up"),
+    ("CLde", +1, False, "CLde < 0: trailing-edge-down elevator would reduce lift"),
+    ("CLdf", +1, False, "CLdf < 0: trailing-edge-down flap would reduce lift"),
+)
+
+
+def _sanity(aero: dict, file) -> None:
+    import warnings
+
+    from trimopt.errors import ModelFileWarning
+
+    for key, sign, refuse, why in _SIGNS:
+        v = aero.get(key)
+        if v is None or v * sign > 0:
+            continue
+        if refuse:
+            raise ModelFileError(f"{file}: aero.{key} = {v:g}: {why}")
+        warnings.warn(f"{file}: aero.{key} = {v:g}: {why}", ModelFileWarning, stacklevel=3)
+
+
 def _cross_checks(s: dict, file) -> None:
+    _sanity(s["aero"], file)
     m = s["mass"]
     if not m["mass_empty"] < m["mass_gross"]:
         raise ModelFileError(f"{file}: mass.mass_empty = {m['mass_empty']} must be below "
