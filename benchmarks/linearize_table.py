@@ -53,7 +53,7 @@ def main(argv=None) -> int:
                        altitude=np.linspace(0.0, 3000.0, args.altitudes),
                        flap=np.radians(np.linspace(-10.0, 10.0, args.flaps)), mass=11.0)
     t_trim = time.perf_counter() - t0
-    ok = np.flatnonzero(table.ok)
+    ok = np.flatnonzero(table.converged)
     states = list(model.states)
 
     # -- trimopt: cold (fresh Function) then warm repeats, chunked and single-call --------
@@ -74,7 +74,7 @@ def main(argv=None) -> int:
     batch, t_cold, t_warm = timed(256)
     single, t_cold1, t_warm1 = timed(None)
     assert np.array_equal(np.isnan(batch.A), np.isnan(single.A))
-    ok_mask = table.ok
+    ok_mask = table.converged
     assert np.allclose(batch.A[ok_mask], single.A[ok_mask], rtol=1e-14, atol=0)
 
     # -- baseline: control.linearize on a NonlinearIOSystem of the same f ------------------

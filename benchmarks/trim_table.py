@@ -27,7 +27,7 @@ import aerosonde_numpy as ref  # noqa: E402
 
 from trimopt import load_model  # noqa: E402
 from trimopt.steady.tables import trim_table  # noqa: E402
-from trimopt.steady.trimming import TrimProblem  # noqa: E402
+from trimopt.steady.problem import TrimProblem  # noqa: E402
 
 
 def main() -> int:
@@ -82,7 +82,7 @@ def main() -> int:
         diffs.append(np.max(np.abs(ours - s.x) / np.maximum(1e-3, np.abs(s.x))))
     t_base_pt = statistics.median(base_times)
     t_tab_pt = t_tab / N
-    print(f"trim table: {N} points ({int(table.ok.sum())} trimmed, "
+    print(f"trim table: {N} points ({int(table.converged.sum())} trimmed, "
           f"{int((table.status == 'bound').sum())} outside a bound)")
     print(f"trimopt batch  : median {t_tab:.3f} s for the table = {t_tab_pt * 1e6:.1f} us/point"
           f" (repeats: {', '.join(f'{t:.3f}' for t in times)})")

@@ -11,7 +11,8 @@ from trimopt.physics.thin_airfoil import cruise_flap_law
 from trimopt.physics.longitudinal import longitudinal_model
 from trimopt.errors import InputError
 from trimopt.optimal.schedule import ScheduleNLP, flap_schedule, law_constants
-from trimopt.steady.trimming import TrimProblem, solve_newton_batch
+from trimopt.steady.newton import solve_newton_batch
+from trimopt.steady.problem import TrimProblem
 
 H, MASS = 200.0, 11.0  # the thesis condition (rho = 1.2017 kg/m^3), W = 107.9 N
 SPEEDS = np.arange(20.0, 41.0, 2.0)

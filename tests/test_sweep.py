@@ -31,19 +31,19 @@ def test_table_agrees_point_by_point_with_single_trims(aerosonde, table):
 
 
 def test_every_trimmed_point_has_residual_below_1e9_in_every_equation(aerosonde, table):
-    assert table.ok.sum() > 0.8 * table.n
+    assert table.converged.sum() > 0.8 * table.n
     # re-evaluate f at every trimmed point: each rate that must vanish, separately
-    for i in np.flatnonzero(table.ok):
+    for i in np.flatnonzero(table.converged):
         xdot = aerosonde.xdot(table.x[i], table.u[i], table.p[i])
         assert np.all(np.abs(xdot[:3]) < 1e-9)
         assert table.x[i, 2] == 0.0 and table.x[i, 3] == table.x[i, 1]  # q = 0, theta = alpha
 
 
 def test_infeasible_points_stay_marked_with_their_reason(table):
-    bad = ~table.ok
+    bad = ~table.converged
     assert bad.any()
     assert all("outside its bound" in r for r in table.reason[bad])
-    assert all(r == "" for r in table.reason[table.ok])
+    assert all(r == "" for r in table.reason[table.converged])
     # the slow, heavy, high corner needs more than the elevator can give
     i = np.flatnonzero((table.columns["speed"] == 16) & (table.columns["flap"] < 0))
     assert set(table.status[i]) == {"bound"}
@@ -73,21 +73,23 @@ def test_exports(table, tmp_path):
     assert len(csv) == table.n + 1
     doc = json.loads(table.to_json())
     assert doc["shape"] == list(table.shape) and len(doc["points"]) == table.n
+    assert doc["status"] != "converged" and doc["ok"] is False  # the table has bound points
+    assert not table.ok and table.message
     assert table.grid("alpha").shape == table.shape
 
 
 def test_pandas_and_xarray_when_installed(table):
     pd = pytest.importorskip("pandas")
-    df = table.to_pandas()
+    df = table.to_dataframe()
     assert isinstance(df, pd.DataFrame) and len(df) == table.n
     xr = pytest.importorskip("xarray")
     ds = table.to_xarray()
-    assert isinstance(ds, xr.Dataset) and ds["alpha"].shape == table.shape
+    assert isinstance(ds, xr.Dataset) and ds["alpha_rad"].shape == table.shape
 
 
 def test_engine_table_and_pullup_table(aerosonde_engine, aerosonde):
     t = trim_table(aerosonde_engine, speed=[22.0, 26.0, 30.0], altitude=[0.0, 600.0])
-    assert t.ok.all()
+    assert t.ok and t.converged.all()
     for i in range(t.n):
         r = trim(aerosonde_engine, t.columns["speed"][i], t.columns["altitude"][i])
         assert t.u[i, 2] == pytest.approx(r.inputs["throttle"], rel=1e-9)

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from trimopt import InputError, TrimError
-from trimopt.steady.trimming import TrimProblem, trim
+from trimopt.steady.problem import TrimProblem
+from trimopt.steady.trimming import trim
 
 DEG = math.pi / 180
 
@@ -157,7 +158,7 @@ def test_free_flap_minimum_drag_is_no_worse_than_a_dense_scan(adaptive):
 
 
 def test_newton_batch_matches_single_trims(aerosonde):
-    from trimopt.steady.trimming import solve_newton_batch
+    from trimopt.steady.newton import solve_newton_batch
 
     prob = TrimProblem(aerosonde)
     V = np.array([20.0, 30.0, 38.0])

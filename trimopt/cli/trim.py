@@ -4,22 +4,52 @@ from __future__ import annotations
 
 import math
 
-from trimopt.io.catalog import load_model
-from trimopt.errors import InputError
+import argparse
+
 from trimopt.cli.common import add_condition_options, dump_json
+from trimopt.errors import InputError
+from trimopt.io.catalog import load_model
+from trimopt.model import Model
+from trimopt.results import DEG_TO_RAD
 
-DEG = math.pi / 180
+__all__ = ["condition_from_args", "engine_equivalent", "register", "run"]
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``trim`` sub-command.
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        The sub-parsers of the ``trimopt`` parser.
+    """
     p = sub.add_parser("trim", help="trim one flight condition")
     add_condition_options(p)
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=run)
 
 
-def condition_from_args(args):
-    """``(model, kwargs for trimopt.steady.trimming.trim)`` from the shared condition options."""
+def condition_from_args(args: argparse.Namespace) -> tuple[Model, dict]:
+    """The model and the keyword arguments of ``trim`` from the shared condition options.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed options (``--model``, ``--speed``, ``--flap-deg``, ...).
+
+    Returns
+    -------
+    model : Model
+        The loaded model.
+    kwargs : dict
+        ``speed, altitude, gamma, load_factor, flap, mass`` (SI, rad) and ``objective``
+        when the flap is free.
+
+    Raises
+    ------
+    InputError
+        A speed or flap that is not a number.
+    """
     try:
         speed = float(args.speed)
     except ValueError:
@@ -29,24 +59,39 @@ def condition_from_args(args):
         flap = None
     else:
         try:
-            flap = float(args.flap_deg) * DEG
+            flap = float(args.flap_deg) * DEG_TO_RAD
         except ValueError:
             raise InputError(f"--flap-deg {args.flap_deg!r} must be a number or 'free'") \
                 from None
         if not math.isfinite(flap):
             raise InputError(f"--flap-deg {args.flap_deg!r} must be finite")
     lf = None if args.load_factor == 1.0 else args.load_factor
-    kw = dict(speed=speed, altitude=args.altitude, gamma=args.gamma_deg * DEG,
+    kw = dict(speed=speed, altitude=args.altitude, gamma=args.gamma_deg * DEG_TO_RAD,
               load_factor=lf, flap=flap, mass=args.mass)
     if flap is None:
         kw["objective"] = "drag"
     return model, kw
 
 
-def engine_equivalent(args, kw: dict) -> dict:
-    """With thrust as the input, the AeroSim engine's operating point that gives the same
-    thrust: the same condition trimmed with ``propulsion = "engine"`` (same equations, so
-    the same alpha and elevator). Empty when the model file has no engine data."""
+def engine_equivalent(args: argparse.Namespace, kw: dict) -> dict:
+    """With thrust as the input, the AeroSim engine's operating point giving that thrust.
+
+    The same condition trimmed with ``propulsion = "engine"`` (same equations, so the
+    same alpha and elevator).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed options (``--model``).
+    kw : dict
+        Keyword arguments of the thrust trim (:func:`condition_from_args`).
+
+    Returns
+    -------
+    dict
+        ``throttle``, ``engine_rpm``, ``engine_fuel_flow_kg_s`` and ``throttle_note``
+        (only the note and ``throttle = None`` when the model file has no engine data).
+    """
     from trimopt.io.catalog import load_model_data
     from trimopt.steady.trimming import trim
 
@@ -65,7 +110,19 @@ def engine_equivalent(args, kw: dict) -> dict:
             "throttle_note": note}
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
+    """Trim one condition and print it (text, or one JSON object with ``--json``).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed options.
+
+    Returns
+    -------
+    int
+        Exit status 0 (errors are raised as typed errors).
+    """
     from trimopt.steady.trimming import trim
 
     model, kw = condition_from_args(args)

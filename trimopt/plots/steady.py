@@ -39,7 +39,7 @@ def plot_trim_table(table, path, *, curves: str | None = None) -> Path:
     for j, val in enumerate(values):
         m = sel if val is None else sel & (cols[curves] == val)
         V = cols["speed"][m]
-        ok = table.ok[m]
+        ok = table.converged[m]
         label = None
         if curves:
             unit = table.units.get(curves, "")

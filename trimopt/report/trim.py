@@ -3,7 +3,6 @@ static-stability curves (thesis Fig. 3.1)."""
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import numpy as np
@@ -16,12 +15,12 @@ from trimopt.steady.tables import trim_table
 from trimopt.io.table_problem import read_table_problem
 from trimopt.steady.trimming import trim
 from trimopt.report import Section
+from trimopt.results import RAD_TO_DEG
 
-DEG = 180 / math.pi
+__all__ = ["section"]
 
 
-def section(outdir: Path) -> Section:
-    figs = []
+def _thesis_trim() -> list[str]:
     md = ["### The thesis trim (Vosburg 2004, App. B)", "",
           "30 m/s, ISA 200 m (rho = 1.2017 kg/m^3), 11 kg, zero flap, level flight.", "",
           "| model | propulsion | alpha [deg] | elevator [rad] | thrust [N] | throttle | "
@@ -31,11 +30,14 @@ def section(outdir: Path) -> Section:
         m = load_model(name, propulsion=prop)
         r = trim(m, 30.0, 200.0, mass=11.0)
         thr = f"{r.inputs['throttle']:.4f}" if "throttle" in r.inputs else "-"
-        md.append(f"| {name} | {prop} | {r.states['alpha'] * DEG:.4f} | "
+        md.append(f"| {name} | {prop} | {r.states['alpha'] * RAD_TO_DEG:.4f} | "
                   f"{r.inputs['elevator']:.5f} | {r.outputs['thrust']:.3f} | {thr} | "
                   f"{r.outputs['CL']:.4f} | {r.outputs['CD']:.5f} | {r.residual:.1e} |")
-    md += ["", "Thesis: alpha = 1.31 deg, elevator = 0.0404 rad.", ""]
-    md += ["### Trim tables", ""]
+    return md + ["", "Thesis: alpha = 1.31 deg, elevator = 0.0404 rad.", ""]
+
+
+def _tables(outdir: Path, figs: list) -> list[str]:
+    md = ["### Trim tables", ""]
     for prob_name in ("aerosonde_table", "aerosonde_adaptive_table"):
         prob = read_table_problem(prob_name)
         model = load_model(prob.model, propulsion=prob.propulsion)
@@ -43,12 +45,16 @@ def section(outdir: Path) -> Section:
         fig = plot_trim_table(table, outdir / "figures" / f"{prob.name}.png")
         figs.append(str(fig))
         write_atomic(outdir / f"{prob.name}.csv", table.to_csv())
-        md += [f"**{prob.description}** ({table.n} points: {int(table.ok.sum())} trimmed, "
+        md += [f"**{prob.description}** ({table.n} points: {int(table.converged.sum())} trimmed, "
                f"{int((table.status == 'bound').sum())} outside a bound, "
                f"largest residual of a trimmed point "
-               f"{np.max(table.residual[table.ok]):.1e}); data `{prob.name}.csv`.", "",
+               f"{np.max(table.residual[table.converged]):.1e}); data `{prob.name}.csv`.", "",
                f"![{prob.name}](figures/{fig.name})", ""]
-    md += ["### Static stability (thesis Fig. 3.1)", "",
+    return md
+
+
+def _static(outdir: Path, figs: list) -> list[str]:
+    md = ["### Static stability (thesis Fig. 3.1)", "",
            "Cm about the CG against alpha at the elevator and thrust of the 30 m/s trim, "
            "q = 0, alpha_dot = 0.", ""]
     for name in ("aerosonde", "aerosonde-adaptive"):
@@ -59,9 +65,27 @@ def section(outdir: Path) -> Section:
         fig = plot_static_stability(st, outdir / "figures" / f"static_stability_{name}.png")
         figs.append(str(fig))
         for i, fl in enumerate(st.flaps):
-            md.append(f"| {name} | {fl * DEG:g} | {st.alpha_trim[i] * DEG:.3f} | "
+            md.append(f"| {name} | {fl * RAD_TO_DEG:g} | {st.alpha_trim[i] * RAD_TO_DEG:.3f} | "
                       f"{st.Cm_alpha[i]:.3f} | {st.static_margin[i]:.3f} |")
         md.append("")
         md.append(f"![static stability {name}](figures/{fig.name})")
         md.append("")
+    return md
+
+
+def section(outdir: Path) -> Section:
+    """The trim section of the demo report: the thesis trim, two trim tables, Fig. 3.1.
+
+    Parameters
+    ----------
+    outdir : Path
+        Report folder; figures go to ``outdir/figures``, table data to ``outdir``.
+
+    Returns
+    -------
+    Section
+        Markdown and the figure paths.
+    """
+    figs: list[str] = []
+    md = _thesis_trim() + _tables(outdir, figs) + _static(outdir, figs)
     return Section("Trim and static stability", "\n".join(md), figs)

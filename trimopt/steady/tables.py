@@ -1,48 +1,51 @@
 """Trim tables: trims over N-dimensional grids, solved in batches.
 
-A table is one :class:`~trimopt.steady.trimming.TrimProblem` evaluated over every grid point at once:
-each Newton iteration is a single mapped CasADi call over all points, so the per-point
-cost is that of the compiled arithmetic, not of Python. Points that do not converge from
-the lift-balance start are retried from their converged grid neighbours (warm start), as
-often as that makes progress. Infeasible points stay in the table, marked with the
-reason (the bound or equation that stops them).
+A table is one :class:`~trimopt.steady.problem.TrimProblem` evaluated over every grid
+point at once: each Newton iteration is a single mapped CasADi call over all points, so
+the per-point cost is that of the compiled arithmetic, not of Python. Points that do not
+converge from the lift-balance start are retried from their converged grid neighbours
+(warm start), as often as that makes progress. Infeasible points stay in the table,
+marked with the reason (the bound or equation that stops them), judged by the same
+status logic as a single trim (:func:`trimopt.steady.evidence.trim_status`).
 """
 
 from __future__ import annotations
 
-import csv
-import io
-import json
-import math
 from dataclasses import dataclass, field
 from functools import lru_cache
 from itertools import product
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from trimopt.errors import InputError
 from trimopt.model import Model
-from trimopt.steady.trimming import (DEG, TrimProblem, _nan_hint, _validate_conditions, bound_message,
-                   outside_bounds, solve_newton_batch)
+from trimopt.results import TabularResult, unit_keys
+from trimopt.steady.evidence import trim_status
+from trimopt.steady.newton import solve_newton_batch
+from trimopt.steady.problem import TrimProblem, validate_conditions
 
-__all__ = ["TrimTable", "trim_table", "AXES"]
+__all__ = ["AXES", "TrimTable", "trim_table"]
 
 AXES = ("speed", "altitude", "gamma", "flap", "mass")
+"""The grid axes of a trim table, in grid (C) order."""
 _AXIS_UNITS = {"speed": "m/s", "altitude": "m", "gamma": "rad", "flap": "rad", "mass": "kg"}
 
 
 @dataclass
-class TrimTable:
+class TrimTable(TabularResult):
     """A grid of trim points, flattened in C order over ``shape``.
 
     Attributes
     ----------
     model : str
+        Model name.
     axes : dict
         ``name -> 1-D array`` of every axis that varies (SI, rad), in grid order.
     fixed : dict
         Conditions held constant over the table.
     shape : tuple of int
+        Grid shape (one entry per varying axis).
     states, inputs, params, outputs : tuple of str
         Names of the columns of ``x``, ``u``, ``p``, ``y``.
     x, u, p, y : ndarray (N, n)
@@ -52,11 +55,14 @@ class TrimTable:
     residual : ndarray (N,)
         Largest trim-equation residual, re-evaluated from ``f``.
     iterations : ndarray (N,)
-    status : ndarray (N,) of str
-        ``"converged"``, ``"bound"`` or ``"not converged"``.
+        Newton iterations of each point.
     reason : ndarray (N,) of str
         Why a point is not a valid trim ('' where it is).
+    status : ndarray (N,) of str
+        ``"converged"``, ``"bound"`` or ``"not converged"`` per point; ``.ok`` is True
+        when every point converged, :attr:`converged` is the per-point mask.
     units : dict
+        Unit of every column (SI, rad).
     """
 
     model: str
@@ -74,17 +80,29 @@ class TrimTable:
     conditions: dict
     residual: np.ndarray
     iterations: np.ndarray
-    status: np.ndarray
     reason: np.ndarray
+    status: np.ndarray = None  # type: ignore[assignment]  # always given
     units: dict = field(default_factory=dict)
 
     @property
     def n(self) -> int:
+        """Number of points."""
         return int(np.prod(self.shape))
 
     @property
-    def ok(self) -> np.ndarray:
-        return self.status == "converged"
+    def converged(self) -> np.ndarray:
+        """Per-point mask: ``status == "converged"``."""
+        return np.asarray(self.status) == "converged"
+
+    @property
+    def message(self) -> str:  # type: ignore[override]
+        """How many points trimmed, lie outside a bound, did not converge."""
+        st = np.asarray(self.status)
+        if self.converged.all():
+            return ""
+        return (f"{int(self.converged.sum())} of {self.n} points trimmed, "
+                f"{int((st == 'bound').sum())} outside a bound, "
+                f"{int((st == 'not converged').sum())} not converged")
 
     @property
     def columns(self) -> dict[str, np.ndarray]:
@@ -96,75 +114,59 @@ class TrimTable:
                 cols.setdefault(n, arr[:, j])
         return cols
 
+    def _unit(self, name: str) -> str:
+        return self.units.get(name, _AXIS_UNITS.get(name, "-"))
+
     def grid(self, name: str) -> np.ndarray:
-        """A column reshaped to the grid ``shape``."""
+        """A column reshaped to the grid ``shape``.
+
+        Parameters
+        ----------
+        name : str
+            Column name without unit (``"alpha"``, ``"CL"``), SI and rad.
+
+        Returns
+        -------
+        ndarray
+            The column with shape :attr:`shape`.
+        """
         return self.columns[name].reshape(self.shape)
 
-    def records(self) -> list[dict]:
-        """One dict per point with units in the key names (degrees for angles)."""
-        cols = self.columns
-        keys = []
-        for name, arr in cols.items():
-            unit = self.units.get(name, _AXIS_UNITS.get(name, "-"))
-            keys.append((name, unit, arr))
-        out = []
-        for i in range(self.n):
-            rec = {}
-            for name, unit, arr in keys:
-                v = float(arr[i])
-                if unit == "rad":
-                    rec[f"{name}_deg"] = v * DEG
-                elif unit in ("-", ""):
-                    rec[name] = v
-                else:
-                    rec[f"{name}_{unit.replace('/', '_').replace('^', '')}"] = v
-            rec.update(residual=float(self.residual[i]), iterations=int(self.iterations[i]),
-                       status=str(self.status[i]), reason=str(self.reason[i]))
-            out.append(rec)
+    def table_columns(self) -> dict[str, np.ndarray]:
+        """Every column with its unit in the key (angles as ``_rad`` and ``_deg``).
+
+        Returns
+        -------
+        dict
+            Conditions, states, inputs, parameters, outputs, then ``residual``,
+            ``iterations``, ``status`` and ``reason``, each an (N,) array.
+        """
+        out: dict[str, np.ndarray] = {}
+        for name, arr in self.columns.items():
+            out.update(unit_keys(name, np.asarray(arr, float), self._unit(name)))
+        out.update(residual=np.asarray(self.residual, float),
+                   iterations=np.asarray(self.iterations, int),
+                   status=np.asarray(self.status, str), reason=np.asarray(self.reason, str))
         return out
 
-    def to_csv(self) -> str:
-        """CSV text, one row per point; non-converged points keep their values and reason."""
-        recs = self.records()
-        buf = io.StringIO()
-        w = csv.DictWriter(buf, fieldnames=list(recs[0]))
-        w.writeheader()
-        for r in recs:
-            w.writerow({k: (f"{v:.12g}" if isinstance(v, float) else v) for k, v in r.items()})
-        return buf.getvalue()
+    def grid_axes(self) -> dict[str, np.ndarray] | None:
+        """The varying axes keyed as their columns (``speed_m_s``, ``flap_rad``, ...).
 
-    def to_json(self) -> str:
-        """JSON text: axes, fixed conditions and the per-point records (no NaN)."""
-        def clean(v):
-            return v if not (isinstance(v, float) and not math.isfinite(v)) else None
+        Returns
+        -------
+        dict
+            ``column key -> 1-D coordinate array`` in grid order (SI, rad).
+        """
+        return {next(iter(unit_keys(k, 0.0, _AXIS_UNITS[k]))): np.asarray(v, float)
+                for k, v in self.axes.items()}
 
-        recs = [{k: clean(v) for k, v in r.items()} for r in self.records()]
-        doc = {"model": self.model, "shape": list(self.shape),
-               "axes": {k: np.asarray(v).tolist() for k, v in self.axes.items()},
-               "fixed": self.fixed, "points": recs,
-               "summary": {"points": self.n, "converged": int(self.ok.sum())}}
-        return json.dumps(doc, indent=1, allow_nan=False)
-
-    def to_pandas(self):
-        """A ``pandas.DataFrame`` of :meth:`records` (needs pandas)."""
-        try:
-            import pandas as pd
-        except ImportError:  # pragma: no cover - optional
-            raise InputError("to_pandas needs pandas: pip install 'trimopt[tables]'") from None
-        return pd.DataFrame(self.records())
-
-    def to_xarray(self):
-        """An ``xarray.Dataset`` on the grid axes (needs xarray)."""
-        try:
-            import xarray as xr
-        except ImportError:  # pragma: no cover - optional
-            raise InputError("to_xarray needs xarray: pip install 'trimopt[tables]'") from None
-        dims = list(self.axes)
-        data = {n: (dims, np.asarray(a, float).reshape(self.shape))
-                for n, a in self.columns.items() if n not in self.axes}
-        data["status"] = (dims, self.status.reshape(self.shape))
-        data["residual"] = (dims, self.residual.reshape(self.shape))
-        return xr.Dataset(data, coords={k: np.asarray(v) for k, v in self.axes.items()})
+    def _payload(self) -> dict:
+        fixed = {}
+        for k, v in self.fixed.items():
+            fixed.update(unit_keys(k, v, _AXIS_UNITS.get(k, "-")))
+        return {"model": self.model, "shape": list(self.shape), "axes": self.grid_axes(),
+                "fixed": fixed, "points": self.records(),
+                "summary": {"points": self.n, "converged": int(self.converged.sum())}}
 
 
 def _as_axis(name, value):
@@ -176,7 +178,8 @@ def _as_axis(name, value):
     return arr
 
 
-def trim_table(model: Model, *, speed, altitude=0.0, gamma=0.0, flap=0.0, mass=None,
+def trim_table(model: Model, *, speed: ArrayLike, altitude: ArrayLike = 0.0,
+               gamma: ArrayLike = 0.0, flap: ArrayLike = 0.0, mass: ArrayLike | None = None,
                load_factor: float | None = None, tol: float = 1e-10, max_iter: int = 30,
                parallel: int = 1) -> TrimTable:
     """Trim every point of the grid ``speed x altitude x gamma x flap x mass``.
@@ -199,28 +202,19 @@ def trim_table(model: Model, *, speed, altitude=0.0, gamma=0.0, flap=0.0, mass=N
     Returns
     -------
     TrimTable
+        Every point with its status and reason (``.converged`` per point, ``.ok`` for
+        all).
 
     Examples
     --------
     >>> from trimopt import load_model
     >>> t = trim_table(load_model("aerosonde"), speed=[20, 30], altitude=[0, 1000])
-    >>> t.shape, bool(t.ok.all())
-    ((2, 2), True)
+    >>> t.shape, t.ok, int(t.converged.sum())
+    ((2, 2), True, 4)
     """
     mass = model.nominal["mass"] if mass is None else mass
     given = {"speed": speed, "altitude": altitude, "gamma": gamma, "flap": flap, "mass": mass}
-    arrays = {k: _as_axis(k, v) for k, v in given.items()}
-    axes = {k: v for k, v in arrays.items() if np.ndim(given[k]) > 0}
-    fixed = {k: float(v[0]) for k, v in arrays.items() if k not in axes}
-    for V in arrays["speed"]:
-        _validate_conditions(model, V, 0.0, 0.0, load_factor, float(arrays["mass"][0]))
-    for h in arrays["altitude"]:
-        _validate_conditions(model, 1.0, h, 0.0, load_factor, float(arrays["mass"][0]))
-    for gm in arrays["gamma"]:
-        _validate_conditions(model, 1.0, 0.0, gm, load_factor, float(arrays["mass"][0]))
-    for m in arrays["mass"]:
-        _validate_conditions(model, 1.0, 0.0, 0.0, load_factor, m)
-    shape = tuple(len(arrays[k]) for k in AXES if k in axes)
+    arrays, axes, fixed, shape = _grid(model, given, load_factor)
     mesh = np.array(list(product(*[arrays[k] for k in AXES])), float)  # C order over AXES
     cols = {k: mesh[:, i] for i, k in enumerate(AXES)}
     N = mesh.shape[0]
@@ -228,39 +222,73 @@ def trim_table(model: Model, *, speed, altitude=0.0, gamma=0.0, flap=0.0, mass=N
     n = 1.0 if load_factor is None else float(load_factor)
     c = problem.conditions(cols["altitude"], cols["gamma"], np.full(N, n), cols["mass"],
                            {"V": cols["speed"], "flap": cols["flap"]})
-    z0 = problem.guess(c)
-    ev = _evaluate(problem, z0, c, parallel)
+    ev = _evaluate(problem, problem.guess(c), c, parallel)
     conv = ev["norms"][-1] < tol
     iters = np.argmax(ev["norms"] < tol, axis=0)
     iters[~conv] = problem_iterations(ev) + 1
     if not conv.all():
-        # first more Newton iterations from where the fused pass stopped, then warm starts
-        # from converged neighbours for what is left
-        z = ev["z"].copy()
-        it2 = iters.copy()
-        rest = np.flatnonzero(~conv)
-        zr, Fr, itr = solve_newton_batch(problem, c[:, rest], z[:, rest], tol=tol,
-                                         max_iter=max_iter)
-        okr = np.all(np.abs(Fr) < tol, axis=0)
-        z[:, rest[okr]] = zr[:, okr]
-        it2[rest[okr]] += itr[okr]
-        conv2 = conv.copy()
-        conv2[rest[okr]] = True
-        z, conv2, it2 = _warm_start_from_neighbours(problem, c, z, conv2, it2, shape, tol,
-                                                    max_iter)
-        redo = np.flatnonzero(conv2 & ~conv)
-        if redo.size:
-            sub = _evaluate(problem, z[:, redo], c[:, redo], parallel)
-            for k in ev:
-                ev[k][..., redo] = sub[k]
-            iters[redo] = it2[redo]
+        _retry_failed(problem, ev, c, conv, iters, shape, tol, max_iter, parallel)
     return _assemble_table(model, problem, ev, c, iters, axes, fixed, shape, cols, n, tol)
+
+
+def _grid(model: Model, given: dict, load_factor: float | None):
+    """Axes (given as arrays), fixed conditions (given as numbers) and the grid shape,
+    every value checked against the model's range."""
+    arrays = {k: _as_axis(k, v) for k, v in given.items()}
+    axes = {k: v for k, v in arrays.items() if np.ndim(given[k]) > 0}
+    fixed = {k: float(v[0]) for k, v in arrays.items() if k not in axes}
+    m0 = float(arrays["mass"][0])
+    for V in arrays["speed"]:
+        validate_conditions(model, V, 0.0, 0.0, load_factor, m0)
+    for h in arrays["altitude"]:
+        validate_conditions(model, 1.0, h, 0.0, load_factor, m0)
+    for gm in arrays["gamma"]:
+        validate_conditions(model, 1.0, 0.0, gm, load_factor, m0)
+    for m in arrays["mass"]:
+        validate_conditions(model, 1.0, 0.0, 0.0, load_factor, m)
+    shape = tuple(len(arrays[k]) for k in AXES if k in axes)
+    return arrays, axes, fixed, shape
+
+
+def _retry_failed(problem, ev, c, conv, iters, shape, tol, max_iter, parallel) -> None:
+    """More Newton iterations from where the fused pass stopped, then warm starts from
+    converged neighbours; points that converge are re-evaluated into ``ev`` in place."""
+    z = ev["z"].copy()
+    it2 = iters.copy()
+    rest = np.flatnonzero(~conv)
+    zr, Fr, itr = solve_newton_batch(problem, c[:, rest], z[:, rest], tol=tol,
+                                     max_iter=max_iter)
+    okr = np.all(np.abs(Fr) < tol, axis=0)
+    z[:, rest[okr]] = zr[:, okr]
+    it2[rest[okr]] += itr[okr]
+    conv2 = conv.copy()
+    conv2[rest[okr]] = True
+    z, conv2, it2 = _warm_start_from_neighbours(problem, c, z, conv2, it2, shape, tol,
+                                                max_iter)
+    redo = np.flatnonzero(conv2 & ~conv)
+    if redo.size:
+        sub = _evaluate(problem, z[:, redo], c[:, redo], parallel)
+        for k in ev:
+            ev[k][..., redo] = sub[k]
+        iters[redo] = it2[redo]
 
 
 _NEWTON_STEPS = 4  # from the lift-balance start the residual is ~1e-16 after 4 (measured)
 
 
-def problem_iterations(ev) -> int:
+def problem_iterations(ev: dict) -> int:
+    """Newton steps of the fused pass (``norms`` has one row more).
+
+    Parameters
+    ----------
+    ev : dict
+        What :func:`_evaluate` returns.
+
+    Returns
+    -------
+    int
+        Number of unrolled Newton steps.
+    """
     return ev["norms"].shape[0] - 1
 
 
@@ -352,25 +380,11 @@ def _assemble_table(model, problem, ev, c, iters, axes, fixed, shape, cols, n, t
         residual = np.maximum(np.max(np.abs(F), axis=0),
                               np.max(np.abs(xdot[:, rate_idx]), axis=1))
     residual[~np.isfinite(residual)] = np.inf
-    status = np.full(N, "converged", dtype=object)
-    reason = np.full(N, "", dtype=object)
-    bad = residual > tol
-    for i in np.flatnonzero(bad):
-        Fi = np.where(np.isfinite(F[:, i]), F[:, i], np.inf)
-        k = int(np.argmax(np.abs(Fi)))
-        status[i] = "not converged"
-        reason[i] = (f"Newton did not converge (from the lift-balance start and from "
-                     f"converged neighbours): residual of {problem.equations[k]} is "
-                     f"{F[k, i]:.3g}{_nan_hint(problem, F[:, i])}")
     values = {n_: x[:, j] for j, n_ in enumerate(model.states)}
     values.update({n_: u[:, j] for j, n_ in enumerate(model.inputs)})
     values["mass"] = cols["mass"]
-    for name, mask in outside_bounds(model, values).items():
-        lo, hi = model.bounds[name]
-        for i in np.flatnonzero(mask & ~bad):
-            msg = bound_message(name, values[name][i], lo, hi, model.units.get(name, "-"))
-            status[i] = "bound"
-            reason[i] = msg if not reason[i] else reason[i] + "; " + msg
+    status, reason = trim_status(problem, residual, F, values, tol, context=(
+        " (from the lift-balance start and from converged neighbours)"))
     conditions = {"speed": cols["speed"], "altitude": cols["altitude"], "gamma": cols["gamma"],
                   "flap": cols["flap"], "mass": cols["mass"], "load_factor": np.full(N, n)}
     units = dict(model.units)
@@ -378,5 +392,5 @@ def _assemble_table(model, problem, ev, c, iters, axes, fixed, shape, cols, n, t
     return TrimTable(model=model.name, axes=axes, fixed=fixed, shape=shape,
                      states=model.states, inputs=model.inputs, params=model.params,
                      outputs=model.outputs, x=x, u=u, p=p, y=y, conditions=conditions,
-                     residual=residual, iterations=np.asarray(iters), status=status.astype(str),
-                     reason=reason.astype(str), units=units)
+                     residual=residual, iterations=np.asarray(iters), status=status,
+                     reason=reason, units=units)

@@ -1,0 +1,174 @@
+"""The evidence of a trimmed point and the one status logic that judges it.
+
+A trim answer is valid when the trim equations, re-evaluated at it, are below the
+tolerance (and finite) and every state and input lies within the model's bounds. That
+decision is made here once, for one point (:func:`check_point`, used by ``trim``) and
+for many (:func:`trim_status`, used by ``trim_table``): ``"converged"``, ``"not
+converged"`` (the residual, naming the worst equation) or ``"bound"`` (naming each bound).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+from trimopt.model import Model
+from trimopt.results import RAD_TO_DEG
+
+__all__ = ["bound_message", "check_point", "nan_hint", "outside_bounds", "trim_status"]
+
+
+def bound_message(name: str, value: float, lo: float, hi: float, unit: str) -> str:
+    """The sentence for a value outside its bound (angles in degrees).
+
+    Parameters
+    ----------
+    name : str
+        Variable name.
+    value : float
+        Its value (SI, rad).
+    lo, hi : float
+        The bound (SI, rad).
+    unit : str
+        Unit of the variable; ``"rad"`` is shown in degrees.
+
+    Returns
+    -------
+    str
+        For example ``"elevator = -31.200 deg is outside its bound [-25, 25] deg"``.
+    """
+    if unit == "rad":
+        return (f"{name} = {value * RAD_TO_DEG:.3f} deg is outside its bound "
+                f"[{lo * RAD_TO_DEG:g}, {hi * RAD_TO_DEG:g}] deg")
+    u_ = "" if unit in ("-", "") else f" {unit}"
+    return f"{name} = {value:.4g}{u_} is outside its bound [{lo:g}, {hi:g}]{u_}"
+
+
+def outside_bounds(model: Model, values: Mapping[str, Any]) -> dict[str, np.ndarray]:
+    """Which values lie outside the model's bounds (relative slack 1e-9).
+
+    Parameters
+    ----------
+    model : Model
+        The model whose ``bounds`` apply.
+    values : dict
+        ``name -> value or (N,) array``; names without a bound are ignored.
+
+    Returns
+    -------
+    dict
+        ``name -> boolean mask`` (True outside the bound) for every bounded name given.
+    """
+    out = {}
+    for name, (lo, hi) in model.bounds.items():
+        if name in values:
+            v = np.asarray(values[name], float)
+            t = 1e-9 * max(1.0, abs(lo), abs(hi))
+            out[name] = (v < lo - t) | (v > hi + t)
+    return out
+
+
+def nan_hint(problem: Any, F: Any) -> str:
+    """Why a residual is not finite, when the reason is known ('' otherwise).
+
+    Parameters
+    ----------
+    problem : TrimProblem
+        The trim problem (its unknowns).
+    F : array_like
+        Residuals of one point.
+
+    Returns
+    -------
+    str
+        A parenthesised hint (the iteration left the engine tables) or ``""``.
+    """
+    if np.all(np.isfinite(F)) or "omega" not in problem.unknowns:
+        return ""
+    return (" (the iteration left the propeller/engine tables: the condition probably "
+            "needs more power than the engine gives)")
+
+
+def trim_status(problem: Any, residual: Any, F: Any, values: Mapping[str, Any], tol: float,
+                context: str = "", solver: str = "Newton") -> tuple[np.ndarray, np.ndarray]:
+    """The status and reason of every trimmed point: THE status logic of trim and tables.
+
+    A point is ``"not converged"`` when its residual is not finite or above ``tol``
+    (the reason names the equation with the largest residual), else ``"bound"`` when a
+    state, input or the mass is outside the model's bounds (the reason names each),
+    else ``"converged"`` (reason ``""``).
+
+    Parameters
+    ----------
+    problem : TrimProblem
+        The trim problem (its model and equation names).
+    residual : array_like (N,)
+        Largest residual of each point (the trim equations and the re-check from ``f``).
+    F : array_like (n_eq, N)
+        Residual of each trim equation.
+    values : dict
+        ``name -> (N,)`` values of the states, inputs and ``mass`` (SI, rad).
+    tol : float
+        Largest accepted residual.
+    context : str
+        Inserted after "... did not converge" (for example ``" in 30 iterations"``).
+    solver : str
+        The solver named in the reason (``"Newton"``, ``"Ipopt"``).
+
+    Returns
+    -------
+    status : ndarray (N,) of str
+        ``"converged"``, ``"not converged"`` or ``"bound"``.
+    reason : ndarray (N,) of str
+        Why a point is not a valid trim ('' where it is).
+    """
+    residual = np.atleast_1d(np.asarray(residual, float))
+    F = np.asarray(F, float).reshape(len(problem.equations), -1)
+    N = residual.size
+    status = np.full(N, "converged", dtype=object)
+    reason = np.full(N, "", dtype=object)
+    bad = ~np.isfinite(residual) | (residual > tol)
+    for i in np.flatnonzero(bad):
+        Fi = np.where(np.isfinite(F[:, i]), F[:, i], np.inf)
+        k = int(np.argmax(np.abs(Fi)))
+        status[i] = "not converged"
+        reason[i] = (f"{solver} did not converge{context}: residual of equation "
+                     f"{problem.equations[k]} is {F[k, i]:.3g}{nan_hint(problem, F[:, i])}")
+    model = problem.model
+    for name, mask in outside_bounds(model, values).items():
+        lo, hi = model.bounds[name]
+        vals = np.broadcast_to(np.asarray(values[name], float), (N,))
+        for i in np.flatnonzero(np.broadcast_to(mask, (N,)) & ~bad):
+            msg = bound_message(name, vals[i], lo, hi, model.units.get(name, "-"))
+            status[i] = "bound"
+            reason[i] = msg if not reason[i] else reason[i] + "; " + msg
+    return status.astype(str), reason.astype(str)
+
+
+def check_point(problem: Any, res: Any, tol: float) -> Any:
+    """Mark one trim result with the first reason it is not a valid trim.
+
+    Parameters
+    ----------
+    problem : TrimProblem
+        The trim problem it solves.
+    res : TrimResult
+        The result; its ``status`` and ``message`` are set by :func:`trim_status`.
+    tol : float
+        Largest accepted residual.
+
+    Returns
+    -------
+    TrimResult
+        ``res`` itself.
+    """
+    F = np.array([res.residuals[e] for e in problem.equations], float)
+    values = {**res.states, **res.inputs, "mass": res.conditions["mass"]}
+    status, reason = trim_status(problem, res.residual, F, values, tol,
+                                 context=f" in {res.iterations} iterations",
+                                 solver="Ipopt" if res.solver == "ipopt" else "Newton")
+    if status[0] != "converged":
+        res.status, res.message = str(status[0]), str(reason[0])
+    return res

@@ -1,0 +1,136 @@
+"""The result of one trim: :class:`TrimResult`, built from a solution by :func:`trim_point`.
+
+Every answer carries its own evidence: the residual of each trim equation and an
+independent re-check of the rates that must vanish, evaluated from ``f`` itself.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from trimopt.results import Result, unit_keys
+
+__all__ = ["TrimResult", "trim_point"]
+
+_COND_UNITS = {"speed": "m/s", "altitude": "m", "gamma": "rad", "load_factor": "-",
+               "mass": "kg"}
+
+
+@dataclass
+class TrimResult(Result):
+    """A trimmed flight condition and its evidence.
+
+    Attributes
+    ----------
+    model : str
+        Model name.
+    conditions : dict
+        ``speed``, ``altitude``, ``gamma``, ``load_factor``, ``mass`` (SI, rad).
+    states, inputs, params, outputs : dict
+        Name -> value at the trim point (SI, rad).
+    x, u, p : numpy.ndarray
+        The same as vectors in model order (ready for ``linearize``).
+    residual : float
+        Largest absolute residual of the trim equations, re-evaluated from ``f``.
+    residuals : dict
+        Residual of each equation.
+    status : str
+        A word of :data:`trimopt.results.STATUSES`: ``"converged"``, ``"bound"``,
+        ``"not converged"``, ``"acceptable"`` (Ipopt's Solved_To_Acceptable_Level), ...
+    iterations : int
+        Newton (or Ipopt) iterations.
+    solver : str
+        ``"newton"`` or ``"ipopt"``.
+    free : tuple of str
+        The unknowns that were solved for.
+    message : str
+        Human-readable summary (the reason when not converged).
+    units : dict
+        Unit of every model variable.
+    """
+
+    model: str
+    conditions: dict
+    states: dict
+    inputs: dict
+    params: dict
+    outputs: dict
+    x: np.ndarray
+    u: np.ndarray
+    p: np.ndarray
+    residual: float
+    residuals: dict
+    iterations: int
+    solver: str
+    free: tuple
+    status: str = "converged"
+    message: str = ""
+    units: dict = field(default_factory=dict)
+
+    def _payload(self) -> dict:
+        d: dict = {"model": self.model}
+        for k, v in self.conditions.items():
+            d.update(unit_keys(k, float(v), _COND_UNITS[k]))
+        for k, v in {**self.states, **self.inputs, **self.params, **self.outputs}.items():
+            if k == "mass":
+                continue
+            unit = self.units.get(k, "-")
+            if k == "omega":  # a shaft speed: rad/s only, not an angular rate in deg/s
+                d[f"{k}_rad_s"] = float(v)
+            else:
+                d.update(unit_keys(k, float(v), unit))
+        d.update({"residual": self.residual, "status": self.status,
+                  "iterations": self.iterations, "solver": self.solver,
+                  "free": list(self.free), "message": self.message})
+        return d
+
+
+def trim_point(problem: Any, z: np.ndarray, c: np.ndarray, iterations: int,
+               solver: str = "newton") -> TrimResult:
+    """The :class:`TrimResult` of unknowns ``z`` at conditions ``c``, with its evidence.
+
+    The residual is the larger of the trim equations at ``z`` and the rates that must
+    vanish (``V, alpha, q``, and ``omega`` with the engine) evaluated from ``f``.
+    The status is ``"converged"``; judge it with
+    :func:`trimopt.steady.evidence.check_point`.
+
+    Parameters
+    ----------
+    problem : TrimProblem
+        The trim problem solved.
+    z : ndarray (n_unknowns,)
+        The solution.
+    c : ndarray (n_c,)
+        The condition vector.
+    iterations : int
+        Iterations the solver needed.
+    solver : str
+        ``"newton"`` or ``"ipopt"``.
+
+    Returns
+    -------
+    TrimResult
+        The point with its states, inputs, outputs and residuals.
+    """
+    m = problem.model
+    x, u, p = (np.array(v).ravel() for v in problem.xup_fn(z, c))
+    xdot = m.xdot(x, u, p)
+    y = m.y(x, u, p)
+    F = np.array(problem.residual_fn(z, c)).ravel()
+    residuals = dict(zip(problem.equations, F.tolist()))
+    residual = float(np.max(np.abs(F))) if np.all(np.isfinite(F)) else float("inf")
+    # Independent re-check from f itself: the rates that must vanish.
+    si = {n: i for i, n in enumerate(m.states)}
+    recheck = [xdot[si[s]] for s in ("V", "alpha", "q", "omega") if s in si]
+    residual = max(residual, float(np.max(np.abs(recheck))))
+    gamma = float(x[si["theta"]] - x[si["alpha"]])
+    cond = {"speed": float(x[si["V"]]), "altitude": float(c[0]), "gamma": gamma,
+            "load_factor": float(c[2]), "mass": float(c[3])}
+    return TrimResult(model=m.name, conditions=cond, states=m.as_dict("states", x),
+                      inputs=m.as_dict("inputs", u), params=m.as_dict("params", p),
+                      outputs=m.as_dict("outputs", y), x=x, u=u, p=p, residual=residual,
+                      residuals=residuals, status="converged", iterations=int(iterations),
+                      solver=solver, free=tuple(problem.unknowns), units=dict(m.units))

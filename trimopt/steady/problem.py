@@ -1,0 +1,389 @@
+"""The trim problem: a model's trim equations for one choice of fixed and free variables.
+
+The trim equations are the model's own dynamics ``f(x, u, p)`` with the rates that must
+vanish set to zero, plus the kinematic conditions of the manoeuvre::
+
+    dV/dt = 0,  dalpha/dt = 0,  dq/dt = 0,  (domega/dt = 0 with the engine)
+    theta - alpha - gamma = 0
+    q - q_c = 0,   q_c = 0 (straight flight) or g (n - cos(gamma))/V (pull-up at load factor n)
+
+:class:`TrimProblem` builds them once as CasADi Functions of the unknowns ``z`` and the
+conditions ``c`` (one column per point), with the Newton step on their exact Jacobian
+(:mod:`trimopt.steady.newton`) and a starting guess from a steady lift balance.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+
+import casadi as ca
+import numpy as np
+from numpy.typing import ArrayLike
+
+from trimopt.errors import InputError
+from trimopt.model import Model
+from trimopt.results import RAD_TO_DEG
+from trimopt.steady.newton import newton_functions
+
+__all__ = ["CONDITIONS", "TrimProblem", "jit_options", "validate_conditions"]
+
+CONDITIONS = ("altitude", "gamma", "load_factor", "mass")
+"""Per-point conditions of every trim problem, in the order of the condition vector."""
+
+
+class TrimProblem:
+    """The trim equations of a model for one choice of fixed and free variables.
+
+    Parameters
+    ----------
+    model : Model
+        A longitudinal aircraft model (states ``V, alpha, q, theta, h, x`` ...).
+    fixed : sequence of str
+        Trim variables held at given values (default ``("V", "flap")``).
+    pullup : bool
+        Steady symmetric pull-up (``q = g (n - cos gamma)/V``) instead of straight flight.
+    free_gamma : bool
+        Solve for the flight-path angle (for example a glide with the thrust fixed at 0);
+        the condition ``gamma`` is then ignored.
+
+    Notes
+    -----
+    Trim variables are the states ``V, alpha, q, theta`` (``omega`` with the engine) and
+    every input. Conditions per point are ``altitude, gamma, load_factor, mass`` and the
+    values of the fixed variables, in that order (:attr:`cond_names`).
+    """
+
+    def __init__(self, model: Model, fixed: Sequence[str] = ("V", "flap"),
+                 pullup: bool = False, free_gamma: bool = False) -> None:
+        self.model = model
+        self.pullup = bool(pullup)
+        self.free_gamma = bool(free_gamma)
+        engine = "omega" in model.states
+        self.variables = ["V", "alpha", "q", "theta"] + (["omega"] if engine else []) \
+            + list(model.inputs) + (["gamma"] if free_gamma else [])
+        for name in fixed:
+            if name not in self.variables:
+                raise InputError(f"cannot fix {name!r}: trim variables of model "
+                                 f"{model.name!r} are " + ", ".join(self.variables))
+        self.fixed = list(fixed)
+        # theta = alpha + gamma and q = q_c are kinematics: substituted, not solved for,
+        # unless the caller fixes one of them (then they are unknowns with an equation).
+        self.kinematic = "theta" not in self.fixed and "q" not in self.fixed
+        self.unknowns = [v for v in self.variables if v not in self.fixed
+                         and not (self.kinematic and v in ("theta", "q"))]
+        self.equations = ["V_dot", "alpha_dot", "q_dot"] + (["omega_dot"] if engine else []) \
+            + ([] if self.kinematic else ["gamma", "q"])
+        self.cond_names = list(CONDITIONS) + [f"fixed:{n}" for n in self.fixed]
+        self.g0 = model.data.sections["environment"]["g"]
+        self.m_empty = model.data.sections["mass"]["mass_empty"]
+
+        z = ca.SX.sym("z", len(self.unknowns))
+        c = ca.SX.sym("c", len(self.cond_names))
+        w = self._assemble(z, c)
+        gamma = w["gamma"] if self.free_gamma else c[1]
+        n = c[2]
+        q_c = self.g0 * (n - ca.cos(gamma)) / w["V"] if self.pullup else ca.SX(0)
+        if self.kinematic:
+            w["theta"] = w["alpha"] + gamma
+            w["q"] = q_c
+        x, u, p = self._xup(w, c)
+        xdot = model.f(x, u, p)
+        si = {n: i for i, n in enumerate(model.states)}
+        eqs = [xdot[si["V"]], xdot[si["alpha"]], xdot[si["q"]]]
+        if engine:
+            eqs.append(xdot[si["omega"]])
+        if not self.kinematic:
+            eqs += [w["theta"] - w["alpha"] - gamma, w["q"] - q_c]
+        F = ca.vertcat(*eqs)
+        self.n_eq = F.numel()
+        self.residual_fn = ca.Function("trim_residual", [z, c], [F], ["z", "c"], ["F"])
+        self.z_sym, self.c_sym, self.F_sym = z, c, F
+        self.xup_fn = ca.Function("trim_xup", [z, c], list(self._xup(w, c)),
+                                  ["z", "c"], ["x", "u", "p"])
+        if len(self.unknowns) == self.n_eq:
+            self.step_fn, _ = newton_functions(F, z, c, name="trim")
+        else:
+            self.step_fn = None
+
+    def batch_fn(self, iterations: int = 6, jit: bool | None = None) -> ca.Function:
+        """One Function doing ``iterations`` Newton steps and evaluating the answer.
+
+        Parameters
+        ----------
+        iterations : int
+            Newton steps unrolled into the Function.
+        jit : bool, optional
+            JIT-compile it (default: when a C compiler is found); compiled once per
+            problem and cached, so tables then cost the compiled arithmetic only.
+
+        Returns
+        -------
+        casadi.Function
+            ``(z0, c) -> (z, F, x, u, p, xdot, y, norms)`` where ``norms[k]`` is the
+            largest residual after ``k`` steps (to count iterations).
+
+        Raises
+        ------
+        InputError
+            If the problem is not square.
+        """
+        key = (iterations, jit)
+        cache = self.__dict__.setdefault("_batch_cache", {})
+        if key in cache:
+            return cache[key]
+        if self.step_fn is None:
+            raise InputError("a batch Newton solve needs as many unknowns as equations")
+        z0, c = self.z_sym, self.c_sym
+        F_of = ca.Function("F", [self.z_sym, self.c_sym], [self.F_sym])
+        J_of = ca.Function("J", [self.z_sym, self.c_sym],
+                           [ca.jacobian(self.F_sym, self.z_sym)])
+        z = z0
+        norms = []
+        for _ in range(iterations):
+            F = F_of(z, c)
+            norms.append(ca.mmax(ca.fabs(F)))
+            z = z - ca.solve(J_of(z, c), F)
+        F = F_of(z, c)
+        norms.append(ca.mmax(ca.fabs(F)))
+        x, u, p = self.xup_fn(z, c)
+        m = self.model
+        outs = [z, F, x, u, p, m.f(x, u, p), m.g(x, u, p), ca.vertcat(*norms)]
+        names = ["z", "F", "x", "u", "p", "xdot", "y", "norms"]
+        opts = {}
+        if jit is None:
+            jit = _compiler_available()
+        if jit:
+            opts = jit_options("trimopt_trim_batch")
+        fn = ca.Function("trim_batch", [z0, c], outs, ["z0", "c"], names, opts)
+        cache[key] = fn
+        return fn
+
+    # -- assembling model vectors from trim variables ---------------------------------
+    def _assemble(self, z, c) -> dict:
+        w = {}
+        for i, name in enumerate(self.unknowns):
+            w[name] = z[i]
+        for j, name in enumerate(self.fixed):
+            w[name] = c[len(CONDITIONS) + j]
+        return w
+
+    def _xup(self, w, c):
+        m = self.model
+        h, mass = c[0], c[3]
+        xs = []
+        for s in m.states:
+            if s in w:
+                xs.append(w[s])
+            elif s == "h":
+                xs.append(h)
+            elif s == "x":
+                xs.append(0)
+            elif s == "m_fuel":
+                xs.append(mass - self.m_empty)
+            else:
+                raise AssertionError(s)
+        us = [w[i] for i in m.inputs]
+        ps = [mass if pn == "mass" else 0 for pn in m.params]
+        return ca.vertcat(*xs), ca.vertcat(*us), ca.vertcat(*ps) if ps else ca.DM(0, 1)
+
+    # -- conditions and guesses ---------------------------------------------------------
+    def conditions(self, altitude: ArrayLike, gamma: ArrayLike, load_factor: ArrayLike,
+                   mass: ArrayLike, fixed: Mapping[str, ArrayLike]) -> np.ndarray:
+        """Condition vectors ``c``, one column per point; scalars and equal-length arrays
+        broadcast.
+
+        Parameters
+        ----------
+        altitude, gamma, load_factor, mass : float or array_like
+            Altitude (m), flight-path angle (rad), load factor (-), mass (kg).
+        fixed : dict
+            Value(s) of every fixed trim variable (:attr:`fixed`), SI and rad.
+
+        Returns
+        -------
+        ndarray (n_c, N)
+            Rows in the order of :attr:`cond_names`.
+
+        Raises
+        ------
+        InputError
+            If a fixed variable has no value.
+        """
+        missing = [n for n in self.fixed if n not in fixed]
+        if missing:
+            raise InputError(f"fixed variable {missing[0]!r} needs a value")
+        cols = [altitude, gamma, load_factor, mass] + [fixed[n] for n in self.fixed]
+        arrs = np.broadcast_arrays(*[np.asarray(v, float) for v in cols])
+        return np.vstack([a.ravel() for a in arrs])
+
+    def guess(self, c: np.ndarray) -> np.ndarray:
+        """A starting point for each column of ``c`` from a steady lift balance.
+
+        Parameters
+        ----------
+        c : ndarray (n_c, N)
+            Condition vectors (:meth:`conditions`).
+
+        Returns
+        -------
+        ndarray (n_unknowns, N)
+            Starting values of the unknowns, in the order of :attr:`unknowns`.
+        """
+        m = self.model
+        a = m.data.sections["aero"]
+        geo = m.data.sections["geometry"]
+        from trimopt.physics.atmosphere import isa
+
+        N = c.shape[1]
+        w = {n: np.zeros(N) for n in self.variables}
+        for j, name in enumerate(self.fixed):
+            w[name] = c[len(CONDITIONS) + j]
+        V = w["V"] if "V" in self.fixed else np.full(N, m.nominal["V"])
+        rho = isa(np.asarray(c[0], float))[2]
+        qS = 0.5 * rho * V**2 * geo["S"]
+        W = c[3] * self.g0
+        CLdf = m.constants["CLdf"]
+        flap = w["flap"] if "flap" in self.fixed else 0.0
+        CL = W * c[2] / qS
+        alpha = (CL - a["CL0"] - CLdf * flap) / a["CLa"]
+        CD = a["CDmin"] + (CL - a["CLmind"]) ** 2 / (math.pi * a["osw"] * m.data.AR)
+        guess = {"V": V, "alpha": alpha, "theta": alpha + c[1], "q": np.zeros(N),
+                 "gamma": -CD / np.maximum(CL, 0.05),
+                 "elevator": np.zeros(N), "flap": np.zeros(N) if "flap" not in self.fixed
+                 else flap, "thrust": qS * CD + W * np.sin(c[1]),
+                 "throttle": np.full(N, 0.6), "omega": np.full(N, 5000 * 2 * math.pi / 60)}
+        if self.pullup:
+            guess["q"] = self.g0 * (c[2] - np.cos(c[1])) / V
+        if "omega" in self.unknowns:
+            guess["omega"], guess["throttle"] = self._engine_guess(V, c[0], guess["thrust"])
+        return np.vstack([guess[n] for n in self.unknowns])
+
+    def _engine_guess(self, V, h, T_req):
+        """Shaft speed giving the required thrust, then the throttle balancing the power,
+        each picked on a grid for all points at once (Newton from a lift-balance guess
+        alone can leave the engine tables)."""
+        from trimopt.physics.atmosphere import isa
+        from trimopt.physics.propulsion import piston_engine, propeller, propulsion_tables
+
+        s = self.model.data.sections
+        tab = propulsion_tables(s["propeller"], s["engine"])
+        lo, hi = self.model.bounds["omega"]
+        om_grid = np.linspace(lo, hi, 23)
+        th_grid = np.linspace(0.0, 1.0, 21)
+        Vs, om, th, rho_s, p_s, T_s = (ca.SX.sym(n) for n in ("V", "om", "th", "rho", "p", "T"))
+        T_fn = ca.Function("prop", [Vs, om, rho_s], list(propeller(tab, Vs, om, rho_s)))
+        P_fn = ca.Function("eng", [om, th, p_s, T_s], [piston_engine(tab, om, th, p_s, T_s)[0]])
+        N = len(h)
+        Tst, pst, rho, _ = isa(np.asarray(h, float))
+        Vb = np.broadcast_to(np.asarray(V, float), (N,))
+        # thrust on the rpm grid for every point: (N, 23)
+        Vg, Og = np.meshgrid(Vb, om_grid, indexing="ij")
+        Rg = np.broadcast_to(rho[:, None], Vg.shape)
+        T, Pp = (np.array(v).reshape(Vg.shape, order="F") for v in
+                 T_fn.map(Vg.size)(Vg.ravel(order="F"), Og.ravel(order="F"),
+                                   Rg.ravel(order="F")))
+        k = np.argmin(np.abs(np.nan_to_num(T, nan=np.inf) - np.asarray(T_req)[:, None]), axis=1)
+        omega = om_grid[k]
+        P_need = Pp[np.arange(N), k]
+        Og2, Th2 = np.meshgrid(omega, th_grid, indexing="ij")
+        pg = np.broadcast_to(pst[:, None], Og2.shape)
+        tg = np.broadcast_to(Tst[:, None], Og2.shape)
+        P = np.array(P_fn.map(Og2.size)(Og2.ravel(order="F"), Th2.ravel(order="F"),
+                                        pg.ravel(order="F"), tg.ravel(order="F")))
+        P = P.reshape(Og2.shape, order="F")
+        j = np.argmin(np.abs(np.nan_to_num(P, nan=np.inf) - P_need[:, None]), axis=1)
+        return omega, th_grid[j]
+
+
+_COMPILER: list = []
+_JIT_DIR: list = []
+
+
+def jit_options(name: str = "trimopt_jit") -> dict:
+    """CasADi Function options that JIT-compile with the system C compiler.
+
+    The code goes into a private temporary folder (removed when the process exits),
+    never into the working directory.
+
+    Parameters
+    ----------
+    name : str
+        ``jit_name`` of the generated code.
+
+    Returns
+    -------
+    dict
+        Options for :class:`casadi.Function`.
+    """
+    if not _JIT_DIR:
+        import atexit
+        import shutil
+        import tempfile
+
+        d = tempfile.mkdtemp(prefix="trimopt-jit-")
+        atexit.register(shutil.rmtree, d, ignore_errors=True)
+        _JIT_DIR.append(d)
+    return {"jit": True, "compiler": "shell", "jit_name": name, "jit_temp_suffix": True,
+            "jit_cleanup": False,
+            "jit_options": {"flags": ["-O1"], "verbose": False, "directory": _JIT_DIR[0],
+                            "cleanup": False}}
+
+
+def _compiler_available() -> bool:
+    """Whether CasADi's JIT can compile here (a C compiler on PATH, tried once)."""
+    if not _COMPILER:
+        import shutil
+
+        ok = shutil.which("gcc") is not None or shutil.which("cc") is not None
+        if ok:
+            try:
+                xs = ca.SX.sym("x")
+                f = ca.Function("jit_probe", [xs], [2 * xs], jit_options("jit_probe"))
+                ok = float(f(1.5)) == 3.0
+            except Exception:  # noqa: BLE001 - any failure means: do not JIT
+                ok = False
+        _COMPILER.append(ok)
+    return _COMPILER[0]
+
+
+def validate_conditions(model: Model, speed: float | None, altitude: float, gamma: float,
+                        load_factor: float | None, mass: float) -> None:
+    """Refuse a flight condition outside what the model accepts.
+
+    Parameters
+    ----------
+    model : Model
+        The aircraft model (its mass bounds).
+    speed : float or None
+        Airspeed, m/s (``None``: free, not checked).
+    altitude : float
+        Altitude, m (within the atmosphere model's range).
+    gamma : float
+        Flight-path angle, rad, in (-pi/2, pi/2).
+    load_factor : float or None
+        Load factor in (0, 10] (``None``: straight flight).
+    mass : float
+        Mass, kg, between empty and gross.
+
+    Raises
+    ------
+    InputError
+        Naming the condition, its value and the allowed range.
+    """
+    from trimopt.physics.atmosphere import ALTITUDE_RANGE
+
+    if speed is not None and not (np.isfinite(speed) and speed > 0):
+        raise InputError(f"speed = {speed} m/s: the airspeed must be a positive number")
+    if not (ALTITUDE_RANGE[0] <= altitude <= ALTITUDE_RANGE[1]):
+        raise InputError(f"altitude = {altitude} m is outside the atmosphere model's range "
+                         f"[{ALTITUDE_RANGE[0]:g}, {ALTITUDE_RANGE[1]:g}] m")
+    if not (-math.pi / 2 < gamma < math.pi / 2):
+        raise InputError(f"gamma = {gamma * RAD_TO_DEG:g} deg: the flight-path angle must lie in "
+                         "(-90, 90) deg")
+    if load_factor is not None and not (0 < load_factor <= 10):
+        raise InputError(f"load_factor = {load_factor}: allowed range is (0, 10]")
+    lo, hi = model.bounds["mass"]
+    if not (lo <= mass <= hi):
+        raise InputError(f"mass = {mass} kg is outside the model's range [{lo:g}, {hi:g}] kg "
+                         "(empty to gross)")
