@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import math
 
 import numpy as np
 import pytest
@@ -13,9 +12,9 @@ from trimopt.physics.atmosphere import isa
 from trimopt.errors import InputError
 from trimopt.linear.linearization import linearize
 from trimopt.linear.responses import step_response
+from trimopt.results import DEG_TO_RAD
 from trimopt.steady.trimming import trim
 
-DEG = math.pi / 180
 
 
 @pytest.mark.parametrize("name", ["aerosonde", "aerosonde-adaptive"])
@@ -28,7 +27,7 @@ def test_linear_and_nonlinear_agree_to_first_order(name):
     r = trim(m, 30.0, 200.0, mass=11.0)
     diffs = []
     for a in (2.0, 1.0, 0.5):
-        s = step_response(m, r, amplitude=a * DEG, duration=200.0, samples=201)
+        s = step_response(m, r, amplitude=a * DEG_TO_RAD, duration=200.0, samples=201)
         diffs.append({n: s.difference(n) for n in ("V", "alpha", "h")})
     for big, small in zip(diffs, diffs[1:]):
         for n in ("V", "alpha", "h"):
@@ -42,7 +41,7 @@ def test_static_prediction(aerosonde, thesis_point):
     the DC gain of the 4-state linear model (-A^-1 B a, h held) to O(a^2); the nonlinear
     run ends near it, off only by the density change of the altitude it has lost
     (V ~ rho^-1/2 at fixed CL, so dV = -V drho/(2 rho))."""
-    a = 0.5 * DEG
+    a = 0.5 * DEG_TO_RAD
     s = step_response(aerosonde, thesis_point, amplitude=a, duration=300.0, samples=301)
     assert s.static_status == "converged"
     u = thesis_point.u.copy()
@@ -60,14 +59,15 @@ def test_static_prediction(aerosonde, thesis_point):
 def test_engine_model_step_holds_fuel():
     m = load_model("aerosonde", propulsion="engine")
     r = trim(m, 30.0, 200.0, mass=11.0)
-    s1 = step_response(m, r, amplitude=1.0 * DEG, duration=100.0, samples=101)
-    s2 = step_response(m, r, amplitude=0.5 * DEG, duration=100.0, samples=101)
+    s1 = step_response(m, r, amplitude=1.0 * DEG_TO_RAD, duration=100.0, samples=101)
+    s2 = step_response(m, r, amplitude=0.5 * DEG_TO_RAD, duration=100.0, samples=101)
     assert s1.linear_states == ("V", "alpha", "q", "theta", "h", "omega")
     assert 3.0 < s1.difference("V") / s2.difference("V") < 5.0
 
 
 def test_outputs_serialise(aerosonde, thesis_point):
-    s = step_response(aerosonde, thesis_point, amplitude=1.0 * DEG, duration=20.0, samples=21)
+    s = step_response(aerosonde, thesis_point, amplitude=1.0 * DEG_TO_RAD, duration=20.0,
+                      samples=21)
     d = json.loads(s.to_json())
     assert d["amplitude_deg"] == pytest.approx(1.0)
     header = s.to_csv().splitlines()[0].split(",")
@@ -77,7 +77,7 @@ def test_outputs_serialise(aerosonde, thesis_point):
 
 @pytest.mark.parametrize("kw, words", [
     (dict(input="aileron", amplitude=0.01), ["'aileron'", "elevator, flap, thrust"]),
-    (dict(amplitude=30 * DEG), ["flap after the step would be 30 deg", "[-20, 20] deg"]),
+    (dict(amplitude=30 * DEG_TO_RAD), ["flap after the step would be 30 deg", "[-20, 20] deg"]),
     (dict(amplitude=float("nan")), ["finite"]),
     (dict(amplitude=0.01, duration=-1.0), ["duration"]),
 ])

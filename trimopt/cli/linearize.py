@@ -9,18 +9,17 @@ command line (values other than their defaults) override the file.
 
 from __future__ import annotations
 
-import math
+import argparse
 
 import numpy as np
 
-from trimopt.errors import InputError, ProblemFileError
 from trimopt.cli.common import add_condition_options, dump_json
+from trimopt.errors import InputError, ProblemFileError
 from trimopt.linear.analysis import analyse
+from trimopt.results import RAD_TO_DEG
 
 __all__ = ["register", "run", "read_condition_problem", "CONDITION_KEYS",
            "MODEL_KEYS"]
-
-DEG = math.pi / 180
 
 # problem-file [condition] key -> command-line dest ([model] name/propulsion as in the
 # trim-table problem files)
@@ -30,7 +29,14 @@ MODEL_KEYS = {"name": "model", "propulsion": "propulsion"}
 LINEARIZE_KEYS = ("states", "inputs", "outputs", "sensors", "axes", "category")
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``linearize`` sub-command.
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        The sub-parsers of the ``trimopt`` parser.
+    """
     p = sub.add_parser("linearize", help="linearise at a trimmed condition: A, B, C, D, modes, "
                                          "handling qualities, controllability")
     add_condition_options(p, speed_required=False)  # --speed may come from --problem
@@ -59,8 +65,31 @@ def _given(args, dest) -> bool:
     return getattr(args, dest, None) != default
 
 
-def read_condition_problem(path_or_name: str, kind: str, extra: str, extra_keys):
-    """``(condition dict by CLI dest, extra section dict, path)`` of a problem file."""
+def read_condition_problem(path_or_name: str, kind: str, extra: str,
+                           extra_keys: tuple[str, ...]) -> tuple[dict, dict, object]:
+    """Read a one-condition problem file (kinds ``linearize`` and ``step``).
+
+    Parameters
+    ----------
+    path_or_name : str
+        Embedded problem name or file path.
+    kind : str
+        The ``problem.kind`` the file must have.
+    extra : str
+        Name of the command's own section (``"linearize"``, ``"step"``).
+    extra_keys : tuple of str
+        Keys allowed in that section.
+
+    Returns
+    -------
+    tuple
+        ``(condition dict by CLI dest, extra section dict, path)``.
+
+    Raises
+    ------
+    ProblemFileError
+        Unknown or missing keys, values of the wrong type (the message names them).
+    """
     from trimopt.io.schema import check_keys, take_value
     from trimopt.io.problem_file import read_problem
 
@@ -132,7 +161,19 @@ def _names(v, where: str):
     raise ProblemFileError(f"{where} = {v!r} must be a list of names or a comma string")
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
+    """Trim, linearise and analyse one condition; print text or one JSON object.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed options.
+
+    Returns
+    -------
+    int
+        Exit status 0 (errors are raised as typed errors).
+    """
     from trimopt.steady.trimming import trim
     from trimopt.cli.trim import condition_from_args
 
@@ -146,7 +187,7 @@ def run(args) -> int:
     opts["category"] = args.category or sec.get("category", "B")
     model, kw = condition_from_args(args)
     res = trim(model, kw.pop("speed"), kw.pop("altitude"), **kw)
-    d = analyse(model, res, **opts)
+    d = analyse(model, res, **opts).to_dict()
     d["trim"] = res.to_dict()
     if args.json:
         print(dump_json(d))
@@ -167,8 +208,8 @@ def _matrix(name, M, rows, cols) -> list[str]:
 def _print_text(model, res, d) -> None:
     c = res.conditions
     lines = [f"{model.name}: linearised at V = {c['speed']:g} m/s, h = {c['altitude']:g} m, "
-             f"gamma = {c['gamma'] / DEG:g} deg, mass = {c['mass']:g} kg, flap = "
-             f"{res.inputs['flap'] / DEG:g} deg ({d['axes']} axes"
+             f"gamma = {c['gamma'] * RAD_TO_DEG:g} deg, mass = {c['mass']:g} kg, flap = "
+             f"{res.inputs['flap'] * RAD_TO_DEG:g} deg ({d['axes']} axes"
              + (f"; residualised {', '.join(d['residualized'])}" if d["residualized"] else "")
              + ")"]
     A, B, C, D = (np.array(d[k]) for k in "ABCD")

@@ -9,21 +9,28 @@ or ``--amplitude`` (thrust in N, throttle 0..1) with the other inputs held, and 
 
 from __future__ import annotations
 
-import math
+import argparse
 from pathlib import Path
 
-from trimopt.errors import InputError, ProblemFileError
 from trimopt.cli.common import add_condition_options, dump_json, finite_float
-from trimopt.io.writers import write_atomic
 from trimopt.cli.linearize import _given, _merge_problem
+from trimopt.errors import InputError, ProblemFileError
+from trimopt.io.writers import write_atomic
+from trimopt.results import DEG_TO_RAD, RAD_TO_DEG
 
 __all__ = ["register", "run", "STEP_KEYS"]
 
-DEG = math.pi / 180
 STEP_KEYS = ("input", "amplitude_deg", "amplitude", "duration_s", "samples")
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``step`` sub-command.
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        The sub-parsers of the ``trimopt`` parser.
+    """
     p = sub.add_parser("step", help="open-loop step response: nonlinear, linear and static")
     add_condition_options(p, speed_required=False)  # --speed may come from --problem
     p.add_argument("--input", default="flap",
@@ -42,7 +49,19 @@ def register(sub) -> None:
     p.set_defaults(func=run, _parser=p)
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
+    """Trim, step one input and write ``step.csv``, ``step.json`` and ``step.png``.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed options.
+
+    Returns
+    -------
+    int
+        Exit status 0 (errors are raised as typed errors).
+    """
     from trimopt.linear.responses import step_response
     from trimopt.steady.trimming import trim
     from trimopt.cli.trim import condition_from_args
@@ -71,7 +90,7 @@ def run(args) -> int:
         if args.amplitude_deg is None:
             raise InputError(f"--amplitude-deg is required for the {args.input} (a control "
                              "surface, in deg)")
-        amp = float(args.amplitude_deg) * DEG
+        amp = float(args.amplitude_deg) * DEG_TO_RAD
     else:
         if args.amplitude is None:
             raise InputError(f"--amplitude is required for the {args.input} (in {unit}); "
@@ -81,7 +100,7 @@ def run(args) -> int:
     s = step_response(model, res, input=args.input, amplitude=amp, duration=args.duration,
                       samples=args.samples)
     out = Path(args.out)
-    from trimopt.report.stability import plot_step
+    from trimopt.plots.linear import plot_step
 
     write_atomic(out / "step.csv", s.to_csv())
     summary = s.to_dict()
@@ -91,7 +110,7 @@ def run(args) -> int:
     if args.json:
         print(dump_json(summary))
         return 0
-    k = 1 / DEG
+    k = RAD_TO_DEG
     print(f"{model.name}: {args.input} step of "
           + (f"{amp * k:g} deg" if unit == "rad" else f"{amp:g} {unit}")
           + f" at V = {res.conditions['speed']:g} m/s, h = {res.conditions['altitude']:g} m,"

@@ -1,18 +1,142 @@
-"""The analysis pipeline: linearise -> modes -> handling qualities -> controllability."""
+"""The analysis pipeline: linearise -> modes -> handling qualities -> controllability.
+
+:func:`analyse` linearises one trim point as asked (states, inputs, outputs, axes), then
+analyses a second linearisation at the same point with the same states whose outputs add
+what the sensors and the load factor per angle of attack (``n/alpha``) need: modes
+(:func:`~trimopt.linear.modal.modal_analysis`), MIL-F-8785C levels
+(:func:`~trimopt.linear.handling.handling_qualities`), scaled controllability and
+observability (:mod:`trimopt.linear.ctrb_obsv`). The result keeps every piece as an
+object and gives the JSON of ``trimopt linearize --json`` by ``to_dict()``.
+"""
 
 from __future__ import annotations
 
-__all__ = ["analyse"]
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+from trimopt.linear.ctrb_obsv import (ControllabilityReport, ObservabilityReport,
+                                      controllability, observability, resolve_sensors)
+from trimopt.linear.handling import HandlingQualities, handling_qualities, n_alpha_from
+from trimopt.linear.linearization import Linearization, linearize, output_names
+from trimopt.linear.modal import ModeSet, modal_analysis
+from trimopt.model import Model
+from trimopt.results import Result, combine_status
+
+__all__ = ["LinearAnalysis", "analyse"]
 
 
-def analyse(model, point, *, states=None, inputs=None, outputs=None, sensors=None,
-            axes="wind", category="B") -> dict:
-    """Linearise and analyse one trim point; the JSON-ready result of the command."""
-    from trimopt.linear.ctrb_obsv import controllability, observability, resolve_sensors
-    from trimopt.linear.handling import handling_qualities, n_alpha_from
-    from trimopt.linear.linearization import linearize, output_names
-    from trimopt.linear.modal import modal_analysis
+@dataclass
+class LinearAnalysis(Result):
+    """Linearisation, modes, handling qualities, controllability and observability of
+    one trim point.
 
+    ``status`` is the linearisation's (``"converged"`` at a converged trim), or the first
+    part that is not converged; ``message`` joins the parts' messages (an uncontrollable
+    system or an unidentified mode is said there, not in the status).
+
+    Attributes
+    ----------
+    linearization : Linearization
+        The linear model as asked for (a ``control.StateSpace``).
+    analysis_model : Linearization
+        Same point and states, outputs extended by the sensors and ``load_factor``: the
+        model the other parts were computed on.
+    modes : ModeSet
+        Eigenvalues and identified modes.
+    handling_qualities : HandlingQualities
+        MIL-F-8785C Class I levels.
+    controllability : ControllabilityReport
+        Scaled controllability measures.
+    observability : ObservabilityReport
+        Scaled observability from the sensor set.
+    """
+
+    linearization: Linearization
+    analysis_model: Linearization
+    modes: ModeSet
+    handling_qualities: HandlingQualities
+    controllability: ControllabilityReport
+    observability: ObservabilityReport
+
+    def _parts(self) -> tuple:
+        return (self.linearization, self.modes, self.handling_qualities,
+                self.controllability, self.observability)
+
+    @property
+    def status(self) -> str:
+        """The first part's status that is not ``"converged"`` (else ``"converged"``)."""
+        return combine_status([p.status for p in self._parts()])
+
+    @property
+    def message(self) -> str:
+        """The parts' messages, joined ('' when none has anything to say)."""
+        return "; ".join(p.message for p in self._parts() if p.message)
+
+    @property
+    def stable(self) -> bool:
+        """Whether every eigenvalue has a negative real part."""
+        return self.modes.stable
+
+    def _payload(self) -> dict:
+        # the keys of ``trimopt linearize --json``: the linearisation's, then the analyses
+        d = self.linearization._payload()
+        d.update({
+            "stable": self.modes.stable,
+            "modes": self.modes.to_list(),
+            "handling_qualities": self.handling_qualities._payload(),
+            "controllability": self.controllability._payload(),
+            "observability": self.observability._payload(),
+            "eigenvalues": [complex(e) for e in self.modes.eigenvalues],
+            "status": self.status,
+        })
+        return d
+
+
+def analyse(model: Model, point: Any, *, states: Sequence[str] | str | None = None,
+            inputs: Sequence[str] | str | None = None,
+            outputs: Sequence[str] | str | None = None,
+            sensors: Sequence[str] | str | None = None, axes: str = "wind",
+            category: str = "B") -> LinearAnalysis:
+    """Linearise and analyse one trim point.
+
+    Parameters
+    ----------
+    model : Model
+        The aircraft model.
+    point : TrimResult
+        A converged trim point (see :func:`~trimopt.linear.linearization.linearize`).
+    states, inputs, outputs : sequence of str or comma string, optional
+        As for :func:`~trimopt.linear.linearization.linearize`.
+    sensors : str or sequence of str, optional
+        Sensor set for observability: a preset of
+        :data:`~trimopt.linear.ctrb_obsv.SENSOR_SETS` or output names (default
+        ``"all_states"``).
+    axes : {"wind", "body", "stability"}
+        State coordinates.
+    category : {"A", "B", "C"}
+        MIL-F-8785C flight-phase category.
+
+    Returns
+    -------
+    LinearAnalysis
+        Every part as an object; ``to_dict()`` is the JSON of ``trimopt linearize``.
+
+    Raises
+    ------
+    InputError
+        Unknown names, sensors or category.
+    TrimError
+        ``point`` is not a converged trim.
+
+    Examples
+    --------
+    >>> from trimopt import load_model, trim
+    >>> m = load_model("aerosonde")
+    >>> res = analyse(m, trim(m, 30.0, 200.0, mass=11.0))
+    >>> res.ok, res.modes.names()[:2], res.handling_qualities.category
+    (True, ['short_period', 'phugoid'], 'B')
+    """
     lin = linearize(model, point, states=states, inputs=inputs, outputs=outputs, axes=axes)
     # the analysis model also outputs what the sensors and n/alpha need
     available = output_names(model, axes)
@@ -25,13 +149,5 @@ def analyse(model, point, *, states=None, inputs=None, outputs=None, sensors=Non
     ctrb = controllability(an)
     obsv = observability(an, list(sens))
     obsv.sensor_set = label
-    d = lin.to_dict()
-    d.update({
-        "stable": ms.stable,
-        "modes": ms.to_list(),
-        "handling_qualities": hq.to_dict(),
-        "controllability": ctrb.to_dict(),
-        "observability": obsv.to_dict(),
-    })
-    d["eigenvalues"] = [{"re": float(e.real), "im": float(e.imag)} for e in ms.eigenvalues]
-    return d
+    return LinearAnalysis(linearization=lin, analysis_model=an, modes=ms,
+                          handling_qualities=hq, controllability=ctrb, observability=obsv)

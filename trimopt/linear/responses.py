@@ -24,31 +24,35 @@ drift the trim itself (about 1e-5 of the mass per second).
 
 from __future__ import annotations
 
-import csv
-import io
-import json
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import casadi as ca
 import numpy as np
 
 from trimopt.errors import InputError, SolverError
 from trimopt.model import Model
+from trimopt.results import RAD_TO_DEG, TabularResult, unit_keys
 
 __all__ = ["StepResponse", "step_response", "static_prediction", "OUTPUTS"]
 
 OUTPUTS = ("V", "alpha", "q", "theta", "h", "gamma")
-DEG = 180 / math.pi
 
 
 @dataclass
-class StepResponse:
+class StepResponse(TabularResult):
     """Nonlinear, linear and static responses to one input step.
+
+    A table with one row per output time (:meth:`table_columns`); ``status`` is that of
+    the static prediction (``"converged"``, or ``"not converged"`` with the reason in
+    ``message``: the time histories are complete either way).
 
     Attributes
     ----------
     model : str
+        Model name.
     input : str
         The stepped input.
     amplitude : float
@@ -60,13 +64,17 @@ class StepResponse:
     nonlinear, linear : dict
         ``name -> (N,)`` absolute values (SI, rad).
     static : dict
-        ``name -> value`` of the new steady state.
+        ``name -> value`` of the new steady state (NaN when it did not converge).
     initial : dict
         ``name -> value`` at the trim point.
     static_status : str
-        ``"converged"`` or why not.
+        ``"converged"`` or ``"not converged"`` (shared vocabulary).
     linear_states : tuple of str
+        States of the linear model.
     units : dict
+        Unit of every output and input.
+    static_message : str
+        Why the static prediction did not converge ('' when it did).
     """
 
     model: str
@@ -81,75 +89,113 @@ class StepResponse:
     static_status: str
     linear_states: tuple
     units: dict = field(default_factory=dict)
+    static_message: str = ""
+
+    @property
+    def status(self) -> str:
+        """The static prediction's status (the time histories always complete)."""
+        return self.static_status
+
+    @property
+    def message(self) -> str:
+        """Why the static prediction did not converge ('' when it did)."""
+        return self.static_message
 
     def difference(self, name: str) -> float:
-        """Largest |nonlinear - linear| of one output over the run."""
+        """Largest |nonlinear - linear| of one output over the run.
+
+        Parameters
+        ----------
+        name : str
+            One of :data:`OUTPUTS`.
+
+        Returns
+        -------
+        float
+            In the output's SI unit.
+        """
         return float(np.max(np.abs(self.nonlinear[name] - self.linear[name])))
 
-    def columns(self) -> dict:
-        """Flat columns for CSV: ``t_s`` and ``<name>_<method>`` with degrees for angles."""
+    def table_columns(self) -> dict[str, np.ndarray]:
+        """``t_s`` and ``<name>_<method>`` per output, degrees for angles (``alpha_deg``).
+
+        Returns
+        -------
+        dict
+            Column key -> (N,) array; methods ``nonlinear``, ``linear``, ``static``.
+        """
         cols = {"t_s": self.t}
         for n in self.outputs:
-            k = 1.0
-            label = n
-            if self.units.get(n) == "rad":
-                k, label = DEG, f"{n}_deg"
-            elif self.units.get(n) == "rad/s":
-                k, label = DEG, f"{n}_deg_s"
-            elif self.units.get(n) == "m/s":
-                label = f"{n}_m_s"
-            elif self.units.get(n) == "m":
-                label = f"{n}_m"
+            unit = self.units.get(n, "-")
+            keys = unit_keys(n, 1.0, unit)
+            label, k = list(keys.items())[-1]  # the degree form of an angle or rate
             cols[f"{label}_nonlinear"] = self.nonlinear[n] * k
             cols[f"{label}_linear"] = self.linear[n] * k
             cols[f"{label}_static"] = np.full_like(self.t, self.static.get(n, np.nan) * k)
         return cols
 
-    def to_csv(self) -> str:
-        cols = self.columns()
-        buf = io.StringIO()
-        w = csv.writer(buf, lineterminator="\n")
-        w.writerow(list(cols))
-        for row in zip(*cols.values()):
-            w.writerow([f"{v:.10g}" for v in row])
-        return buf.getvalue()
-
-    def to_dict(self) -> dict:
-        def num(v):
-            v = float(v)
-            return v if math.isfinite(v) else None
-
+    def _payload(self) -> dict:
         return {"model": self.model, "input": self.input, "amplitude": self.amplitude,
-                "amplitude_deg": self.amplitude * DEG if self.units.get(self.input) == "rad"
-                else None,
+                "amplitude_deg": self.amplitude * RAD_TO_DEG
+                if self.units.get(self.input) == "rad" else None,
                 "duration_s": float(self.t[-1]), "samples": int(self.t.size),
                 "outputs": list(self.outputs), "linear_states": list(self.linear_states),
-                "initial": {k: num(v) for k, v in self.initial.items()},
-                "static": {k: num(v) for k, v in self.static.items()},
+                "initial": dict(self.initial), "static": dict(self.static),
                 "static_status": self.static_status,
-                "final_nonlinear": {n: num(self.nonlinear[n][-1]) for n in self.outputs},
-                "final_linear": {n: num(self.linear[n][-1]) for n in self.outputs},
+                "final_nonlinear": {n: self.nonlinear[n][-1] for n in self.outputs},
+                "final_linear": {n: self.linear[n][-1] for n in self.outputs},
                 "max_difference_linear_nonlinear": {n: self.difference(n)
                                                     for n in self.outputs},
                 "units": {n: self.units.get(n, "-") for n in self.outputs}}
 
-    def to_json(self) -> str:
-        return json.dumps(self.to_dict(), indent=2, allow_nan=False)
+
+def _damped_newton(step: ca.Function, z0: np.ndarray, tol: float, max_iter: int):
+    """Newton with steps limited to 0.2 rad of alpha (component 1): ``(z, X, res, ok)``."""
+    zk = np.array(z0, float)
+    res = np.inf
+    for _ in range(max_iter):
+        zn, Fk, Xk = (np.array(v).ravel() for v in step(zk))
+        res = float(np.max(np.abs(Fk)))
+        if res < tol:
+            return zk, Xk, res, True
+        if not np.all(np.isfinite(zn)):
+            break
+        dz = zn - zk
+        # damp steps that would take alpha beyond +-0.5 rad in one go
+        zk = zk + dz * min(1.0, 0.2 / max(abs(dz[1]), 1e-300))
+    return zk, np.array(step(zk)[2]).ravel(), res, False
 
 
-def _gamma(model: Model, X):
-    return X[model.index("states", "theta")] - X[model.index("states", "alpha")]
+def static_prediction(model: Model, x0: np.ndarray, u1: np.ndarray, p: np.ndarray, *,
+                      tol: float = 1e-10, max_iter: int = 50) -> tuple[np.ndarray, str, str]:
+    """Steady state with inputs ``u1`` held, at the altitude of ``x0`` (damped Newton).
 
+    Solves ``dV/dt = dalpha/dt = dq/dt (= domega/dt) = 0`` with ``q = 0`` for
+    ``V, alpha, theta (, omega)``.
 
-def static_prediction(model: Model, x0, u1, p, *, tol: float = 1e-10, max_iter: int = 50):
-    """Steady state with inputs ``u1`` held, at the altitude of ``x0`` (Newton).
+    Parameters
+    ----------
+    model : Model
+        The aircraft model.
+    x0 : array_like
+        Model-order starting state (its altitude, distance and fuel are held).
+    u1 : array_like
+        Inputs held.
+    p : array_like
+        Model parameters.
+    tol : float
+        Largest accepted residual of the steady equations.
+    max_iter : int
+        Newton steps at most.
 
     Returns
     -------
     x : ndarray
         Model-order state (``q = 0``; ``h``, ``x``, ``m_fuel`` as in ``x0``).
     status : str
-        ``"converged"`` or ``"not converged: ..."``.
+        ``"converged"`` or ``"not converged"``.
+    message : str
+        '' or the residual reached.
     """
     free = ["V", "alpha", "theta"] + (["omega"] if "omega" in model.states else [])
     eqs = ["V", "alpha", "q"] + (["omega"] if "omega" in model.states else [])
@@ -163,58 +209,16 @@ def static_prediction(model: Model, x0, u1, p, *, tol: float = 1e-10, max_iter: 
     X = ca.vertcat(*xs)
     F = model.f(X, ca.DM(u1), ca.DM(p))[ie]
     step = ca.Function("static_newton", [z], [z - ca.solve(ca.jacobian(F, z), F), F, X])
-    zk = np.array([x0[i] for i in iz], float)
-    res = np.inf
-    for _ in range(max_iter):
-        zn, Fk, Xk = (np.array(v).ravel() for v in step(zk))
-        res = float(np.max(np.abs(Fk)))
-        if res < tol:
-            return Xk, "converged"
-        if not np.all(np.isfinite(zn)):
-            break
-        dz = zn - zk
-        # damp steps that would take alpha beyond +-0.5 rad in one go
-        zk = zk + dz * min(1.0, 0.2 / max(abs(dz[1]), 1e-300))
-    Xk = np.array(step(zk)[2]).ravel()
-    return Xk, f"not converged: residual {res:.3g} after {max_iter} Newton steps"
+    _, Xk, res, ok = _damped_newton(step, np.array([x0[i] for i in iz], float), tol, max_iter)
+    if ok:
+        return Xk, "converged", ""
+    return Xk, "not converged", f"residual {res:.3g} after {max_iter} Newton steps"
 
 
-def step_response(model: Model, point, *, input: str = "flap", amplitude: float,
-                  duration: float = 300.0, samples: int = 601,
-                  linear_states=None, burn_fuel: bool = False) -> StepResponse:
-    """Response of a trimmed aircraft to a step of one input, three ways.
-
-    Parameters
-    ----------
-    model : Model
-    point : TrimResult
-        The trim point (must have converged).
-    input : str
-        Input to step (``flap``, ``elevator``, ``thrust`` or ``throttle``).
-    amplitude : float
-        Step size in the input's unit (rad, N or -).
-    duration : float
-        Simulated time (s).
-    samples : int
-        Output times, evenly spaced over ``[0, duration]``.
-    linear_states : sequence of str, optional
-        States of the linear model (default ``V, alpha, q, theta, h`` (+ ``omega``)).
-    burn_fuel : bool
-        Let the fuel mass decrease in the nonlinear run (engine model only).
-
-    Returns
-    -------
-    StepResponse
-
-    Raises
-    ------
-    InputError
-        Unknown input, non-finite amplitude, bad duration or sample count.
-    SolverError
-        The integrator failed (its message is carried).
-    """
-    from trimopt.linear.linearization import linearize
-
+def _check_step(model: Model, point: Any, input: str, amplitude: float, duration: float,
+                samples: int) -> tuple[int, np.ndarray, np.ndarray]:
+    """Validate a step request: ``(input index, u0, u1)``, or an InputError naming the
+    field, the value and what is allowed."""
     if input not in model.inputs:
         raise InputError(f"input {input!r} is not an input of model {model.name!r}; its "
                          "inputs are " + ", ".join(model.inputs))
@@ -234,14 +238,15 @@ def step_response(model: Model, point, *, input: str = "flap", amplitude: float,
     u1[j] += amplitude
     if not (lo - 1e-12 <= u1[j] <= hi + 1e-12):
         unit = model.units.get(input, "-")
-        val = f"{u1[j] * DEG:.4g} deg" if unit == "rad" else f"{u1[j]:.4g} {unit}"
-        rng = (f"[{lo * DEG:g}, {hi * DEG:g}] deg" if unit == "rad"
-               else f"[{lo:g}, {hi:g}] {unit}")
+        k = RAD_TO_DEG
+        val = f"{u1[j] * k:.4g} deg" if unit == "rad" else f"{u1[j]:.4g} {unit}"
+        rng = f"[{lo * k:g}, {hi * k:g}] deg" if unit == "rad" else f"[{lo:g}, {hi:g}] {unit}"
         raise InputError(f"{input} after the step would be {val}, outside its bound {rng}")
-    x0, p = np.asarray(point.x, float), np.asarray(point.p, float)
-    t = np.linspace(0.0, float(duration), int(samples))
+    return j, u0, u1
 
-    # -- nonlinear: CVODES on the full model ----------------------------------------------
+
+def _nonlinear_response(model: Model, x0, u1, p, t, burn_fuel: bool) -> dict:
+    """CVODES on the full model from ``x0`` with inputs ``u1``: ``name -> (N,)``."""
     X = ca.SX.sym("x", model.nx)
     Pu = ca.SX.sym("pu", model.nu + model.np)
     ode = model.f(X, Pu[:model.nu], Pu[model.nu:])
@@ -262,9 +267,16 @@ def step_response(model: Model, point, *, input: str = "flap", amplitude: float,
             nl[n] = Xn[model.index("states", "theta")] - Xn[model.index("states", "alpha")]
         else:
             nl[n] = Xn[model.index("states", n)]
+    return nl
 
-    # -- linear: exact Jacobians, python-control ------------------------------------------
+
+def _linear_response(model: Model, x0, u0, p, j: int, amplitude: float, t,
+                     linear_states) -> tuple[dict, dict, tuple]:
+    """The exact linearisation driven by the step (python-control):
+    ``(name -> (N,), initial values, linear states)``."""
     import control
+
+    from trimopt.linear.linearization import linearize
 
     ls = linear_states
     if ls is None:
@@ -276,25 +288,71 @@ def step_response(model: Model, point, *, input: str = "flap", amplitude: float,
     # the step goes, and O(1e-9) away from the trim elsewhere.
     u_side = u0.copy()
     u_side[j] += math.copysign(1e-9, amplitude) if amplitude != 0 else 0.0
-    lin = linearize(model, x=x0, u=u_side, p=p, states=ls, inputs=[input],
+    lin = linearize(model, x=x0, u=u_side, p=p, states=ls, inputs=[model.inputs[j]],
                     outputs=list(OUTPUTS), residualize=[])
-    sys = lin.to_statespace()
-    resp = control.forced_response(sys, T=t, U=np.full((1, t.size), amplitude), X0=0)
-    y0 = {"V": x0[model.index("states", "V")], "alpha": x0[model.index("states", "alpha")],
-          "q": x0[model.index("states", "q")], "theta": x0[model.index("states", "theta")],
-          "h": x0[model.index("states", "h")]}
+    resp = control.forced_response(lin, T=t, U=np.full((1, t.size), amplitude), X0=0)
+    y0 = {n: x0[model.index("states", n)] for n in ("V", "alpha", "q", "theta", "h")}
     y0["gamma"] = y0["theta"] - y0["alpha"]
     Y = np.atleast_2d(resp.outputs)
-    li = {n: y0[n] + Y[i] for i, n in enumerate(OUTPUTS)}
+    return {n: y0[n] + Y[i] for i, n in enumerate(OUTPUTS)}, y0, tuple(lin.states)
 
-    # -- static: the new steady state ------------------------------------------------------
-    xs, status = static_prediction(model, x0, u1, p)
+
+def _static_response(model: Model, x0, u1, p) -> tuple[dict, str, str]:
+    """The new steady state's outputs, status and message (NaN when not converged)."""
+    xs, status, message = static_prediction(model, x0, u1, p)
     st = {n: float(xs[model.index("states", n)]) for n in ("V", "alpha", "q", "theta", "h")}
     st["gamma"] = st["theta"] - st["alpha"]
-    if not status.startswith("converged"):
+    if status != "converged":
         st = {k: float("nan") for k in st}
+    return st, status, message
+
+
+def step_response(model: Model, point: Any, *, input: str = "flap", amplitude: float,
+                  duration: float = 300.0, samples: int = 601,
+                  linear_states: Sequence[str] | None = None,
+                  burn_fuel: bool = False) -> StepResponse:
+    """Response of a trimmed aircraft to a step of one input, three ways.
+
+    Parameters
+    ----------
+    model : Model
+        The aircraft model.
+    point : TrimResult
+        The trim point (must have converged).
+    input : str
+        Input to step (``flap``, ``elevator``, ``thrust`` or ``throttle``).
+    amplitude : float
+        Step size in the input's unit (rad, N or -).
+    duration : float
+        Simulated time (s).
+    samples : int
+        Output times, evenly spaced over ``[0, duration]``.
+    linear_states : sequence of str, optional
+        States of the linear model (default ``V, alpha, q, theta, h`` (+ ``omega``)).
+    burn_fuel : bool
+        Let the fuel mass decrease in the nonlinear run (engine model only).
+
+    Returns
+    -------
+    StepResponse
+        Nonlinear, linear and static answers on the same time grid.
+
+    Raises
+    ------
+    InputError
+        Unknown input, non-finite amplitude, bad duration or sample count.
+    SolverError
+        The integrator failed (its message is carried).
+    """
+    j, u0, u1 = _check_step(model, point, input, amplitude, duration, samples)
+    x0, p = np.asarray(point.x, float), np.asarray(point.p, float)
+    t = np.linspace(0.0, float(duration), int(samples))
+    nl = _nonlinear_response(model, x0, u1, p, t, burn_fuel)
+    li, y0, lin_states = _linear_response(model, x0, u0, p, j, amplitude, t, linear_states)
+    st, status, message = _static_response(model, x0, u1, p)
     units = {n: model.units.get(n, "-") for n in (*OUTPUTS, *model.inputs)}
     units["gamma"] = "rad"
     return StepResponse(model=model.name, input=input, amplitude=float(amplitude), t=t,
                         outputs=OUTPUTS, nonlinear=nl, linear=li, static=st, initial=y0,
-                        static_status=status, linear_states=tuple(lin.states), units=units)
+                        static_status=status, linear_states=lin_states, units=units,
+                        static_message=message)

@@ -1,0 +1,144 @@
+"""Figures of the linear analysis: step responses, roots and modes against airspeed.
+
+Matplotlib with the Agg backend (:func:`trimopt.plots.common.pyplot`), saved atomically;
+used by ``trimopt step`` and the demo report's stability section.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from trimopt.plots.common import pyplot, save_figure
+from trimopt.results import RAD_TO_DEG
+
+__all__ = ["plot_step", "plot_roots", "plot_modes_vs_speed"]
+
+
+def plot_step(resp: Any, path: str | Path) -> Path:
+    """Input, V and alpha against time: nonlinear, linear and static (thesis Fig. 4.3).
+
+    Parameters
+    ----------
+    resp : StepResponse
+        From :func:`trimopt.linear.responses.step_response`.
+    path : str or Path
+        PNG file to write (atomically).
+
+    Returns
+    -------
+    Path
+        The file written.
+    """
+    plt = pyplot()
+    fig, ax = plt.subplots(3, 1, figsize=(7.0, 7.5), sharex=True)
+    unit = resp.units.get(resp.input, "-")
+    k = RAD_TO_DEG if unit == "rad" else 1.0
+    t = resp.t
+    ax[0].step([t[0], t[0], t[-1]], [0.0, resp.amplitude * k, resp.amplitude * k],
+               where="post", color="k")
+    ax[0].set_ylabel(f"{resp.input} step [{'deg' if unit == 'rad' else unit}]")
+    for a, name, scale, lab in ((ax[1], "V", 1.0, "V [m/s]"),
+                                (ax[2], "alpha", RAD_TO_DEG, "alpha [deg]")):
+        a.plot(t, resp.nonlinear[name] * scale, label="nonlinear (CVODES, full model)")
+        a.plot(t, resp.linear[name] * scale, "--", label="linear (python-control)")
+        a.axhline(resp.static[name] * scale, color="k", ls=":", label="static (new trim)")
+        a.set_ylabel(lab)
+        a.grid(True, alpha=0.3)
+    ax[1].legend(loc="best", fontsize=8)
+    ax[2].set_xlabel("time [s]")
+    ax[0].set_title(f"{resp.model}: open-loop response to a {resp.amplitude * k:g}"
+                    f"{' deg' if unit == 'rad' else ' ' + unit} {resp.input} step "
+                    "(other inputs held)", fontsize=10)
+    ax[0].grid(True, alpha=0.3)
+    return save_figure(fig, path, dpi=110)
+
+
+def plot_roots(track: Any, path: str | Path, title: str = "") -> Path:
+    """Eigenvalues against airspeed in the complex plane (short period and phugoid).
+
+    Parameters
+    ----------
+    track : ModeTrack
+        From :func:`trimopt.linear.modal.track_modes` with airspeed as the parameter.
+    path : str or Path
+        PNG file to write (atomically).
+    title : str
+        Figure title ('' for none).
+
+    Returns
+    -------
+    Path
+        The file written.
+    """
+    plt = pyplot()
+    fig, ax = plt.subplots(1, 2, figsize=(10.5, 4.2), constrained_layout=True)
+    V = track.parameter
+    for b, name in enumerate(track.branch_mode):
+        ev = track.eigenvalues[:, b]
+        ok = np.isfinite(ev)
+        if not ok.any():
+            continue
+        a = ax[0] if name == "short_period" else ax[1]
+        sc = a.scatter(ev[ok].real, ev[ok].imag, c=V[ok], cmap="viridis", s=14)
+    for a, t in zip(ax, ("short period", "phugoid")):
+        a.axvline(0, color="k", lw=0.8)
+        a.set_xlabel("real part [1/s]")
+        a.set_ylabel("imaginary part [rad/s]")
+        a.set_title(t)
+        a.grid(True, alpha=0.3)
+    fig.colorbar(sc, ax=ax, label="airspeed [m/s]")
+    if title:
+        fig.suptitle(title, fontsize=10)
+    return save_figure(fig, path, dpi=110)
+
+
+def plot_modes_vs_speed(track: Any, path: str | Path, title: str = "") -> Path:
+    """Natural frequency and damping ratio of the tracked modes against airspeed.
+
+    With the MIL-F-8785C Level 1 damping limits (Category B short period, phugoid) and
+    Lanchester's phugoid frequency ``sqrt(2) g / V`` for comparison.
+
+    Parameters
+    ----------
+    track : ModeTrack
+        From :func:`trimopt.linear.modal.track_modes` with airspeed as the parameter.
+    path : str or Path
+        PNG file to write (atomically).
+    title : str
+        Figure title ('' for none).
+
+    Returns
+    -------
+    Path
+        The file written.
+    """
+    plt = pyplot()
+    fig, ax = plt.subplots(2, 2, figsize=(10.0, 6.0), sharex=True)
+    V = track.parameter
+    for col, name in enumerate(("short_period", "phugoid")):
+        if name not in track.wn:
+            continue
+        ax[0, col].plot(V, track.wn[name], "o-", ms=3)
+        ax[0, col].set_ylabel("wn [rad/s]")
+        ax[0, col].set_title(name.replace("_", " "))
+        ax[1, col].plot(V, track.zeta[name], "o-", ms=3)
+        ax[1, col].set_ylabel("damping ratio")
+        ax[1, col].set_xlabel("airspeed [m/s]")
+        for a in ax[:, col]:
+            a.grid(True, alpha=0.3)
+    # MIL-F-8785C Level 1 limits, Category B (3.2.2.1.2) and the phugoid (3.2.1.2)
+    ax[1, 0].axhspan(0.30, 2.0, color="g", alpha=0.08, label="Level 1 (Cat. B)")
+    ax[1, 0].set_ylim(0, 1.0)
+    ax[1, 1].axhline(0.04, color="g", ls="--", label="Level 1 minimum 0.04")
+    ax[1, 0].legend(fontsize=8)
+    ax[1, 1].legend(fontsize=8)
+    if "phugoid" in track.wn:
+        ax[0, 1].plot(V, math.sqrt(2) * 9.81 / V, "k:", label="Lanchester sqrt(2) g/V")
+        ax[0, 1].legend(fontsize=8)
+    if title:
+        fig.suptitle(title, fontsize=10)
+    return save_figure(fig, path, dpi=110)
