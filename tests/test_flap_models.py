@@ -24,7 +24,7 @@ def test_thin_airfoil_flap_derivatives_of_the_adaptive_model(adaptive):
     assert d["theta_f"] == pytest.approx(th, rel=1e-14)
     assert d["CLdf"] == pytest.approx(CLdf, rel=1e-14)
     assert d["Cmdf"] == pytest.approx(Cmdf, rel=1e-13)
-    assert d["CLdf"] == pytest.approx(2.798, abs=5e-4)  # ../shared/data/aerosonde.md
+    assert d["CLdf"] == pytest.approx(2.798, abs=5e-4)  # AeroSim S1, see docs/model.md (Sources)
     assert d["Cmdf"] == pytest.approx(-0.175, abs=5e-4)
 
 

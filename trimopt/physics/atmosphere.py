@@ -9,6 +9,8 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
+from trimopt.physics.numeric import Scalar
+
 __all__ = ["ALTITUDE_RANGE", "G0", "GAMMA_AIR", "P0", "RHO0", "R_AIR", "T0", "isa"]
 
 T0 = 288.15  # K, sea-level temperature
@@ -22,7 +24,7 @@ RHO0 = P0 / (R_AIR * T0)  # 1.225 kg/m^3
 ALTITUDE_RANGE = (-500.0, 20000.0)  # m, where these two layers hold
 
 
-def isa(h):
+def isa(h: Scalar) -> tuple[Scalar, Scalar, Scalar, Scalar]:
     """ISA temperature, pressure, density and speed of sound at altitude ``h``.
 
     Parameters

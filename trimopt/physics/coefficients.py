@@ -12,13 +12,15 @@ or from thin-airfoil theory (``"thin_airfoil"``, thesis Eqs. 2.1-2.6), see
 from __future__ import annotations
 
 import math
+from typing import Any
 
 from trimopt.physics import thin_airfoil as ta
+from trimopt.physics.numeric import Scalar
 
 __all__ = ["flap_derivatives", "lift_coefficient", "moment_coefficient"]
 
 
-def flap_derivatives(data) -> dict[str, float]:
+def flap_derivatives(data: Any) -> dict[str, float]:
     """CL and Cm flap derivatives (per rad) for the model's ``flap_aero`` option.
 
     For ``"thin_airfoil"`` (thesis Eqs. 2.1-2.6, signs as fixed in ``docs/model.md``):
@@ -30,7 +32,18 @@ def flap_derivatives(data) -> dict[str, float]:
     - CM_df = Cm_df + eta CLa_t V_H d(eps)/d(flap)                  (2.5)
     - d(eps)/d(flap) = 2 CL_df/(pi AR)                              (2.6)
 
-    with V_H = S_t l_t/(S c). Returns ``{"CLdf", "Cmdf", "deps_dflap", "theta_f"}``.
+    with V_H = S_t l_t/(S c).
+
+    Parameters
+    ----------
+    data : trimopt.io.aircraft_file.AircraftData
+        Validated model-file data (``[aero]``, ``[thin_airfoil_flap]``, ``[geometry]``).
+
+    Returns
+    -------
+    dict
+        ``{"CLdf", "Cmdf", "deps_dflap", "theta_f"}`` (NaN for the last two with the
+        ``"aerosim"`` option).
     """
     a = data.sections["aero"]
     if data.options["flap_aero"] == "aerosim":
@@ -46,13 +59,53 @@ def flap_derivatives(data) -> dict[str, float]:
     return {"CLdf": CLdf, "Cmdf": Cmdf, "deps_dflap": deps, "theta_f": theta_f}
 
 
-def lift_coefficient(a: dict, CLdf, alpha, elevator, flap, qhat, adhat, mach=0.0):
-    """CL with non-dimensional rates qhat = q c/(2V), adhat = alpha_dot c/(2V)."""
+def lift_coefficient(a: dict, CLdf: Scalar, alpha: Scalar, elevator: Scalar, flap: Scalar,
+                     qhat: Scalar, adhat: Scalar, mach: Scalar = 0.0) -> Scalar:
+    """CL with non-dimensional rates qhat = q c/(2V), adhat = alpha_dot c/(2V).
+
+    Parameters
+    ----------
+    a : dict
+        The ``[aero]`` section (``CL0, CLa, CLde, CLalphadot, CLq, CLM``).
+    CLdf : float or casadi.SX/MX
+        Flap lift derivative, per rad (:func:`flap_derivatives`).
+    alpha, elevator, flap : float or casadi.SX/MX
+        Angle of attack and deflections, rad.
+    qhat, adhat : float or casadi.SX/MX
+        Non-dimensional pitch rate and angle-of-attack rate.
+    mach : float or casadi.SX/MX
+        Mach number.
+
+    Returns
+    -------
+    float or casadi.SX/MX
+        Lift coefficient.
+    """
     return (a["CL0"] + a["CLa"] * alpha + CLdf * flap + a["CLde"] * elevator
             + a["CLalphadot"] * adhat + a["CLq"] * qhat + a["CLM"] * mach)
 
 
-def moment_coefficient(a: dict, Cmdf, alpha, elevator, flap, qhat, adhat, mach=0.0):
-    """Cm about ``r_ac`` with the same non-dimensional rates as :func:`lift_coefficient`."""
+def moment_coefficient(a: dict, Cmdf: Scalar, alpha: Scalar, elevator: Scalar, flap: Scalar,
+                       qhat: Scalar, adhat: Scalar, mach: Scalar = 0.0) -> Scalar:
+    """Cm about ``r_ac`` with the same non-dimensional rates as :func:`lift_coefficient`.
+
+    Parameters
+    ----------
+    a : dict
+        The ``[aero]`` section (``Cm0, Cma, Cmde, Cmalphadot, Cmq, CmM``).
+    Cmdf : float or casadi.SX/MX
+        Flap moment derivative, per rad (:func:`flap_derivatives`).
+    alpha, elevator, flap : float or casadi.SX/MX
+        Angle of attack and deflections, rad.
+    qhat, adhat : float or casadi.SX/MX
+        Non-dimensional pitch rate and angle-of-attack rate.
+    mach : float or casadi.SX/MX
+        Mach number.
+
+    Returns
+    -------
+    float or casadi.SX/MX
+        Pitching-moment coefficient about ``r_ac``, nose up positive.
+    """
     return (a["Cm0"] + a["Cma"] * alpha + Cmdf * flap + a["Cmde"] * elevator
             + a["Cmalphadot"] * adhat + a["Cmq"] * qhat + a["CmM"] * mach)

@@ -10,15 +10,35 @@ import math
 
 import numpy as np
 
-from trimopt.physics.numeric import fabs, sin
+from trimopt.physics.numeric import Scalar, fabs, sin
 
 __all__ = ["calibrate_flap_polar", "drag_aerosim", "drag_flap_polar"]
 
 
-def drag_aerosim(CL, elevator, flap, *, CDmin, CLmind, osw, AR, CDdf, CDde, CDM=0.0, mach=0.0):
+def drag_aerosim(CL: Scalar, elevator: Scalar, flap: Scalar, *, CDmin: float, CLmind: float,
+                 osw: float, AR: float, CDdf: float, CDde: float, CDM: float = 0.0,
+                 mach: Scalar = 0.0) -> Scalar:
     """AeroSim drag build-up (thesis Eq. 2.7; the OCR's "2(CL - CL0)" is a square):
 
     CD = CDmin + (CL - CLmind)^2/(pi e AR) + CDdf |flap| + CDde |elevator| + CDM M
+
+    Parameters
+    ----------
+    CL : float or casadi.SX/MX
+        Lift coefficient.
+    elevator, flap : float or casadi.SX/MX
+        Control deflections, rad.
+    CDmin, CLmind, osw, AR : float
+        Minimum drag, the CL where it occurs, Oswald factor, aspect ratio.
+    CDdf, CDde, CDM : float
+        Drag per rad of |flap|, per rad of |elevator|, per unit Mach number.
+    mach : float or casadi.SX/MX
+        Mach number.
+
+    Returns
+    -------
+    float or casadi.SX/MX
+        Drag coefficient.
     """
     return (
         CDmin
@@ -29,8 +49,9 @@ def drag_aerosim(CL, elevator, flap, *, CDmin, CLmind, osw, AR, CDdf, CDde, CDM=
     )
 
 
-def drag_flap_polar(CL, elevator, flap, *, CD0, CD_fus, K2D, k_induced, CL_ideal0, theta_f,
-                    CDde, CDM=0.0, mach=0.0):
+def drag_flap_polar(CL: Scalar, elevator: Scalar, flap: Scalar, *, CD0: float, CD_fus: float,
+                    K2D: float, k_induced: float, CL_ideal0: float, theta_f: Scalar,
+                    CDde: float, CDM: float = 0.0, mach: Scalar = 0.0) -> Scalar:
     """Flap-shifted polar (thesis Eq. 2.8): the flap moves the profile-drag bucket to the
     ideal lift of the flapped section, CL_ideal0 + 2 sin(theta_f) flap (Eq. 3.5):
 
@@ -39,6 +60,30 @@ def drag_flap_polar(CL, elevator, flap, *, CD0, CD_fus, K2D, k_induced, CL_ideal
 
     ``k_induced`` is the 1/(pi AR e) of the printed equation, kept as its own parameter (see
     :func:`calibrate_flap_polar` for why the calibrated value is 0).
+
+    Parameters
+    ----------
+    CL : float or casadi.SX/MX
+        Lift coefficient.
+    elevator, flap : float or casadi.SX/MX
+        Control deflections, rad.
+    CD0, CD_fus : float
+        Profile drag at the ideal lift and fuselage drag.
+    K2D, k_induced : float
+        Curvature of the profile-drag bucket and induced-drag factor.
+    CL_ideal0 : float
+        Ideal lift coefficient at zero flap.
+    theta_f : float or casadi.SX/MX
+        Hinge angle, rad.
+    CDde, CDM : float
+        Drag per rad of |elevator| and per unit Mach number.
+    mach : float or casadi.SX/MX
+        Mach number.
+
+    Returns
+    -------
+    float or casadi.SX/MX
+        Drag coefficient.
     """
     shift = 2 * sin(theta_f)
     return (
@@ -51,11 +96,24 @@ def drag_flap_polar(CL, elevator, flap, *, CD0, CD_fus, K2D, k_induced, CL_ideal
     )
 
 
-def calibrate_flap_polar(*, CDmin, CLmind, osw, AR, CL_range, k_induced=None, n=401):
+def calibrate_flap_polar(*, CDmin: float, CLmind: float, osw: float, AR: float,
+                         CL_range: tuple[float, float], k_induced: float | None = None,
+                         n: int = 401) -> dict:
     """Least-squares fit of Eq. 2.8 at zero flap to Eq. 2.7 over ``CL_range``.
 
     Unknowns: K2D >= 0, the constant CD0 + CD_fus (only their sum is identifiable from
     Eq. 2.7), and, unless given, k_induced >= 0.
+
+    Parameters
+    ----------
+    CDmin, CLmind, osw, AR : float
+        The Eq. 2.7 polar (see :func:`drag_aerosim`).
+    CL_range : tuple of float
+        Lift-coefficient range of the fit.
+    k_induced : float, optional
+        Hold the induced-drag factor at this value instead of fitting it.
+    n : int
+        Number of CL samples.
 
     Returns
     -------

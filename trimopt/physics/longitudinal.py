@@ -24,6 +24,7 @@ where L0 is the lift without the alpha_dot term. CD and Cm then use that alpha_d
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import casadi as ca
 
@@ -32,6 +33,7 @@ from trimopt.physics import coefficients as coef
 from trimopt.physics import drag as dragmod
 from trimopt.physics import thin_airfoil as ta
 from trimopt.physics.atmosphere import isa
+from trimopt.physics.numeric import Scalar
 from trimopt.physics.propulsion import piston_engine, propeller, propulsion_tables, shaft_accel
 
 __all__ = ["STATE_UNITS", "aero_loads", "longitudinal_model"]
@@ -56,12 +58,28 @@ def _mass_properties(m_sec: dict, mass):
     return x_cg, z_cg, Jy
 
 
-def aero_loads(data, flap_d: dict, V, alpha, q, alpha_dot, h, elevator, flap, thrust, mass):
+def aero_loads(data: Any, flap_d: dict, V: Scalar, alpha: Scalar, q: Scalar,
+               alpha_dot: Scalar, h: Scalar, elevator: Scalar, flap: Scalar, thrust: Scalar,
+               mass: Scalar) -> dict:
     """Aerodynamic coefficients, forces and the pitching moment about the CG.
 
     Pure function of floats or CasADi expressions; ``alpha_dot`` is an argument so that
     the static-stability analysis can evaluate it at zero and the equations of motion at
     the exactly solved rate.
+
+    Parameters
+    ----------
+    data : trimopt.io.aircraft_file.AircraftData
+        Validated model-file data.
+    flap_d : dict
+        Flap derivatives (:func:`trimopt.physics.coefficients.flap_derivatives`).
+    V, alpha, q, alpha_dot, h : float or casadi.SX/MX
+        Airspeed (m/s), angle of attack (rad), pitch rate (rad/s), its rate of change
+        (rad/s), altitude (m).
+    elevator, flap : float or casadi.SX/MX
+        Deflections, rad.
+    thrust, mass : float or casadi.SX/MX
+        Thrust (N) and mass (kg).
 
     Returns
     -------
@@ -105,7 +123,34 @@ def aero_loads(data, flap_d: dict, V, alpha, q, alpha_dot, h, elevator, flap, th
             "Cm_cg": M_cg / (qbar * S * c), "qbar": qbar, "mach": mach}
 
 
-def longitudinal_model(data) -> Model:
+def _propulsion(data, X, U, rho, pst, Tst) -> dict:
+    """Thrust, fuel flow and shaft acceleration of the AeroSim engine and propeller."""
+    s = data.sections
+    tab = propulsion_tables(s["propeller"], s["engine"])
+    omega, throttle, V = X[6], U[2], X[0]
+    T, P_prop = propeller(tab, V, omega, rho)
+    P_eng, fuel, rpm, map_kPa = piston_engine(tab, omega, throttle, pst, Tst)
+    return {"T": T, "fuel": fuel, "omega_dot": shaft_accel(tab, omega, P_eng, P_prop),
+            "rpm": rpm, "map": map_kPa, "power": P_eng}
+
+
+def _bounds(data, inputs: list, engine: bool) -> dict:
+    """Bounds of the inputs, alpha, V, mass (and shaft speed and fuel with the engine)."""
+    msec = data.sections["mass"]
+    bounds = {
+        "elevator": data.bound("elevator"), "flap": data.bound("flap"),
+        inputs[2]: data.bound(inputs[2]), "alpha": data.bound("alpha"), "V": data.bound("V"),
+        "mass": (msec["mass_empty"], msec["mass_gross"]),
+    }
+    if engine:
+        s = data.sections
+        rpm_lo, rpm_hi = propulsion_tables(s["propeller"], s["engine"]).rpm_range
+        bounds["omega"] = (rpm_lo * 2 * math.pi / 60, rpm_hi * 2 * math.pi / 60)
+        bounds["m_fuel"] = (0.0, data.fuel_capacity)
+    return bounds
+
+
+def longitudinal_model(data: Any) -> Model:
     """Build the longitudinal :class:`~trimopt.model.Model` of an aircraft model file.
 
     Parameters
@@ -140,15 +185,8 @@ def longitudinal_model(data) -> Model:
     mach = V / asound
     gamma = theta - alpha
 
-    if engine:
-        tab = propulsion_tables(s["propeller"], s["engine"])
-        omega, throttle = X[6], U[2]
-        T, P_prop = propeller(tab, V, omega, rho)
-        P_eng, fuel, rpm, map_kPa = piston_engine(tab, omega, throttle, pst, Tst)
-        omega_dot = shaft_accel(tab, omega, P_eng, P_prop)
-    else:
-        T = U[2]
-        fuel = ca.SX(0)
+    prop = _propulsion(data, X, U, rho, pst, Tst) if engine else {"T": U[2], "fuel": ca.SX(0)}
+    T, fuel = prop["T"], prop["fuel"]
 
     _x_cg, _z_cg, Jy = _mass_properties(msec, mass)
     # Lift without the alpha_dot term, then alpha_dot solved exactly (see module docstring).
@@ -163,7 +201,7 @@ def longitudinal_model(data) -> Model:
     q_dot = M_cg / Jy
     xdot = [V_dot, alpha_dot, q_dot, q, V * ca.sin(gamma), V * ca.cos(gamma)]
     if engine:
-        xdot += [omega_dot, -fuel]
+        xdot += [prop["omega_dot"], -fuel]
 
     outs = {
         "CL": CL, "CD": CD, "Cm": Cm, "Cm_cg": M_cg / (qbar * S * c), "L_D": CL / CD,
@@ -172,7 +210,7 @@ def longitudinal_model(data) -> Model:
         "qbar": qbar, "rho": rho, "alpha_dot": alpha_dot, "mass": mass,
     }
     if engine:
-        outs.update({"rpm": rpm, "map": map_kPa, "power": P_eng})
+        outs.update({"rpm": prop["rpm"], "map": prop["map"], "power": prop["power"]})
     f = ca.Function("f", [X, U, P], [ca.vertcat(*xdot)], ["x", "u", "p"], ["xdot"])
     g = ca.Function("g", [X, U, P], [ca.vertcat(*outs.values())], ["x", "u", "p"], ["y"])
 
@@ -180,21 +218,12 @@ def longitudinal_model(data) -> Model:
     units.update({"elevator": "rad", "flap": "rad", "throttle": "-", "thrust": "N",
                   "mass": "kg"})
     units.update({k: OUTPUT_UNITS[k] for k in outs})
-    bounds = {
-        "elevator": data.bound("elevator"), "flap": data.bound("flap"),
-        inputs[2]: data.bound(inputs[2]), "alpha": data.bound("alpha"), "V": data.bound("V"),
-        "mass": (msec["mass_empty"], msec["mass_gross"]),
-    }
-    if engine:
-        rpm_lo, rpm_hi = tab.rpm_range
-        bounds["omega"] = (rpm_lo * 2 * math.pi / 60, rpm_hi * 2 * math.pi / 60)
-        bounds["m_fuel"] = (0.0, data.fuel_capacity)
     nominal = {"V": 30.0, "alpha": 0.05, "q": 0.1, "theta": 0.05, "h": 1000.0, "x": 1000.0,
                "omega": 600.0, "m_fuel": 2.5, "elevator": 0.05, "flap": 0.1, "throttle": 0.5,
                "thrust": 15.0, "mass": msec["mass_default"]}
     return Model(name=data.name, states=tuple(states), inputs=tuple(inputs),
                  params=tuple(params), outputs=tuple(outs), f=f, g=g, units=units,
-                 bounds=bounds, nominal=nominal, data=data,
+                 bounds=_bounds(data, inputs, engine), nominal=nominal, data=data,
                  options=dict(data.options), constants=flap_d,
                  kinks=("elevator", "flap") if data.options["drag"] == "aerosim"
                  else ("elevator",), source=data.source)

@@ -6,10 +6,10 @@
 - shaft: (J_eng + J_prop) d(omega)/dt = (P_engine - P_prop)/omega.
 
 Tables are interpolated with cubic splines written as plain expressions
-(:mod:`trimopt.physics.interpolation`), so trim and optimal control see continuous first and second
-derivatives, and the whole model stays one expandable, compilable SX graph. Sources: AeroSim ``aerosondecfg.m``
-(S1) and the structure of its engine block as re-implemented in S1b; see
-``../shared/data/aerosonde.md`` and ``docs/model.md``.
+(:mod:`trimopt.physics.interpolation`), so trim and optimal control see continuous first
+and second derivatives, and the whole model stays one expandable, compilable SX graph. Sources:
+AeroSim ``aerosondecfg.m`` (S1) and the structure of its engine block as re-implemented
+in S1b; see the Sources section of ``docs/model.md``.
 """
 
 from __future__ import annotations
@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from trimopt.physics.interpolation import Spline1D, Spline2D
+from trimopt.physics.numeric import Scalar
 
 __all__ = ["PropulsionTables", "piston_engine", "propeller", "propulsion_tables", "shaft_accel"]
 
@@ -42,7 +43,20 @@ class PropulsionTables:
 
 
 def propulsion_tables(prop: dict, eng: dict) -> PropulsionTables:
-    """Build the interpolants from the ``[propeller]`` and ``[engine]`` sections."""
+    """Build the interpolants from the ``[propeller]`` and ``[engine]`` sections.
+
+    Parameters
+    ----------
+    prop : dict
+        The model file's ``[propeller]`` section (``J``, ``CT``, ``CP``, ``D``, ``J_prop``).
+    eng : dict
+        The ``[engine]`` section (``rpm``, ``map``, ``power``, ``fuel_flow`` in g/h).
+
+    Returns
+    -------
+    PropulsionTables
+        Spline interpolants and constants, SI outputs.
+    """
     J = np.asarray(prop["J"], float)
     ct = Spline1D(J, prop["CT"])
     cp = Spline1D(J, prop["CP"])
@@ -55,8 +69,24 @@ def propulsion_tables(prop: dict, eng: dict) -> PropulsionTables:
                             (float(rpm[0]), float(rpm[-1])), (float(mp[0]), float(mp[-1])))
 
 
-def propeller(tab: PropulsionTables, V, omega, rho):
-    """Thrust (N) and absorbed power (W) at airspeed V, shaft speed omega (rad/s)."""
+def propeller(tab: PropulsionTables, V: Scalar, omega: Scalar,
+              rho: Scalar) -> tuple[Scalar, Scalar]:
+    """Thrust and absorbed power of the propeller.
+
+    Parameters
+    ----------
+    tab : PropulsionTables
+        The interpolants (:func:`propulsion_tables`).
+    V, omega, rho : float or casadi.SX/MX
+        Airspeed (m/s), shaft speed (rad/s), air density (kg/m^3).
+
+    Returns
+    -------
+    T : float or casadi.SX/MX
+        Thrust, N.
+    P : float or casadi.SX/MX
+        Absorbed shaft power, W.
+    """
     n = omega / (2 * math.pi)
     J = V / (n * tab.D)
     T = rho * n**2 * tab.D**4 * tab.CT(J)
@@ -64,8 +94,24 @@ def propeller(tab: PropulsionTables, V, omega, rho):
     return T, P
 
 
-def piston_engine(tab: PropulsionTables, omega, throttle, p_static, T_static):
-    """Shaft power (W), fuel flow (kg/s), rpm and manifold pressure (kPa)."""
+def piston_engine(tab: PropulsionTables, omega: Scalar, throttle: Scalar, p_static: Scalar,
+                  T_static: Scalar) -> tuple[Scalar, Scalar, Scalar, Scalar]:
+    """The piston engine's operating point.
+
+    Parameters
+    ----------
+    tab : PropulsionTables
+        The interpolants (:func:`propulsion_tables`).
+    omega, throttle : float or casadi.SX/MX
+        Shaft speed (rad/s) and throttle (0..1).
+    p_static, T_static : float or casadi.SX/MX
+        Static pressure (Pa) and temperature (K).
+
+    Returns
+    -------
+    P, fuel, rpm, map_kPa : float or casadi.SX/MX
+        Shaft power (W), fuel flow (kg/s), rpm and manifold pressure (kPa).
+    """
     rpm = omega * 60 / (2 * math.pi)
     map_kPa = tab.map_min_kPa + throttle * (p_static / 1000 - tab.map_min_kPa)
     P = tab.power(rpm, map_kPa) * (tab.T_sl / T_static) ** 0.5
@@ -73,6 +119,20 @@ def piston_engine(tab: PropulsionTables, omega, throttle, p_static, T_static):
     return P, fuel, rpm, map_kPa
 
 
-def shaft_accel(tab: PropulsionTables, omega, P_engine, P_prop):
-    """d(omega)/dt from the power balance on the engine-propeller shaft."""
+def shaft_accel(tab: PropulsionTables, omega: Scalar, P_engine: Scalar,
+                P_prop: Scalar) -> Scalar:
+    """d(omega)/dt from the power balance on the engine-propeller shaft.
+
+    Parameters
+    ----------
+    tab : PropulsionTables
+        The interpolants (its total shaft inertia ``J_total``).
+    omega, P_engine, P_prop : float or casadi.SX/MX
+        Shaft speed (rad/s), engine and propeller power (W).
+
+    Returns
+    -------
+    float or casadi.SX/MX
+        Shaft acceleration, rad/s^2.
+    """
     return (P_engine - P_prop) / (omega * tab.J_total)
