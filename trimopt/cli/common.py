@@ -8,7 +8,7 @@ from pathlib import Path
 
 from trimopt.errors import InputError
 
-__all__ = ["add_condition_options", "finite_float", "positive_float", "dump_json",
+__all__ = ["load_model_for", "add_condition_options", "finite_float", "positive_float", "dump_json",
            "parse_range"]
 
 
@@ -135,3 +135,42 @@ def dump_json(obj: object) -> str:
         Indented JSON.
     """
     return json.dumps(obj, indent=2, allow_nan=False)
+
+
+def load_model_for(name_or_path: str, command: str, kind: str = "longitudinal_aircraft",
+                   **options: object) -> object:
+    """Load the model a command was given, refusing a model of the wrong kind by name.
+
+    Parameters
+    ----------
+    name_or_path : str
+        ``--model``: an embedded name, a path, or ``jsbsim:NAME``.
+    command : str
+        The sub-command, for the message.
+    kind : str
+        The model kind the command needs (``"longitudinal_aircraft"`` or
+        ``"airfoil_flap"``).
+    **options
+        Passed to :func:`trimopt.load_model` (``None`` values are dropped).
+
+    Returns
+    -------
+    object
+        The loaded model.
+
+    Raises
+    ------
+    InputError
+        If the model is of another kind.
+    """
+    from trimopt.io.catalog import list_models, load_model
+    from trimopt.model import Model
+
+    model = load_model(name_or_path, **{k: v for k, v in options.items() if v is not None})
+    is_aircraft = isinstance(model, Model)
+    if (kind == "longitudinal_aircraft") != is_aircraft:
+        fits = [n for n, k, _ in list_models() if k == kind]
+        got = "an aircraft" if is_aircraft else "an airfoil"
+        raise InputError(f"--model {name_or_path!r} is {got} model; '{command}' needs a "
+                         f"{kind.replace('_', ' ')} model ({', '.join(fits)} or a path)")
+    return model
