@@ -37,3 +37,20 @@ def test_slope_against_finite_differences_of_the_curve(aerosonde):
 def test_needs_thrust_input(aerosonde_engine):
     with pytest.raises(InputError, match="propulsion='thrust'"):
         static_stability(aerosonde_engine, 30.0)
+
+
+def test_result_protocol(aerosonde):
+    """StaticStability speaks the shared protocol: status, ok, JSON-ready dict with the
+    angles in rad and deg; a curve without a zero crossing is named in the message."""
+    import json
+
+    st = static_stability(aerosonde, 30.0, 200.0, mass=11.0, flaps=[0.0])
+    d = json.loads(st.to_json())
+    assert st.ok and d["status"] == "converged" and st.message == ""
+    assert d["alpha_trim_deg"][0] == pytest.approx(st.alpha_trim[0] / DEG, rel=1e-12)
+    assert d["alpha_trim_rad"][0] == pytest.approx(st.alpha_trim[0], rel=1e-12)
+    # alpha between 10 and 15 deg only: the zero-flap curve has no crossing there
+    hi = static_stability(aerosonde, 30.0, 200.0, mass=11.0, flaps=[0.0],
+                          alpha=np.radians(np.linspace(10, 15, 5)))
+    assert np.isnan(hi.alpha_trim[0]) and "flap 0 deg" in hi.message
+    assert json.loads(hi.to_json())["alpha_trim_deg"] == [None]

@@ -8,10 +8,12 @@ control, batch sweeps) differentiates and maps the same equations.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Mapping, Sequence
+from collections.abc import Mapping, Sequence
+from typing import Any
 
 import casadi as ca
 import numpy as np
+from numpy.typing import ArrayLike
 
 from trimopt.errors import InputError
 
@@ -68,22 +70,42 @@ class Model:
 
     @property
     def nx(self) -> int:
+        """Number of states."""
         return len(self.states)
 
     @property
     def nu(self) -> int:
+        """Number of inputs."""
         return len(self.inputs)
 
     @property
     def np(self) -> int:
+        """Number of parameters."""
         return len(self.params)
 
     @property
     def ny(self) -> int:
+        """Number of outputs."""
         return len(self.outputs)
 
     def names(self, kind: str) -> tuple[str, ...]:
-        """The names of ``kind`` (``"states"``, ``"inputs"``, ``"params"``, ``"outputs"``)."""
+        """The names of one kind of variable.
+
+        Parameters
+        ----------
+        kind : str
+            ``"states"``, ``"inputs"``, ``"params"`` or ``"outputs"``.
+
+        Returns
+        -------
+        tuple of str
+            The ordered names.
+
+        Raises
+        ------
+        InputError
+            For an unknown kind.
+        """
         try:
             return getattr(self, kind)
         except AttributeError:
@@ -92,7 +114,25 @@ class Model:
             ) from None
 
     def index(self, kind: str, name: str) -> int:
-        """Position of ``name`` among the model's ``kind``; a clear error if absent."""
+        """Position of ``name`` among the model's ``kind``.
+
+        Parameters
+        ----------
+        kind : str
+            ``"states"``, ``"inputs"``, ``"params"`` or ``"outputs"``.
+        name : str
+            The variable.
+
+        Returns
+        -------
+        int
+            Its index.
+
+        Raises
+        ------
+        InputError
+            Naming the variables of that kind when ``name`` is not one of them.
+        """
         names = self.names(kind)
         if name not in names:
             raise InputError(
@@ -102,11 +142,44 @@ class Model:
         return names.index(name)
 
     def indices(self, kind: str, names: Sequence[str]) -> list[int]:
-        """Positions of several names (see :meth:`index`)."""
+        """Positions of several names (see :meth:`index`).
+
+        Parameters
+        ----------
+        kind : str
+            ``"states"``, ``"inputs"``, ``"params"`` or ``"outputs"``.
+        names : sequence of str
+            The variables.
+
+        Returns
+        -------
+        list of int
+            Their indices.
+        """
         return [self.index(kind, n) for n in names]
 
     def vector(self, kind: str, values: Mapping[str, float], default: float = 0.0) -> np.ndarray:
-        """A numeric vector of ``kind`` from a ``name -> value`` mapping."""
+        """A numeric vector of ``kind`` from a ``name -> value`` mapping.
+
+        Parameters
+        ----------
+        kind : str
+            ``"states"``, ``"inputs"``, ``"params"`` or ``"outputs"``.
+        values : dict
+            ``name -> value``; names not given take ``default``.
+        default : float
+            Value of the names not in ``values``.
+
+        Returns
+        -------
+        ndarray
+            In model order.
+
+        Raises
+        ------
+        InputError
+            For a name that is not of that kind.
+        """
         names = self.names(kind)
         unknown = [k for k in values if k not in names]
         if unknown:
@@ -116,21 +189,62 @@ class Model:
             )
         return np.array([float(values.get(n, default)) for n in names])
 
-    def as_dict(self, kind: str, vector) -> dict[str, float]:
-        """``name -> value`` from a numeric vector of ``kind``."""
+    def as_dict(self, kind: str, vector: ArrayLike) -> dict[str, float]:
+        """``name -> value`` from a numeric vector of ``kind``.
+
+        Parameters
+        ----------
+        kind : str
+            ``"states"``, ``"inputs"``, ``"params"`` or ``"outputs"``.
+        vector : array_like
+            Values in model order.
+
+        Returns
+        -------
+        dict
+            ``name -> float``.
+        """
         v = np.asarray(vector, dtype=float).ravel()
         return dict(zip(self.names(kind), v.tolist()))
 
-    def symbols(self):
-        """Fresh SX symbols ``x, u, p`` of the model's sizes."""
+    def symbols(self) -> tuple[ca.SX, ca.SX, ca.SX]:
+        """Fresh SX symbols of the model's sizes.
+
+        Returns
+        -------
+        x, u, p : casadi.SX
+            Column symbols of ``nx``, ``nu`` and ``np`` entries.
+        """
         return ca.SX.sym("x", self.nx), ca.SX.sym("u", self.nu), ca.SX.sym("p", self.np)
 
-    def xdot(self, x, u, p):
-        """Evaluate ``f``: numeric in, numpy out; symbolic in, symbolic out."""
+    def xdot(self, x: Any, u: Any, p: Any) -> Any:
+        """Evaluate ``f``: numeric in, numpy out; symbolic in, symbolic out.
+
+        Parameters
+        ----------
+        x, u, p : array_like or casadi.SX/MX
+            States, inputs, parameters in model order.
+
+        Returns
+        -------
+        ndarray or casadi.SX/MX
+            ``xdot`` (1-D numpy for numeric arguments).
+        """
         r = self.f(x, u, p)
         return np.array(r).ravel() if isinstance(r, ca.DM) else r
 
-    def y(self, x, u, p):
-        """Evaluate ``g`` (see :meth:`xdot`)."""
+    def y(self, x: Any, u: Any, p: Any) -> Any:
+        """Evaluate ``g`` (see :meth:`xdot`).
+
+        Parameters
+        ----------
+        x, u, p : array_like or casadi.SX/MX
+            States, inputs, parameters in model order.
+
+        Returns
+        -------
+        ndarray or casadi.SX/MX
+            The outputs ``y`` (1-D numpy for numeric arguments).
+        """
         r = self.g(x, u, p)
         return np.array(r).ravel() if isinstance(r, ca.DM) else r

@@ -13,17 +13,20 @@ from dataclasses import dataclass, field
 
 import casadi as ca
 import numpy as np
+from numpy.typing import ArrayLike
 
 from trimopt.physics.longitudinal import aero_loads
 from trimopt.errors import InputError
 from trimopt.model import Model
+from trimopt.results import DEG_TO_RAD, RAD_TO_DEG, Result, unit_keys
+from trimopt.steady.newton import newton_functions, solve_newton
 from trimopt.steady.trimming import trim
 
 __all__ = ["StaticStability", "static_stability"]
 
 
 @dataclass
-class StaticStability:
+class StaticStability(Result):
     """Cm_cg(alpha) curves at fixed elevator, one per flap angle.
 
     Attributes
@@ -57,26 +60,31 @@ class StaticStability:
     elevator: float
     thrust: float
     reference: dict = field(default_factory=dict)
+    status: str = "converged"
 
-    def to_dict(self) -> dict:
-        """JSON-ready dict with angles in degrees (NaN written as null)."""
-        def clean(a):
-            a = np.asarray(a, float)
-            return [None if not np.isfinite(v) else float(v) for v in a.ravel()]
+    @property
+    def message(self) -> str:  # type: ignore[override]
+        """Which flaps have no trim alpha in the alpha range ('' when all have one)."""
+        missing = self.flaps[~np.isfinite(self.alpha_trim)]
+        if missing.size == 0:
+            return ""
+        return ("no zero crossing of Cm_cg in the alpha range for flap "
+                + ", ".join(f"{v * RAD_TO_DEG:g}" for v in missing) + " deg")
 
-        return {"alpha_deg": clean(np.degrees(self.alpha)),
-                "flap_deg": clean(np.degrees(self.flaps)),
-                "Cm_cg": [clean(r) for r in self.Cm_cg], "CL": [clean(r) for r in self.CL],
-                "alpha_trim_deg": clean(np.degrees(self.alpha_trim)),
-                "Cm_alpha_per_rad": clean(self.Cm_alpha),
-                "static_margin": clean(self.static_margin),
-                "elevator_deg": float(np.degrees(self.elevator)), "thrust_N": self.thrust,
-                "reference": self.reference}
+    def _payload(self) -> dict:
+        return {**unit_keys("alpha", self.alpha, "rad"), **unit_keys("flap", self.flaps, "rad"),
+                "Cm_cg": self.Cm_cg, "CL": self.CL,
+                **unit_keys("alpha_trim", self.alpha_trim, "rad"),
+                "Cm_alpha_per_rad": self.Cm_alpha, "static_margin": self.static_margin,
+                **unit_keys("elevator", float(self.elevator), "rad"),
+                "thrust_N": self.thrust, "reference": self.reference}
 
 
 def static_stability(model: Model, speed: float, altitude: float = 0.0, *,
-                     mass: float | None = None, flaps=(0.0, 5 * np.pi / 180),
-                     alpha=None, reference_flap: float = 0.0) -> StaticStability:
+                     mass: float | None = None,
+                     flaps: ArrayLike = (0.0, 5 * DEG_TO_RAD),
+                     alpha: ArrayLike | None = None,
+                     reference_flap: float = 0.0) -> StaticStability:
     """Cm_cg against alpha at fixed elevator for several flaps (thesis Fig. 3.1).
 
     Parameters
@@ -97,6 +105,13 @@ def static_stability(model: Model, speed: float, altitude: float = 0.0, *,
     Returns
     -------
     StaticStability
+        The curves, trim alphas, slopes and static margins (``status`` ``"not
+        converged"`` if the Newton solve of a zero crossing failed).
+
+    Raises
+    ------
+    InputError
+        For a model with the engine (the thrust is held, so it must be an input).
     """
     if "thrust" not in model.inputs:
         raise InputError("static_stability holds the thrust fixed: load the model with "
@@ -111,27 +126,46 @@ def static_stability(model: Model, speed: float, altitude: float = 0.0, *,
                        mass)
     Cm, CL = loads["Cm_cg"], loads["CL"]
     fn = ca.Function("cm", [a, f], [Cm, CL, ca.jacobian(Cm, a), ca.jacobian(CL, a)])
-    Cm_grid = np.zeros((flaps.size, alpha.size))
-    CL_grid = np.zeros_like(Cm_grid)
-    a_trim = np.full(flaps.size, np.nan)
-    cma = np.full(flaps.size, np.nan)
-    sm = np.full(flaps.size, np.nan)
-    for i, fl in enumerate(flaps):
-        vals = [np.array(v).ravel() for v in fn.map(alpha.size)(alpha, fl)]
-        Cm_grid[i], CL_grid[i] = vals[0], vals[1]
-        sign = np.flatnonzero(np.diff(np.sign(Cm_grid[i])) != 0)
-        if sign.size == 0:
-            continue
-        x = alpha[sign[0]]
-        for _ in range(30):  # Newton on Cm_cg(alpha) = 0 from the bracketing grid point
-            cm, _, dcm, _ = (float(v) for v in fn(x, fl))
-            x -= cm / dcm
-            if abs(cm) < 1e-14:
-                break
-        cm, _, dcm, dcl = (float(v) for v in fn(x, fl))
-        a_trim[i], cma[i], sm[i] = x, dcm, -dcm / dcl
+    Cm_grid, CL_grid = _curves(fn, alpha, flaps)
+    a_trim, cma, sm, status = _zero_crossings(fn, alpha, flaps, Cm_grid)
     return StaticStability(alpha=alpha, flaps=flaps, Cm_cg=Cm_grid, CL=CL_grid,
                            alpha_trim=a_trim, Cm_alpha=cma, static_margin=sm, elevator=de,
                            thrust=T, reference={"speed_m_s": speed, "altitude_m": altitude,
                                                 "mass_kg": mass,
-                                                "flap_deg": float(np.degrees(reference_flap))})
+                                                "flap_deg": reference_flap * RAD_TO_DEG},
+                           status=status)
+
+
+def _curves(fn: ca.Function, alpha: np.ndarray, flaps: np.ndarray):
+    """Cm_cg and CL on the alpha grid, one row per flap."""
+    Cm_grid = np.zeros((flaps.size, alpha.size))
+    CL_grid = np.zeros_like(Cm_grid)
+    for i, fl in enumerate(flaps):
+        vals = [np.array(v).ravel() for v in fn.map(alpha.size)(alpha, fl)]
+        Cm_grid[i], CL_grid[i] = vals[0], vals[1]
+    return Cm_grid, CL_grid
+
+
+def _zero_crossings(fn: ca.Function, alpha: np.ndarray, flaps: np.ndarray, Cm_grid):
+    """Trim alpha (Newton on Cm_cg(alpha) = 0 from the bracketing grid point, all flaps at
+    once), the slope there and the static margin; NaN for a curve without a crossing."""
+    a_trim = np.full(flaps.size, np.nan)
+    cma = np.full(flaps.size, np.nan)
+    sm = np.full(flaps.size, np.nan)
+    starts = {}
+    for i in range(flaps.size):
+        sign = np.flatnonzero(np.diff(np.sign(Cm_grid[i])) != 0)
+        if sign.size:
+            starts[i] = alpha[sign[0]]
+    if not starts:
+        return a_trim, cma, sm, "converged"
+    idx = np.array(list(starts))
+    a, f = ca.SX.sym("alpha"), ca.SX.sym("flap")
+    step, residual = newton_functions(fn(a, f)[0], a, f, name="cm_zero")
+    z, F, _ = solve_newton(step, residual, np.array([list(starts.values())]),
+                           flaps[idx][None, :], tol=1e-14, max_iter=30)
+    for k, i in enumerate(idx):
+        _, _, dcm, dcl = (float(v) for v in fn(z[0, k], flaps[i]))
+        a_trim[i], cma[i], sm[i] = z[0, k], dcm, -dcm / dcl
+    ok = np.all(np.abs(F) < 1e-12)
+    return a_trim, cma, sm, "converged" if ok else "not converged"
