@@ -25,9 +25,11 @@ import time
 
 import numpy as np
 
+from trimopt import load_model
+from trimopt.airfoil.motions import HarmonicMotion
+from trimopt.airfoil.responses import periodic_response, simulate
+from trimopt.airfoil.section_loads import OUTPUTS
 from trimopt.airfoil.theodorsen import TABLE1
-from trimopt.airfoil.unsteady import OUTPUTS, HarmonicMotion, periodic_response, simulate
-from trimopt.io.catalog import load_model
 
 
 def duhamel(model, motion, t):
@@ -41,7 +43,8 @@ def duhamel(model, motion, t):
     Q = np.array(model.q.map(len(t))(u))  # (2, N): airfoil and flap parts
     tau = U * t / b
     # Q piecewise linear between samples; the integral of phi over each interval is exact:
-    # phi(s) = D + sum r_i (exp(l_i s) - 1)/l_i  ->  Phi(s) = D s + sum r_i ((e^{l s} - 1)/l^2 - s/l)
+    # phi(s) = D + sum r_i (exp(l_i s) - 1)/l_i
+    #   ->  Phi(s) = D s + sum r_i ((e^{l s} - 1)/l^2 - s/l)
     A, B, C, D = TABLE1.state_space()
     lam, V = np.linalg.eig(A)
     r = (C[0] @ V) * np.linalg.solve(V, B[:, 0])

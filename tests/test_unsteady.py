@@ -15,12 +15,19 @@ import pytest
 from scipy.integrate import quad
 from scipy.special import j0, j1, y0, y1
 
-from trimopt.physics import thin_airfoil as ta
-from trimopt.airfoil import unsteady as us
-from trimopt.io.airfoil_file import AirfoilFlapData, check_mach, load_loads_problem, read_airfoil
+from trimopt import load_model
+from trimopt.airfoil.geometry import AirfoilFlapData, check_mach
+from trimopt.airfoil.motions import HarmonicMotion, Motion
+from trimopt.airfoil.responses import frequency_response, periodic_response, simulate
+from trimopt.airfoil.section_loads import INPUTS, OUTPUTS, flap_integrals
+from trimopt.airfoil.state_space import build_unsteady_model
+from trimopt.airfoil.study import phase_scan, unsteady_loads
 from trimopt.airfoil.theodorsen import JONES, TABLE1
-from trimopt.io.catalog import load_model
+from trimopt.airfoil.velocities import flap_fourier
 from trimopt.errors import InputError, ModelFileError, ProblemFileError
+from trimopt.io.airfoil_file import read_airfoil
+from trimopt.io.loads_problem import load_loads_problem
+from trimopt.physics import thin_airfoil as ta
 
 
 def C_bessel(k):
@@ -39,7 +46,8 @@ def theodorsen_496(k, U, b, a, c, C):
     w = k * U / b
     s, ac = math.sqrt(1 - c * c), math.acos(c)
     T1 = -s * (2 + c * c) / 3 + c * ac
-    T3 = -(1 / 8 + c * c) * ac**2 + c * s * ac * (7 + 2 * c * c) / 4 - (1 - c * c) * (5 * c * c + 4) / 8
+    T3 = (-(1 / 8 + c * c) * ac**2 + c * s * ac * (7 + 2 * c * c) / 4
+          - (1 - c * c) * (5 * c * c + 4) / 8)
     T4 = -ac + c * s
     T5 = -(1 - c * c) - ac**2 + 2 * c * s * ac
     T7 = -(1 / 8 + c * c) * ac + c * s * (7 + 2 * c * c) / 8
@@ -63,12 +71,15 @@ def theodorsen_496(k, U, b, a, c, C):
                         - (T7 + (c - a) * T1) * b * b * bdd - a * math.pi * b * hdd)
               + 2 * math.pi * U * b * b * (a + 0.5) * C * Q)
         Mb = (-b * b * ((-2 * T9 - T1 + T4 * (a - 0.5)) * U * b * ad + 2 * T13 * b * b * add
-                        + U * U * be * (T5 - T4 * T10) / math.pi - U * b * bd * T4 * T11 / (2 * math.pi)
+                        + U * U * be * (T5 - T4 * T10) / math.pi
+                        - U * b * bd * T4 * T11 / (2 * math.pi)
                         - T3 * b * b * bdd / math.pi - T1 * b * hdd)
               - U * b * b * T12 * C * Q)
         out[:, j] = [-P / (U * U * b), Ma / (2 * U * U * b * b), Mb / (2 * U * U * b * b)]
     return out
 
+
+NACA = load_model("naca0012_flap").data  # the wind-tunnel model's geometry (Table 2)
 
 GEOMETRIES = {
     "naca0012_flap": None,  # a = -0.3, c = 0.6
@@ -82,15 +93,15 @@ K_GRID = np.logspace(-3, math.log10(3), 25)
 def models():
     out = {}
     for name, data in GEOMETRIES.items():
-        base = load_model("naca0012_flap") if data is None else us.build_unsteady_model(data)
+        base = load_model("naca0012_flap") if data is None else build_unsteady_model(data)
         out[name] = {"table1": base,
-                     "jones": us.build_unsteady_model(base.data, "jones"),
-                     "exact": us.build_unsteady_model(base.data, "exact")}
+                     "jones": build_unsteady_model(base.data, "jones"),
+                     "exact": build_unsteady_model(base.data, "exact")}
     return out
 
 
 def _rows(H):
-    return H[[us.OUTPUTS.index("CL"), us.OUTPUTS.index("CM_axis"), us.OUTPUTS.index("CH")], :]
+    return H[[OUTPUTS.index("CL"), OUTPUTS.index("CM_axis"), OUTPUTS.index("CH")], :]
 
 
 @pytest.mark.parametrize("geometry", list(GEOMETRIES))
@@ -100,7 +111,7 @@ def test_harmonic_response_equals_theodorsen_with_exact_C(models, geometry):
     U = 120.0
     worst = 0.0
     for k in K_GRID:
-        H = _rows(us.frequency_response(m, k * U / b, U))
+        H = _rows(frequency_response(m, k * U / b, U))
         ref = theodorsen_496(k, U, b, a, c, C_bessel(k))
         worst = max(worst, float(np.max(np.abs(H - ref) / np.abs(ref))))
     assert worst < 1e-9  # round-off: ~1e-14 observed
@@ -113,7 +124,7 @@ def test_state_space_response_equals_theodorsen_with_the_approximated_C(models, 
     b, a, c = m.geom
     U = 134.6
     for k in K_GRID:
-        H = _rows(us.frequency_response(m, k * U / b, U))  # the model's own states
+        H = _rows(frequency_response(m, k * U / b, U))  # the model's own states
         ref = theodorsen_496(k, U, b, a, c, m_approx(approx)(k))
         assert np.allclose(H, ref, rtol=1e-9, atol=0)
         exact = theodorsen_496(k, U, b, a, c, C_bessel(k))
@@ -130,9 +141,9 @@ def m_approx(name):
 
 def test_steady_limits_equal_thin_airfoil_theory(models):
     m = models["naca0012_flap"]["table1"]
-    H = us.frequency_response(m, 0.0, 134.6).real
+    H = frequency_response(m, 0.0, 134.6).real
     tf = ta.hinge_angle(0.8)
-    iL, iM, iH, iMa = (us.OUTPUTS.index(n) for n in ("CL", "CM_c4", "CH", "CM_axis"))
+    iL, iM, iH, iMa = (OUTPUTS.index(n) for n in ("CL", "CM_c4", "CH", "CM_axis"))
     assert H[iL, 1] == pytest.approx(2 * math.pi, rel=1e-12)
     assert H[iL, 2] == pytest.approx(2 * (math.pi - tf) + 2 * math.sin(tf), rel=1e-12)
     assert H[iL, 2] == pytest.approx(ta.cl_delta(tf), rel=1e-12)
@@ -150,23 +161,25 @@ def test_sign_conventions(models):
     m = models["naca0012_flap"]["exact"]
     U, b = 100.0, m.data.b
     w = 0.05 * U / b  # low frequency: quasi-steady
-    H = us.frequency_response(m, w, U)
-    iL = us.OUTPUTS.index("CL")
+    H = frequency_response(m, w, U)
+    iL = OUTPUTS.index("CL")
     # plunging up (h' > 0) is flow from above: lift down, in phase with -h'
     lift_per_hdot = H[iL, 0] / (1j * w)
     assert lift_per_hdot.real < 0
     # trailing-edge-down flap: more lift, nose-down moment, hinge moment against delta
-    H0 = us.frequency_response(m, 0.0, U).real
-    assert H0[iL, 2] > 0 and H0[us.OUTPUTS.index("CM_c4"), 2] < 0
-    assert H0[us.OUTPUTS.index("CH"), 2] < 0
+    H0 = frequency_response(m, 0.0, U).real
+    assert H0[iL, 2] > 0 and H0[OUTPUTS.index("CM_c4"), 2] < 0
+    assert H0[OUTPUTS.index("CH"), 2] < 0
 
 
 def test_flap_fourier_coefficients_against_quadrature():
     c = 0.6
     phi = math.acos(c)
     wd0, wd1 = 0.7, -1.3
-    got = us.flap_fourier(wd0, wd1, c)
-    f = lambda th: wd0 + wd1 * math.cos(th)
+    got = flap_fourier(wd0, wd1, c)
+    def f(th):
+        return wd0 + wd1 * math.cos(th)
+
     ref = [quad(f, 0, phi)[0] / math.pi] + [
         2 / math.pi * quad(lambda th, n=n: f(th) * math.cos(n * th), 0, phi)[0]
         for n in (1, 2, 3)]
@@ -174,7 +187,14 @@ def test_flap_fourier_coefficients_against_quadrature():
 
 
 def test_hinge_flap_integrals_against_a_fourier_series_of_the_potential():
-    """K_FF, K_FR, K_RR from the noncirculatory potential summed as a sine series."""
+    """K_FF, K_FR, K_RR from the noncirculatory potential summed as a sine series.
+
+    The potential of each unit upwash shape is its sine series (3000 terms, from the
+    Fourier coefficients of the shape, independent of Theodorsen's T-functions); each term
+    is integrated over the flap in closed form (products of sines are sums of cosines), so
+    the only error left is the series truncation: ~1e-7 for K_FF, whose upwash jumps at the
+    hinge (coefficients ~1/n), round-off for the others.
+    """
     c, N = 0.6, 3000
     phi = math.acos(c)
     n = np.arange(1, N + 2, dtype=float)
@@ -191,30 +211,57 @@ def test_hinge_flap_integrals_against_a_fourier_series_of_the_potential():
         cm[2:] = (w[m - 1] - w[m + 1]) / m
         return cm
 
-    th = np.linspace(0, phi, 40001)
+    def int_cos(k):  # int_0^phi cos(k theta) dtheta for integer k (also 0 and negative)
+        k = np.asarray(k, float)
+        return np.where(k == 0, phi, np.sin(k * phi) / np.where(k == 0, 1.0, k))
 
-    def flap_integral(cm, weight):
-        dphi = np.sin(np.outer(th, np.arange(N + 1))) @ cm
-        return np.trapezoid(dphi * weight * np.sin(th), th)
+    m = np.arange(N + 1, dtype=float)
+    # int sin(m th) sin(th) dth and int sin(m th) cos(th) sin(th) dth over the flap
+    I_one = 0.5 * (int_cos(m - 1) - int_cos(m + 1))
+    I_cos = 0.25 * (int_cos(m - 2) - int_cos(m + 2))
+    I_one[0] = I_cos[0] = 0.0
+    I_R = I_cos - c * I_one  # weight x - c b = cos(theta) - c (b = 1)
 
-    K = us.flap_integrals(c)
+    K = flap_integrals(c)
     cF, cR = sine_coeffs(wF), sine_coeffs(wR)
-    assert flap_integral(cF, 1.0) == pytest.approx(K["FF"], rel=1e-6)
-    assert flap_integral(cF, np.cos(th) - c) == pytest.approx(K["FR"], rel=1e-6)
-    assert flap_integral(cR, 1.0) == pytest.approx(K["FR"], rel=1e-6)  # reciprocity
-    assert flap_integral(cR, np.cos(th) - c) == pytest.approx(K["RR"], rel=1e-6)
+    assert cF @ I_one == pytest.approx(K["FF"], rel=1e-6)
+    assert cF @ I_R == pytest.approx(K["FR"], rel=1e-6)
+    assert cR @ I_one == pytest.approx(K["FR"], rel=1e-6)  # reciprocity
+    assert cR @ I_R == pytest.approx(K["RR"], rel=1e-6)
+
+
+def test_hinge_flap_integrals_by_trapezoidal_quadrature_of_the_series():
+    """The same potential integrated numerically (a second quadrature), on a short series.
+
+    400 terms and 4001 points: the truncation of K_FF's series is then ~1e-6 relative, so
+    the tolerance here is 1e-5; the closed-form test above holds 1e-6 with 3000 terms.
+    """
+    c, N = 0.6, 400
+    phi = math.acos(c)
+    n = np.arange(1, N + 2, dtype=float)
+    wF = np.r_[phi / math.pi, 2 * np.sin(n * phi) / (n * math.pi)]
+    cm = np.zeros(N + 1)
+    cm[1] = 2 * (wF[0] - wF[2] / 2)
+    m = np.arange(2, N + 1)
+    cm[2:] = (wF[m - 1] - wF[m + 1]) / m
+    th = np.linspace(0, phi, 4001)
+    dphi = np.sin(np.outer(th, np.arange(N + 1))) @ cm
+    K = flap_integrals(c)
+    assert np.trapezoid(dphi * np.sin(th), th) == pytest.approx(K["FF"], rel=1e-5)
+    assert np.trapezoid(dphi * (np.cos(th) - c) * np.sin(th), th) == pytest.approx(
+        K["FR"], rel=1e-5)
 
 
 @pytest.mark.parametrize("approx", ["table1", "jones"])
 def test_time_domain_after_transients_equals_frequency_domain(models, approx):
     m = models["naca0012_flap"][approx]
-    mo = us.HarmonicMotion(U=134.6, alpha0=math.radians(4), dalpha=math.radians(6), f_alpha=5,
+    mo = HarmonicMotion(U=134.6, alpha0=math.radians(4), dalpha=math.radians(6), f_alpha=5,
                            delta0=math.radians(1), ddelta=math.radians(5.4), f_delta=10,
                            phase_delta=math.radians(298), dh=0.01, f_h=15)
     T = mo.period
     t = np.linspace(0, 4 * T, 4 * 90 + 1)
-    td = us.simulate(m, mo, t, rtol=1e-11)
-    fd = us.periodic_response(m, mo, t)
+    td = simulate(m, mo, t, rtol=1e-11)
+    fd = periodic_response(m, mo, t)
     last = t >= 3 * T - 1e-12
     for name in ("CL", "CM_c4", "CM_axis", "CH"):
         err = np.max(np.abs(td[name][last] - fd[name][last])) / np.max(np.abs(fd[name][last]))
@@ -233,10 +280,10 @@ def test_slowly_varying_speed_follows_the_first_order_lag(models):
     m = models["naca0012_flap"]["table1"]
     b = m.data.b
     alpha = math.radians(3)
-    mo = us.Motion(U=lambda t: 100 + 30 * ca.sin(0.5 * t), alpha=lambda t: alpha + 0 * t,
+    mo = Motion(U=lambda t: 100 + 30 * ca.sin(0.5 * t), alpha=lambda t: alpha + 0 * t,
                    delta=lambda t: 0 * t)
     t = np.linspace(0, 6, 61)
-    r = us.simulate(m, mo, t)
+    r = simulate(m, mo, t)
     U, Ud = 100 + 30 * np.sin(0.5 * t), 15 * np.cos(0.5 * t)
     D = (0.08512 - 0.07566) / 0.00189  # -dC/ds at s = 0, Table 1
     pred = 2 * math.pi * alpha * (1 - D * 2 * b * Ud / U**2) + math.pi * b * Ud * alpha / U**2
@@ -247,19 +294,21 @@ def test_slowly_varying_speed_follows_the_first_order_lag(models):
 
 
 def test_prandtl_glauert_scales_all_coefficients():
-    kw = {"alpha0_deg": 4, "dalpha_deg": 6, "f_alpha": 5, "delta0_deg": 0, "ddelta_deg": 5.4, "f_delta": 10,
-              "phase_deg": 148, "periods": 2, "samples_per_period": 36, "approximation": "exact"}
-    a = us.loads_case(mach=0.6, **kw)
-    b = us.loads_case(mach=0.6, prandtl_glauert=True, **kw)
+    kw = {"alpha0_deg": 4, "dalpha_deg": 6, "f_alpha": 5, "delta0_deg": 0, "ddelta_deg": 5.4,
+          "f_delta": 10, "phase_deg": 148, "periods": 2, "samples_per_period": 36,
+          "approximation": "exact"}
+    a = unsteady_loads(NACA, mach=0.6, **kw)
+    b = unsteady_loads(NACA, mach=0.6, prandtl_glauert=True, **kw)
     assert np.allclose(b["CL"], a["CL"] / math.sqrt(1 - 0.36), rtol=1e-12)
     assert np.allclose(b["CH"], a["CH"] / math.sqrt(1 - 0.36), rtol=1e-12)
 
 
 def test_loads_case_table1_vs_exact_within_the_approximation_error():
-    kw = {"mach": 0.4, "alpha0_deg": 4, "dalpha_deg": 6, "f_alpha": 5, "delta0_deg": 0, "ddelta_deg": 5.4,
-              "f_delta": 10, "phase_deg": 148, "periods": 6, "samples_per_period": 72}
-    t1 = us.loads_case(**kw)
-    ex = us.loads_case(approximation="exact", **kw)
+    kw = {"mach": 0.4, "alpha0_deg": 4, "dalpha_deg": 6, "f_alpha": 5, "delta0_deg": 0,
+          "ddelta_deg": 5.4, "f_delta": 10, "phase_deg": 148, "periods": 6,
+          "samples_per_period": 72}
+    t1 = unsteady_loads(NACA, **kw)
+    ex = unsteady_loads(NACA, approximation="exact", **kw)
     assert len(t1.t) == 73 and t1.t[0] == pytest.approx(1.0) and t1.t[-1] == pytest.approx(1.2)
     assert np.allclose(t1.t, ex.t)
     d = np.max(np.abs(t1["CL"] - ex["CL"])) / np.max(np.abs(ex["CL"]))
@@ -268,7 +317,7 @@ def test_loads_case_table1_vs_exact_within_the_approximation_error():
 
 
 def test_phase_scan_extremes_where_flap_and_pitch_peaks_coincide():
-    s = us.phase_scan(phases_deg=np.arange(0, 361, 10.0), mach=0.4, alpha0_deg=4, dalpha_deg=6,
+    s = phase_scan(NACA, phases_deg=np.arange(0, 361, 10.0), mach=0.4, alpha0_deg=4, dalpha_deg=6,
                       f_alpha=5, delta0_deg=0, ddelta_deg=5.4, f_delta=10)
     # delta = sin(2 w t + phi) peaks with alpha = sin(w t) (w t = 90 deg) when phi = 270 deg
     assert s.phase_deg[np.argmax(s.CL_max)] == 270
@@ -308,22 +357,22 @@ def test_bad_values_through_the_api():
     with pytest.raises(InputError, match="chord"):
         AirfoilFlapData("x", -1.0, 0.35, 0.8, 340.0)
     with pytest.raises(InputError, match="U = 0.0 m/s: must be > 0"):
-        us.HarmonicMotion(U=0.0)
+        HarmonicMotion(U=0.0)
     with pytest.raises(InputError, match="f_alpha = -5.0 Hz: must be > 0"):
-        us.HarmonicMotion(U=100.0, f_alpha=-5.0)
+        HarmonicMotion(U=100.0, f_alpha=-5.0)
     with pytest.raises(InputError, match="f_delta = 0.0 Hz"):
-        us.HarmonicMotion(U=100.0, f_delta=0.0)
-    kw = {"alpha0_deg": 4, "dalpha_deg": 6, "f_alpha": 5, "delta0_deg": 0, "ddelta_deg": 5, "f_delta": 10,
-              "phase_deg": 0}
+        HarmonicMotion(U=100.0, f_delta=0.0)
+    kw = {"alpha0_deg": 4, "dalpha_deg": 6, "f_alpha": 5, "delta0_deg": 0, "ddelta_deg": 5,
+          "f_delta": 10, "phase_deg": 0}
     with pytest.raises(InputError, match="periods = 0"):
-        us.loads_case(mach=0.4, periods=0, **kw)
+        unsteady_loads(NACA, mach=0.4, periods=0, **kw)
     with pytest.raises(InputError, match="samples per period = 0"):
-        us.loads_case(mach=0.4, samples_per_period=0, **kw)
+        unsteady_loads(NACA, mach=0.4, samples_per_period=0, **kw)
     with pytest.raises(InputError, match="must be > 0"):
-        us.loads_case(mach=0.0, **kw)
+        unsteady_loads(NACA, mach=0.0, **kw)
     with pytest.raises(InputError, match="exact C"):
-        us.simulate(us.build_unsteady_model(load_model("naca0012_flap").data, "exact"),
-                    us.HarmonicMotion(U=100.0), [0, 1])
+        simulate(build_unsteady_model(load_model("naca0012_flap").data, "exact"),
+                    HarmonicMotion(U=100.0), [0, 1])
 
 
 @pytest.mark.parametrize("mach", [0.71, 0.9, 1.5])
@@ -341,20 +390,20 @@ def test_embedded_problems_read_and_bad_problem_files(tmp_path):
         text = fh.read()
     bad = tmp_path / "bad.toml"
     bad.write_text(text.replace("mach = 0.4", "mach = 0.8"))
-    with pytest.raises(ProblemFileError, match="conditions.mach"):
+    with pytest.raises(ProblemFileError, match="condition.mach"):
         load_loads_problem(bad)
     bad.write_text(text.replace("periods = 6", "periods = 0"))
-    with pytest.raises(ProblemFileError, match="output.periods = 0 must be >= 1"):
+    with pytest.raises(ProblemFileError, match="loads.periods = 0: must be >= 1"):
         load_loads_problem(bad)
-    bad.write_text(text.replace('unit = "Hz"', 'unit = "rad/s"', 1))
-    with pytest.raises(ProblemFileError, match="the unit must be 'Hz'"):
+    bad.write_text(text.replace("f_alpha_Hz = 5.0", "f_alpha_Hz = -5.0", 1))
+    with pytest.raises(ProblemFileError, match="motion.f_alpha_Hz = -5.0: must be > 0"):
         load_loads_problem(bad)
 
 
 def test_model_converts_to_a_trimopt_model():
     m = load_model("naca0012_flap")
     M = m.to_model()
-    assert M.states == m.states and M.inputs == us.INPUTS and "CH" in M.outputs
+    assert M.states == m.states and M.inputs == INPUTS and "CH" in M.outputs
     x = m.steady_state([100.0, 0, 0, 0, 0.05, 0, 0, 0, 0, 0])
     xdot = np.array(M.f(x, [100.0, 0, 0, 0, 0.05, 0, 0, 0, 0, 0], [1.0])).ravel()
     assert np.allclose(xdot, 0.0, atol=1e-9)  # equilibrium
@@ -370,13 +419,13 @@ def test_duhamel_second_method_converges_to_the_state_space_response(models):
     bench = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(bench)
     m = models["naca0012_flap"]["table1"]
-    mo = us.HarmonicMotion(U=134.6, alpha0=math.radians(4), dalpha=math.radians(6), f_alpha=5,
+    mo = HarmonicMotion(U=134.6, alpha0=math.radians(4), dalpha=math.radians(6), f_alpha=5,
                            ddelta=math.radians(5.4), f_delta=10, phase_delta=math.radians(148))
     errs = []
     for spp in (72, 144):
         t = np.linspace(0, 2 * mo.period, 2 * spp + 1)
         du = bench.duhamel(m, mo, t)
-        ss = us.simulate(m, mo, t)
+        ss = simulate(m, mo, t)
         errs.append(max(np.max(np.abs(du[n] - ss[n])) / np.max(np.abs(ss[n]))
                         for n in ("CL", "CM_axis", "CH")))
     assert errs[1] < 1e-3
@@ -387,10 +436,10 @@ def test_linear_system_is_a_named_control_statespace(models):
     m = models["naca0012_flap"]["table1"]
     U = 134.6
     sys = m.linear_system(U)
-    assert list(sys.input_labels) == list(us.INPUTS[2:]) and "CH" in sys.output_labels
+    assert list(sys.input_labels) == list(INPUTS[2:]) and "CH" in sys.output_labels
     w = 2 * math.pi * 5
     G = sys(1j * w)  # outputs per unit motion input
-    H = us.frequency_response(m, w, U)
+    H = frequency_response(m, w, U)
     # alpha column: alpha, alpha_dot, alpha_ddot driven by a unit harmonic alpha
     Ga = G[:, 2] + 1j * w * G[:, 3] - w**2 * G[:, 4]
     assert np.allclose(Ga, H[:, 1], rtol=1e-10)

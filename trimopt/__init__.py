@@ -12,7 +12,7 @@ stability), ``linear`` (linearisation, modes, handling qualities, controllabilit
 ``docs/architecture.md``.
 """
 
-from trimopt.airfoil.unsteady import loads_case as unsteady_loads
+from trimopt.airfoil.study import unsteady_loads
 from trimopt.errors import (
     InputError,
     ModelFileError,

@@ -20,10 +20,12 @@ realisation; it is used in the frequency domain only.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from trimopt.errors import InputError
+from trimopt.results import RAD_TO_DEG, TabularResult
 
 __all__ = [
     "APPROXIMATIONS",
@@ -38,7 +40,7 @@ __all__ = [
 ]
 
 
-def theodorsen_exact(k):
+def theodorsen_exact(k: float | np.ndarray) -> complex | np.ndarray:
     """Theodorsen's function C(k) = F + iG, exact (NACA Report 496, Eq. XVI).
 
     ``C(k) = H1(2)(k) / (H1(2)(k) + i H0(2)(k))`` for ``exp(i omega t)``; C(0) = 1 and
@@ -55,6 +57,7 @@ def theodorsen_exact(k):
     Returns
     -------
     complex or numpy.ndarray of complex
+        C(k) (a complex scalar for a scalar k).
 
     Examples
     --------
@@ -116,6 +119,11 @@ class RationalApproximation:
         states of the size of Q), ``D = a_N`` and output weights
         ``(a_n - a_N b_n)/b_0`` for n = 0..N-1 (paper Eq. 29, whose printed sum omits
         n = 0; see docs/unsteady.md).
+
+        Returns
+        -------
+        A, B, C, D : numpy.ndarray
+            ``(N, N)``, ``(N, 1)``, ``(1, N)`` and ``(1, 1)``.
         """
         N = self.order
         den = np.asarray(self.den, float) / self.den[0]
@@ -134,19 +142,35 @@ class RationalApproximation:
         D = np.array([[acoef[N]]])
         return A, B, C, D
 
-    def to_control(self):
-        """The state-space system as a ``control.StateSpace`` in reduced time."""
+    def to_control(self) -> Any:
+        """The state-space system as a ``control.StateSpace`` in reduced time.
+
+        Returns
+        -------
+        control.StateSpace
+            Input ``Q``, output ``Q_C``, states ``y0 ..``.
+        """
         import control
 
         A, B, C, D = self.state_space()
         return control.ss(A, B, C, D, inputs=["Q"], outputs=["Q_C"],
                           states=[f"y{i}" for i in range(self.order)])
 
-    def indicial(self, tau):
+    def indicial(self, tau: float | np.ndarray) -> np.ndarray:
         """Indicial (Wagner-type) response phi(tau): the step response of C(s).
 
         phi(0) = C(infinity) = a_N, phi(infinity) = C(0) = 1; computed from the poles and
         residues of C(s)/s.
+
+        Parameters
+        ----------
+        tau : float or array_like
+            Reduced time ``integral(U dt)/b``.
+
+        Returns
+        -------
+        numpy.ndarray
+            phi(tau), of the shape of ``tau``.
         """
         tau = np.asarray(tau, dtype=float)
         A, B, C, D = self.state_space()
@@ -179,7 +203,23 @@ APPROXIMATIONS: dict[str, RationalApproximation] = {"table1": TABLE1, "jones": J
 
 
 def get_approximation(name: str) -> RationalApproximation:
-    """The rational approximation called ``name`` (``"table1"`` or ``"jones"``)."""
+    """The rational approximation called ``name``.
+
+    Parameters
+    ----------
+    name : str
+        ``"table1"`` or ``"jones"``.
+
+    Returns
+    -------
+    RationalApproximation
+        The approximation.
+
+    Raises
+    ------
+    InputError
+        For any other name.
+    """
     try:
         return APPROXIMATIONS[name]
     except KeyError:
@@ -189,16 +229,33 @@ def get_approximation(name: str) -> RationalApproximation:
         ) from None
 
 
-def lift_deficiency(k, approximation: str = "table1"):
-    """C(k) from ``"exact"``, ``"table1"`` or ``"jones"``."""
+def lift_deficiency(k: float | np.ndarray,
+                    approximation: str = "table1") -> complex | np.ndarray:
+    """Theodorsen's function, exact or approximated.
+
+    Parameters
+    ----------
+    k : float or array_like
+        Reduced frequency ``omega b / U``.
+    approximation : str
+        ``"exact"``, ``"table1"`` or ``"jones"``.
+
+    Returns
+    -------
+    complex or numpy.ndarray of complex
+        C(k).
+    """
     if approximation == "exact":
         return theodorsen_exact(k)
     return get_approximation(approximation)(k)
 
 
 @dataclass
-class ApproximationError:
+class ApproximationError(TabularResult):
     """Error of an approximation of C(k) against the exact function on a grid of k.
+
+    A table with columns ``k, F, G, F_approx, G_approx, rel_error`` (``to_csv``,
+    ``to_dataframe``, ``to_xarray`` on the axis ``k``).
 
     Attributes
     ----------
@@ -210,6 +267,10 @@ class ApproximationError:
         C(k), exact and approximated.
     relative : numpy.ndarray
         ``|C_approx - C| / |C|``.
+    status : str
+        ``"converged"`` (closed-form evaluation).
+    message : str
+        ''.
     """
 
     name: str
@@ -217,6 +278,8 @@ class ApproximationError:
     exact: np.ndarray
     approx: np.ndarray
     relative: np.ndarray
+    status: str = "converged"
+    message: str = ""
 
     @property
     def worst(self) -> float:
@@ -229,22 +292,53 @@ class ApproximationError:
         return float(self.k[int(np.argmax(self.relative))])
 
     def magnitude_error(self) -> np.ndarray:
-        """``|C_approx| / |C| - 1``."""
+        """``|C_approx| / |C| - 1``.
+
+        Returns
+        -------
+        numpy.ndarray
+            On the grid ``k``.
+        """
         return np.abs(self.approx) / np.abs(self.exact) - 1
 
     def phase_error_deg(self) -> np.ndarray:
-        """``arg C_approx - arg C`` in degrees."""
-        return np.degrees(np.angle(self.approx / self.exact))
+        """``arg C_approx - arg C`` in degrees.
 
-    def to_csv(self) -> str:
-        """CSV with columns ``k, F, G, F_approx, G_approx, rel_error``."""
-        lines = ["k,F,G,F_approx,G_approx,rel_error"]
-        for k, e, a, r in zip(self.k, self.exact, self.approx, self.relative):
-            lines.append(f"{k:.6g},{e.real:.9g},{e.imag:.9g},{a.real:.9g},{a.imag:.9g},{r:.6g}")
-        return "\n".join(lines) + "\n"
+        Returns
+        -------
+        numpy.ndarray
+            On the grid ``k``.
+        """
+        return np.angle(self.approx / self.exact) * RAD_TO_DEG
+
+    def table_columns(self) -> dict[str, np.ndarray]:
+        """Columns ``k, F, G, F_approx, G_approx, rel_error`` (C = F + iG).
+
+        Returns
+        -------
+        dict
+            Column key -> array.
+        """
+        return {"k": self.k, "F": self.exact.real, "G": self.exact.imag,
+                "F_approx": self.approx.real, "G_approx": self.approx.imag,
+                "rel_error": self.relative}
+
+    def grid_axes(self) -> dict[str, np.ndarray]:
+        """The one axis, the reduced frequency.
+
+        Returns
+        -------
+        dict
+            ``{"k": k}``.
+        """
+        return {"k": self.k}
+
+    def _payload(self) -> dict:
+        return {"name": self.name, "worst": self.worst, "k_worst": self.k_worst,
+                **self.table_columns()}
 
 
-def approximation_error(name: str, k=None) -> ApproximationError:
+def approximation_error(name: str, k: np.ndarray | None = None) -> ApproximationError:
     """Relative error of approximation ``name`` against the exact C(k).
 
     Parameters
@@ -254,6 +348,11 @@ def approximation_error(name: str, k=None) -> ApproximationError:
     k : array_like, optional
         Reduced frequencies; default 2001 log-spaced points on [0.01, 1], the range that
         matters for rotor blades (paper Eq. 2) and the wind-tunnel tests.
+
+    Returns
+    -------
+    ApproximationError
+        Exact and approximated C(k) and the relative error on the grid.
     """
     if k is None:
         k = np.logspace(-2, 0, 2001)

@@ -1,97 +1,275 @@
-"""``trimopt loads``: unsteady loads on the airfoil with its flap for harmonic pitch and flap motion.
+"""``trimopt loads``: unsteady loads on the airfoil with its flap for harmonic pitch and flap.
 
-``alpha = alpha0 + dalpha sin(2 pi f_alpha t)`` and
-``delta = delta0 + ddelta sin(2 pi f_delta t + phase)`` (paper Eqs. 31-32) at ``U = M a``;
-writes the last pitch period (absolute times) to ``--csv`` with columns
-``t_s, alpha_deg, delta_deg, CL, CM_c4, CM_axis, CH`` (then the airfoil/flap split) and,
-with ``--plot``, the dual loops of CL and CM against alpha.
+Two ways to call it:
+
+- ``trimopt loads PROBLEM [--out DIR]``: run an unsteady-load problem file (an embedded
+  name such as ``loads_fig12_14`` or a path): one loop per phase shift, the pitch-only
+  reference and the optional phase scan; writes ``NAME_phi<phase>.csv`` per loop,
+  ``NAME_pitch_only.csv``, ``NAME_scan.csv``, ``NAME.json`` and (unless ``--no-plot``)
+  ``NAME.png`` and ``NAME_scan.png`` into ``--out`` (default ``./NAME``).
+  ``--approximation``, ``--periods``, ``--samples-per-period`` and ``--prandtl-glauert``
+  override the file; the condition and motion come from the file only.
+- ``trimopt loads --mach M --alpha0-deg ... --phase-deg PHI --csv FILE``: one case,
+  ``alpha = alpha0 + dalpha sin(2 pi f_alpha t)`` and
+  ``delta = delta0 + ddelta sin(2 pi f_delta t + phase)`` (paper Eqs. 31-32) at ``U = M a``;
+  writes the last pitch period (absolute times) to ``--csv`` (or ``--out DIR/loads.csv``)
+  and, with ``--plot`` (or ``--out``), the dual loops of CL and CM against alpha.
+
+CSV columns: ``t_s, alpha_deg, delta_deg, CL, CM_c4, CM_axis, CH`` (then the airfoil/flap
+split).
 """
 
 from __future__ import annotations
 
-from trimopt.errors import InputError
+import argparse
+import dataclasses
+from pathlib import Path
+from typing import Any
+
+from trimopt.airfoil.responses import LoadsResult
+from trimopt.airfoil.state_space import UnsteadyAirfoil
+from trimopt.airfoil.study import LoadsStudy, run_problem, unsteady_loads
 from trimopt.cli.common import dump_json, finite_float
-from trimopt.io.writers import write_atomic
+from trimopt.errors import InputError
+from trimopt.io.catalog import load_model
+from trimopt.io.writers import check_output_dir, check_output_file, write_atomic
 
 __all__ = ["register", "run"]
 
+#: options of one case that a problem file sets: (dest, flag)
+CASE_OPTIONS = (("model", "--model"), ("mach", "--mach"), ("alpha0_deg", "--alpha0-deg"),
+                ("dalpha_deg", "--dalpha-deg"), ("f_alpha", "--f-alpha"),
+                ("delta0_deg", "--delta0-deg"), ("ddelta_deg", "--ddelta-deg"),
+                ("f_delta", "--f-delta"), ("phase_deg", "--phase-deg"))
+
 
 def _count(text: str) -> int:
-    import argparse
-
     try:
         return int(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``loads`` sub-command.
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        The sub-parsers of the ``trimopt`` parser.
+    """
     p = sub.add_parser("loads", help="unsteady airfoil and flap loads for harmonic pitch and flap")
-    p.add_argument("--model", default="naca0012_flap",
+    p.add_argument("problem", nargs="?", default=None,
+                   help="unsteady-load problem file (embedded name such as loads_fig12_14, "
+                        "or a path); without it, give the case with --mach ... --phase-deg")
+    p.add_argument("--model", default=None,
                    help="airfoil_flap model, embedded name or path (default naca0012_flap)")
-    p.add_argument("--mach", type=finite_float, required=True,
+    p.add_argument("--mach", type=finite_float, default=None,
                    help="free-stream Mach number, 0 < M <= 0.7 (U = M times the model's a)")
-    p.add_argument("--alpha0-deg", type=finite_float, required=True, help="mean pitch angle, deg")
-    p.add_argument("--dalpha-deg", type=finite_float, required=True, help="pitch amplitude, deg")
-    p.add_argument("--f-alpha", type=finite_float, required=True, help="pitch frequency, Hz")
-    p.add_argument("--delta0-deg", type=finite_float, required=True,
+    p.add_argument("--alpha0-deg", type=finite_float, default=None, help="mean pitch angle, deg")
+    p.add_argument("--dalpha-deg", type=finite_float, default=None, help="pitch amplitude, deg")
+    p.add_argument("--f-alpha", type=finite_float, default=None, help="pitch frequency, Hz")
+    p.add_argument("--delta0-deg", type=finite_float, default=None,
                    help="mean flap angle (trailing edge down), deg")
-    p.add_argument("--ddelta-deg", type=finite_float, required=True, help="flap amplitude, deg")
-    p.add_argument("--f-delta", type=finite_float, required=True, help="flap frequency, Hz")
-    p.add_argument("--phase-deg", type=finite_float, required=True,
+    p.add_argument("--ddelta-deg", type=finite_float, default=None, help="flap amplitude, deg")
+    p.add_argument("--f-delta", type=finite_float, default=None, help="flap frequency, Hz")
+    p.add_argument("--phase-deg", type=finite_float, default=None,
                    help="phase shift phi of the flap motion (paper Eq. 31), deg")
-    p.add_argument("--periods", type=_count, default=6,
+    p.add_argument("--periods", type=_count, default=None,
                    help="simulated pitch periods; the last is written (default 6)")
-    p.add_argument("--samples-per-period", type=_count, default=72,
+    p.add_argument("--samples-per-period", type=_count, default=None,
                    help="samples per pitch period (default 72)")
-    p.add_argument("--approximation", choices=["table1", "jones", "exact"], default="table1",
+    p.add_argument("--approximation", choices=["table1", "jones", "exact"], default=None,
                    help="lift-deficiency function: paper Table 1 (default), R. T. Jones, or "
                         "the exact C(k) (periodic response from the frequency domain)")
-    p.add_argument("--prandtl-glauert", action="store_true",
+    p.add_argument("--prandtl-glauert", action="store_true", default=None,
                    help="scale the coefficients by 1/sqrt(1 - M^2)")
-    p.add_argument("--csv", required=True, metavar="FILE", help="CSV file to write")
-    p.add_argument("--plot", default=None, metavar="FILE", help="PNG of the dual loops")
+    p.add_argument("--csv", default=None, metavar="FILE", help="CSV file to write (one case)")
+    p.add_argument("--plot", default=None, metavar="FILE", help="PNG of the dual loops (one case)")
+    p.add_argument("--out", default=None, metavar="DIR",
+                   help="output folder (problem: default ./NAME; one case: loads.csv, loads.png)")
+    p.add_argument("--no-plot", action="store_true", help="skip the figures in --out")
     p.add_argument("--json", action="store_true", help="print a JSON summary")
     p.set_defaults(func=run)
 
 
-def run(args) -> int:
-    from trimopt.airfoil.unsteady import loads_case
+def _check_sampling(args: argparse.Namespace) -> None:
+    if args.periods is not None and args.periods < 1:
+        raise InputError(f"--periods {args.periods}: at least one period is needed")
+    if args.samples_per_period is not None and args.samples_per_period < 2:
+        raise InputError(f"--samples-per-period {args.samples_per_period}: at least 2")
 
+
+def _load_airfoil(name: str, approximation: str) -> UnsteadyAirfoil:
+    model = load_model(name, approximation=approximation)
+    if not isinstance(model, UnsteadyAirfoil):
+        raise InputError(f"--model {name!r} is not an airfoil_flap model (trimopt models "
+                         "lists the kinds)")
+    return model
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run one case or a problem file and write its CSV (and plots); print a summary.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed options.
+
+    Returns
+    -------
+    int
+        Exit status 0 (errors are raised as typed errors and become exit 2).
+    """
+    _check_sampling(args)
+    if args.problem is not None:
+        return _run_problem(args)
+    return _run_case(args)
+
+
+# ------------------------------------------------------------------------------ one case
+
+
+def _case_options(args: argparse.Namespace) -> dict[str, Any]:
+    missing = [flag for dest, flag in CASE_OPTIONS[1:] if getattr(args, dest) is None]
+    if missing:
+        raise InputError(f"{', '.join(missing)} required without a problem file (or give a "
+                         "problem: trimopt loads loads_fig12_14)")
     if args.f_alpha <= 0 or args.f_delta <= 0:
         raise InputError(f"frequencies --f-alpha {args.f_alpha:g} and --f-delta "
                          f"{args.f_delta:g} Hz: both must be > 0")
-    if args.periods < 1:
-        raise InputError(f"--periods {args.periods}: at least one period is needed")
-    if args.samples_per_period < 2:
-        raise InputError(f"--samples-per-period {args.samples_per_period}: at least 2")
-    res = loads_case(
-        args.model, mach=args.mach, alpha0_deg=args.alpha0_deg, dalpha_deg=args.dalpha_deg,
-        f_alpha=args.f_alpha, delta0_deg=args.delta0_deg, ddelta_deg=args.ddelta_deg,
-        f_delta=args.f_delta, phase_deg=args.phase_deg, periods=args.periods,
-        samples_per_period=args.samples_per_period, approximation=args.approximation,
-        prandtl_glauert=args.prandtl_glauert,
-    )
-    write_atomic(args.csv, res.to_csv())
-    if args.plot:
-        from trimopt.report.loads import plot_dual_loops
+    if args.csv is None and args.out is None:
+        raise InputError("--csv FILE or --out DIR is required (where the loads go)")
+    return {dest: getattr(args, dest) for dest, _ in CASE_OPTIONS[1:]}
 
-        plot_dual_loops([res], args.plot, labels=[f"phi = {args.phase_deg:g} deg"])
-    summary = {
-        "csv": args.csv, "plot": args.plot, "approximation": args.approximation,
-        "mach": args.mach, "U_m_s": res.meta["U_m_s"], "k_alpha": res.meta["k_alpha"],
-        "k_delta": res.meta["k_delta"], "prandtl_glauert": args.prandtl_glauert,
+
+def _case_paths(args: argparse.Namespace) -> tuple[Path, Path | None]:
+    out = check_output_dir(args.out) if args.out is not None else None
+    csv = Path(args.csv) if args.csv is not None else out / "loads.csv"
+    check_output_file(csv, "--csv")
+    plot = Path(args.plot) if args.plot is not None else None
+    if plot is None and out is not None and not args.no_plot:
+        plot = out / "loads.png"
+    if plot is not None:
+        check_output_file(plot, "--plot")
+    return csv, plot
+
+
+def _case_summary(res: LoadsResult, csv: Path, plot: Path | None) -> dict[str, Any]:
+    m = res.meta
+    return {
+        "csv": str(csv), "plot": None if plot is None else str(plot),
+        "approximation": m["approximation"], "mach": m["mach"], "U_m_s": m["U_m_s"],
+        "k_alpha": m["k_alpha"], "k_delta": m["k_delta"],
+        "prandtl_glauert": m["prandtl_glauert"],
         "CL_max": float(res["CL"].max()), "CL_min": float(res["CL"].min()),
         "CM_c4_max": float(res["CM_c4"].max()), "CM_c4_min": float(res["CM_c4"].min()),
         "CH_max": float(res["CH"].max()), "CH_min": float(res["CH"].min()),
-        "samples": len(res.t),
+        "samples": len(res.t), "status": res.status,
     }
+
+
+def _run_case(args: argparse.Namespace) -> int:
+    case = _case_options(args)
+    csv, plot = _case_paths(args)
+    approximation = args.approximation or "table1"
+    model = _load_airfoil(args.model or "naca0012_flap", approximation)
+    res = unsteady_loads(model, periods=args.periods or 6,
+                         samples_per_period=args.samples_per_period or 72,
+                         approximation=approximation,
+                         prandtl_glauert=bool(args.prandtl_glauert), **case)
+    res.to_csv(csv)
+    if plot is not None:
+        from trimopt.plots.airfoil import plot_dual_loops
+
+        plot_dual_loops([res], plot, labels=[f"phi = {args.phase_deg:g} deg"])
+    s = _case_summary(res, csv, plot)
     if args.json:
-        print(dump_json(summary))
+        print(dump_json(s))
     else:
-        print(f"trimopt loads: M = {args.mach:g} (U = {summary['U_m_s']:.1f} m/s, "
-              f"k = {summary['k_alpha']:.4f}), CL {summary['CL_min']:.3f} .. "
-              f"{summary['CL_max']:.3f}, CM_c4 {summary['CM_c4_min']:.4f} .. "
-              f"{summary['CM_c4_max']:.4f}; wrote {args.csv}"
-              + (f" and {args.plot}" if args.plot else ""))
+        print(f"trimopt loads: M = {s['mach']:g} (U = {s['U_m_s']:.1f} m/s, "
+              f"k = {s['k_alpha']:.4f}), CL {s['CL_min']:.3f} .. {s['CL_max']:.3f}, "
+              f"CM_c4 {s['CM_c4_min']:.4f} .. {s['CM_c4_max']:.4f}; wrote {csv}"
+              + (f" and {plot}" if plot else ""))
+    return 0
+
+
+# -------------------------------------------------------------------------- problem file
+
+
+def _problem_with_overrides(args: argparse.Namespace) -> Any:
+    from trimopt.io.loads_problem import load_loads_problem
+
+    given = [flag for dest, flag in CASE_OPTIONS if getattr(args, dest) is not None]
+    given += [flag for flag, v in (("--csv", args.csv), ("--plot", args.plot)) if v is not None]
+    if given:
+        raise InputError(f"{', '.join(given)}: the problem file {args.problem!r} sets the "
+                         "model, condition and motion and the files go to --out DIR; drop "
+                         "the option(s) or the problem")
+    prob = load_loads_problem(args.problem)
+    over = {k: v for k, v in (("approximation", args.approximation),
+                              ("periods", args.periods),
+                              ("samples_per_period", args.samples_per_period),
+                              ("prandtl_glauert", args.prandtl_glauert)) if v is not None}
+    return dataclasses.replace(prob, **over) if over else prob
+
+
+def _phase_tag(phase_deg: float) -> str:
+    return f"phi{phase_deg:g}".replace(".", "p").replace("-", "m")
+
+
+def _write_study(study: LoadsStudy, out: Path, plots: bool) -> list[Path]:
+    from trimopt.plots.airfoil import plot_phase_scan, plot_study_loops
+
+    name = study.problem.name
+    files = []
+    for ph, res in zip(study.problem.phases_deg, study.loops):
+        files.append(out / f"{name}_{_phase_tag(ph)}.csv")
+        res.to_csv(files[-1])
+    files.append(out / f"{name}_pitch_only.csv")
+    study.pitch_only.to_csv(files[-1])
+    if study.scan is not None:
+        files.append(out / f"{name}_scan.csv")
+        study.scan.to_csv(files[-1])
+    files.append(out / f"{name}.json")
+    write_atomic(files[-1], study.to_json() + "\n")
+    if plots:
+        files.append(plot_study_loops(study, out / f"{name}.png"))
+        if study.scan is not None:
+            files.append(plot_phase_scan([study.scan], out / f"{name}_scan.png",
+                                         [f"M = {study.problem.mach:g}"]))
+    return files
+
+
+def _study_lines(study: LoadsStudy, files: list[Path]) -> list[str]:
+    d = study.to_dict()
+    lines = [f"{d['problem']}: M = {d['mach']:g} (U = {d['U_m_s']:.1f} m/s, k = "
+             f"{d['k_alpha']:.4f}), {d['approximation']} C(k), {len(d['loops'])} loop(s), "
+             f"status {d['status']}"]
+    for lp in d["loops"]:
+        lines.append(f"  {lp['label']}: CL {lp['CL_min']:.3f} .. {lp['CL_max']:.3f}, CM_c4 "
+                     f"{lp['CM_c4_min']:.4f} .. {lp['CM_c4_max']:.4f}, CH {lp['CH_min']:.4f} "
+                     f".. {lp['CH_max']:.4f}")
+    po = d["pitch_only"]
+    lines.append(f"  pitch only: CL {po['CL_min']:.3f} .. {po['CL_max']:.3f}")
+    sc = study.scan
+    if sc is not None:
+        i, j = int(sc.CL_max.argmax()), int(sc.CL_max.argmin())
+        lines.append(f"  scan over phi: CL max largest {sc.CL_max[i]:.3f} at "
+                     f"{sc.phase_deg[i]:g} deg, smallest {sc.CL_max[j]:.3f} at "
+                     f"{sc.phase_deg[j]:g} deg")
+    lines.append("  wrote " + ", ".join(str(f) for f in files))
+    return lines
+
+
+def _run_problem(args: argparse.Namespace) -> int:
+    prob = _problem_with_overrides(args)
+    out = check_output_dir(args.out if args.out is not None else prob.name)
+    model = _load_airfoil(prob.model, prob.approximation)
+    study = run_problem(model, prob)
+    files = _write_study(study, out, plots=not args.no_plot)
+    if args.json:
+        print(dump_json({**study.to_dict(), "files": [str(f) for f in files]}))
+    else:
+        print("\n".join(_study_lines(study, files)))
     return 0
