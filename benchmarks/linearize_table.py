@@ -30,54 +30,29 @@ import time
 import numpy as np
 
 
-def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--speeds", type=int, default=100)
-    ap.add_argument("--altitudes", type=int, default=10)
-    ap.add_argument("--flaps", type=int, default=10)
-    ap.add_argument("--repeats", type=int, default=5)
-    ap.add_argument("--baseline-chunks", type=int, default=5,
-                    help="the baseline is timed over this many equal chunks of the points")
-    ap.add_argument("--json", action="store_true")
-    args = ap.parse_args(argv)
+def _time_trimopt(model, table, states, repeats: int, chunk):
+    """Cold (fresh Function) then warm medians of ``linearize_table``: (batch, cold, warm)."""
+    from trimopt.linear.linearization import _CACHE, _MAP_CACHE, linearize_table
 
+    cold, warm = [], []
+    for _ in range(repeats):
+        _CACHE.clear()
+        _MAP_CACHE.clear()
+        t0 = time.perf_counter()
+        b = linearize_table(model, table, states=states, chunk=chunk)
+        cold.append(time.perf_counter() - t0)
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        b = linearize_table(model, table, states=states, chunk=chunk)
+        warm.append(time.perf_counter() - t0)
+    return b, statistics.median(cold), statistics.median(warm)
+
+
+def _baseline(model, table, batch, ok, n_chunks: int):
+    """``control.linearize`` on a NonlinearIOSystem of the same f, point by point:
+    (median time per point, worst matrix-relative and entry-relative differences)."""
     import control
 
-    from trimopt import load_model
-    from trimopt.linear.linearization import _CACHE, _MAP_CACHE, linearize_table
-    from trimopt.steady.tables import trim_table
-
-    model = load_model("aerosonde")
-    t0 = time.perf_counter()
-    table = trim_table(model, speed=np.linspace(18.0, 48.0, args.speeds),
-                       altitude=np.linspace(0.0, 3000.0, args.altitudes),
-                       flap=np.radians(np.linspace(-10.0, 10.0, args.flaps)), mass=11.0)
-    t_trim = time.perf_counter() - t0
-    ok = np.flatnonzero(table.converged)
-    states = list(model.states)
-
-    # -- trimopt: cold (fresh Function) then warm repeats, chunked and single-call --------
-    def timed(chunk):
-        cold, warm = [], []
-        for _ in range(args.repeats):
-            _CACHE.clear()
-            _MAP_CACHE.clear()
-            t0 = time.perf_counter()
-            b = linearize_table(model, table, states=states, chunk=chunk)
-            cold.append(time.perf_counter() - t0)
-        for _ in range(args.repeats):
-            t0 = time.perf_counter()
-            b = linearize_table(model, table, states=states, chunk=chunk)
-            warm.append(time.perf_counter() - t0)
-        return b, statistics.median(cold), statistics.median(warm)
-
-    batch, t_cold, t_warm = timed(256)
-    single, t_cold1, t_warm1 = timed(None)
-    assert np.array_equal(np.isnan(batch.A), np.isnan(single.A))
-    ok_mask = table.converged
-    assert np.allclose(batch.A[ok_mask], single.A[ok_mask], rtol=1e-14, atol=0)
-
-    # -- baseline: control.linearize on a NonlinearIOSystem of the same f ------------------
     f = model.f
 
     def updfcn(t, x, u, params):
@@ -86,9 +61,8 @@ def main(argv=None) -> int:
     sys = control.NonlinearIOSystem(updfcn, None, inputs=model.nu, outputs=model.nx,
                                     states=model.nx, params={"p": table.p[ok[0]]},
                                     name="aerosonde")
-    chunks = np.array_split(ok, args.baseline_chunks)
     per_point, worst_rel, worst_entry = [], 0.0, 0.0
-    for chunk in chunks:
+    for chunk in np.array_split(ok, n_chunks):
         t0 = time.perf_counter()
         mats = [control.linearize(sys, table.x[i], table.u[i], params={"p": table.p[i]})
                 for i in chunk]
@@ -101,13 +75,64 @@ def main(argv=None) -> int:
             big = np.abs(J) > 1e-3 * scale
             worst_entry = max(worst_entry,
                               float(np.max(np.abs(J - Jc)[big] / np.abs(J[big]))))
-    t_base = statistics.median(per_point) * len(ok)
+    return statistics.median(per_point), worst_rel, worst_entry
+
+
+def _print(out: dict, repeats: int, n_chunks: int) -> None:
+    print(f"trim table: {out['points']} points ({out['trimmed_points']} trimmed) in "
+          f"{out['trim_table_s']:.2f} s")
+    print(f"trimopt linearize_table (map(256) over chunks): cold "
+          f"{out['trimopt_batch_cold_s'] * 1e3:.1f} ms, warm "
+          f"{out['trimopt_batch_warm_s'] * 1e3:.1f} ms (median of {repeats})")
+    print(f"trimopt linearize_table (one call, chunk=None): cold "
+          f"{out['trimopt_single_call_cold_s'] * 1e3:.1f} ms, warm "
+          f"{out['trimopt_single_call_warm_s'] * 1e3:.1f} ms")
+    print(f"control.linearize: {out['control_linearize_per_point_us']:.0f} us per point, "
+          f"{out['control_linearize_s']:.2f} s for the table (median over {n_chunks} chunks)")
+    print(f"speed ratio: {out['speed_ratio_cold']:.0f}x cold, {out['speed_ratio_warm']:.0f}x "
+          f"warm (one call: {out['speed_ratio_single_call_cold']:.0f}x cold, "
+          f"{out['speed_ratio_single_call_warm']:.0f}x warm)")
+    print(f"largest relative Jacobian difference: "
+          f"{out['max_matrix_relative_difference']:.2e} of the matrix, "
+          f"{out['max_entry_relative_difference']:.2e} of an entry above 1e-3 of the matrix")
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--speeds", type=int, default=100)
+    ap.add_argument("--altitudes", type=int, default=10)
+    ap.add_argument("--flaps", type=int, default=10)
+    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--baseline-chunks", type=int, default=5,
+                    help="the baseline is timed over this many equal chunks of the points")
+    ap.add_argument("--json", action="store_true")
+    args = ap.parse_args(argv)
+
+    from trimopt import load_model
+    from trimopt.steady.tables import trim_table
+
+    model = load_model("aerosonde")
+    t0 = time.perf_counter()
+    table = trim_table(model, speed=np.linspace(18.0, 48.0, args.speeds),
+                       altitude=np.linspace(0.0, 3000.0, args.altitudes),
+                       flap=np.radians(np.linspace(-10.0, 10.0, args.flaps)), mass=11.0)
+    t_trim = time.perf_counter() - t0
+    ok_mask = np.asarray(table.status, dtype=object) == "converged"
+    ok = np.flatnonzero(ok_mask)
+    states = list(model.states)
+    batch, t_cold, t_warm = _time_trimopt(model, table, states, args.repeats, 256)
+    single, t_cold1, t_warm1 = _time_trimopt(model, table, states, args.repeats, None)
+    assert np.array_equal(np.isnan(batch.A), np.isnan(single.A))
+    assert np.allclose(batch.A[ok_mask], single.A[ok_mask], rtol=1e-14, atol=0)
+    per_point, worst_rel, worst_entry = _baseline(model, table, batch, ok,
+                                                  args.baseline_chunks)
+    t_base = per_point * len(ok)
     out = {
         "points": int(table.n), "trimmed_points": int(len(ok)),
         "trim_table_s": t_trim,
         "trimopt_batch_cold_s": t_cold, "trimopt_batch_warm_s": t_warm,
         "control_linearize_s": t_base,
-        "control_linearize_per_point_us": statistics.median(per_point) * 1e6,
+        "control_linearize_per_point_us": per_point * 1e6,
         "speed_ratio_cold": t_base / t_cold, "speed_ratio_warm": t_base / t_warm,
         "trimopt_single_call_cold_s": t_cold1, "trimopt_single_call_warm_s": t_warm1,
         "speed_ratio_single_call_cold": t_base / t_cold1,
@@ -118,20 +143,8 @@ def main(argv=None) -> int:
     }
     if args.json:
         print(json.dumps(out, indent=2))
-        return 0
-    print(f"trim table: {out['points']} points ({out['trimmed_points']} trimmed) in "
-          f"{t_trim:.2f} s")
-    print(f"trimopt linearize_table (map(256) over chunks): cold {t_cold * 1e3:.1f} ms, warm "
-          f"{t_warm * 1e3:.1f} ms (median of {args.repeats})")
-    print(f"trimopt linearize_table (one call, chunk=None): cold {t_cold1 * 1e3:.1f} ms, warm "
-          f"{t_warm1 * 1e3:.1f} ms")
-    print(f"control.linearize: {out['control_linearize_per_point_us']:.0f} us per point, "
-          f"{t_base:.2f} s for the table (median over {args.baseline_chunks} chunks)")
-    print(f"speed ratio: {out['speed_ratio_cold']:.0f}x cold, {out['speed_ratio_warm']:.0f}x "
-          f"warm (one call: {out['speed_ratio_single_call_cold']:.0f}x cold, "
-          f"{out['speed_ratio_single_call_warm']:.0f}x warm)")
-    print(f"largest relative Jacobian difference: {worst_rel:.2e} of the matrix, "
-          f"{worst_entry:.2e} of an entry above 1e-3 of the matrix")
+    else:
+        _print(out, args.repeats, args.baseline_chunks)
     return 0
 
 

@@ -45,11 +45,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from trimopt.errors import InputError
 from trimopt.model import Model
+from trimopt.results import Result
 
 __all__ = ["StabilityDerivatives", "thesis_model", "completed_model", "compare_with_exact",
            "DIFFERENCES"]
@@ -87,8 +89,10 @@ DIFFERENCES = {
 
 
 @dataclass
-class StabilityDerivatives:
+class StabilityDerivatives(Result):
     """Dimensional derivatives and the state-space model they make.
+
+    Status ``"converged"`` (closed-form expressions, nothing iterates).
 
     Attributes
     ----------
@@ -101,6 +105,8 @@ class StabilityDerivatives:
         Stability-axis model, states ``u, w, q, theta``, inputs elevator, flap, thrust.
     reference : dict
         ``U0, alpha0, Q, rho, mach, m, Iy, CL, CD`` used.
+    states, inputs : tuple of str
+        ``u, w, q, theta`` and ``elevator, flap, thrust``.
     """
 
     variant: str
@@ -112,7 +118,19 @@ class StabilityDerivatives:
     inputs: tuple = INPUTS
 
     def eigenvalues(self) -> np.ndarray:
+        """Eigenvalues of A.
+
+        Returns
+        -------
+        ndarray of complex
+            The roots (rad/s).
+        """
         return np.linalg.eigvals(self.A)
+
+    def _payload(self) -> dict:
+        return {"variant": self.variant, "states": list(self.states),
+                "inputs": list(self.inputs), "derivatives": dict(self.derivatives),
+                "A": self.A, "B": self.B, "reference": dict(self.reference)}
 
 
 def _reference(model: Model, point) -> dict:
@@ -137,11 +155,28 @@ def _reference(model: Model, point) -> dict:
             "Cmdf": model.constants["Cmdf"]}
 
 
-def thesis_model(model: Model, point) -> StabilityDerivatives:
+def thesis_model(model: Model, point: Any) -> StabilityDerivatives:
     """The App. B script as printed (OCR restored), at the trim ``point``.
 
     The reference coefficients are recomputed from the trim's alpha, elevator and flap as
     the script does (``CLREF``, ``CDREF``), with the model's own coefficients.
+
+    Parameters
+    ----------
+    model : Model
+        An aircraft model with thrust as an input.
+    point : TrimResult
+        The trim point.
+
+    Returns
+    -------
+    StabilityDerivatives
+        Variant ``"as_printed"``.
+
+    Raises
+    ------
+    InputError
+        The model has no thrust input.
     """
     r = _reference(model, point)
     a = r["a"]
@@ -181,8 +216,26 @@ def thesis_model(model: Model, point) -> StabilityDerivatives:
     return StabilityDerivatives("as_printed", d, A, B, ref)
 
 
-def completed_model(model: Model, point) -> StabilityDerivatives:
-    """The App. B form with the terms it omits added (module docstring, items 1-5)."""
+def completed_model(model: Model, point: Any) -> StabilityDerivatives:
+    """The App. B form with the terms it omits added (module docstring, items 1-6).
+
+    Parameters
+    ----------
+    model : Model
+        An aircraft model with thrust as an input.
+    point : TrimResult
+        The trim point.
+
+    Returns
+    -------
+    StabilityDerivatives
+        Variant ``"completed"``.
+
+    Raises
+    ------
+    InputError
+        The model has no thrust input.
+    """
     r = _reference(model, point)
     a = r["a"]
     U0, Q, S, c, m, Iy, g = (r[k] for k in ("U0", "Q", "S", "c", "m", "Iy", "g"))
@@ -245,11 +298,18 @@ def completed_model(model: Model, point) -> StabilityDerivatives:
     return StabilityDerivatives("completed", d, A, B, ref)
 
 
-def compare_with_exact(model: Model, point) -> dict:
+def compare_with_exact(model: Model, point: Any) -> dict:
     """Term-by-term and mode-by-mode comparison with the exact stability-axis Jacobian.
 
     The exact B for the flap is the one-sided derivative in the positive direction when
     the flap is at zero (the ``|flap|`` drag kink), as App. B's ``X_df`` is.
+
+    Parameters
+    ----------
+    model : Model
+        An aircraft model with thrust as an input.
+    point : TrimResult
+        The trim point.
 
     Returns
     -------
@@ -276,7 +336,7 @@ def compare_with_exact(model: Model, point) -> dict:
     for name, (i, j) in cells.items():
         terms.append({"term": name, "exact": float(ex.A[i, j]), "as_printed": float(pr.A[i, j]),
                       "completed": float(co.A[i, j]), "why": DIFFERENCES.get(name, "")})
-    for j, inp in enumerate(INPUTS[:2] + (model.inputs[2],)):
+    for j in range(len(INPUTS)):
         for i, ax in enumerate("XZM"):
             name = f"{ax}_{INPUTS[j]}"
             terms.append({"term": name, "exact": float(ex.B[i, j]),

@@ -951,13 +951,8 @@ def linearize_batch(model: Model, x: np.ndarray, u: np.ndarray, p: np.ndarray | 
         Shapes that do not match the model, no points, or unknown names.
     """
     _check_axes(axes)
-    x = np.atleast_2d(np.asarray(x, float))
-    u = np.atleast_2d(np.asarray(u, float))
+    x, u, p = _batch_points(model, x, u, p)
     N = x.shape[0]
-    p = np.zeros((N, model.np)) if p is None else np.asarray(p, float).reshape(N, model.np)
-    if x.shape != (N, model.nx) or u.shape != (N, model.nu):
-        raise InputError(f"x and u must be (N, {model.nx}) and (N, {model.nu}); got "
-                         f"{x.shape} and {u.shape}")
     ok = np.ones(N, bool) if ok is None else np.asarray(ok, bool).ravel()
     status = np.array(["converged"] * N if status is None else list(status), dtype=object)
     st, ins, outs, res, coords, y_names = _select(model, axes, states, inputs, outputs,
@@ -971,12 +966,11 @@ def linearize_batch(model: Model, x: np.ndarray, u: np.ndarray, p: np.ndarray | 
     if N == 0:
         raise InputError("linearize_batch: no points")
     ik = [coords.index(s) for s in st]
-    ir = [coords.index(s) for s in res]
-    iu = [model.inputs.index(s) for s in ins]
-    iy = [y_names.index(s) for s in outs]
-    sel = _selected_function(model, axes, ik, ir, iu, iy)
-    nk, nr, nus, nys = len(ik), len(ir), len(iu), len(iy)
-    n = nk + nr
+    sel = _selected_function(model, axes, ik, [coords.index(s) for s in res],
+                             [model.inputs.index(s) for s in ins],
+                             [y_names.index(s) for s in outs])
+    nk, nus, nys = len(ik), len(ins), len(outs)
+    n = nk + len(res)
     fc, y, Af, Bf, Cf, Df = _evaluate_mapped(
         sel, N, [xc, us, ps, (a0 * ok)[:, None]],
         [(n,), (nys,), (n, n), (n, nus), (nys, n), (nys, nus)], chunk=chunk)
@@ -994,6 +988,18 @@ def linearize_batch(model: Model, x: np.ndarray, u: np.ndarray, p: np.ndarray | 
                               residualized=tuple(res), units=_units(model, coords, y_names),
                               x0=x, u0=u, p0=p, xdot0=xdot0, y0=y0, valid=ok, status=status,
                               axes_values=dict(axes_values or {}), source=model)
+
+
+def _batch_points(model: Model, x, u, p):
+    """``(N, nx)``, ``(N, nu)``, ``(N, np)`` float arrays of a batch, shapes checked."""
+    x = np.atleast_2d(np.asarray(x, float))
+    u = np.atleast_2d(np.asarray(u, float))
+    N = x.shape[0]
+    p = np.zeros((N, model.np)) if p is None else np.asarray(p, float).reshape(N, model.np)
+    if x.shape != (N, model.nx) or u.shape != (N, model.nu):
+        raise InputError(f"x and u must be (N, {model.nx}) and (N, {model.nu}); got "
+                         f"{x.shape} and {u.shape}")
+    return x, u, p
 
 
 _MAP_CACHE: dict = {}
