@@ -42,7 +42,7 @@ def main() -> None:
               for _ in range(REPEATS)]
     t_sweep = statistics.median(s.solve_seconds for s in sweeps)
     iters = int(np.sum(sweeps[0].iterations))
-    ok = int(np.sum(sweeps[0].ok))
+    ok = int(np.sum(sweeps[0].point_ok))
     t_total, _ = _median(lambda: flap_schedule(m, SPEEDS, 200.0, mass=11.0, scan=81), 3)
     t_noscan, _ = _median(lambda: flap_schedule(m, SPEEDS, 200.0, mass=11.0, scan=0), 3)
 

@@ -21,7 +21,9 @@ from dataclasses import replace
 import numpy as np
 
 from trimopt.io.catalog import load_model
-from trimopt.optimal.ocp import OCP, TRANSCRIPTIONS, read_ocp_problem
+from trimopt.io.ocp_problem_file import read_ocp_problem
+from trimopt.optimal.ocp_problem import OCP
+from trimopt.optimal.transcription import TRANSCRIPTIONS
 
 
 def run_once(prob):
@@ -34,7 +36,7 @@ def run_once(prob):
     t_total = time.perf_counter() - t0
     return {"total": t_total, "setup": t1 - t0, "build": r.build_seconds,
             "solve": r.solve_seconds, "iterations": r.iterations,
-            "per_iter": r.time_per_iteration, "ok": r.success, "J": r.objective_value}
+            "per_iter": r.time_per_iteration, "ok": r.ok, "J": r.objective_value}
 
 
 def bench(prob, Ns, repeats):
@@ -77,8 +79,8 @@ def main() -> None:
     def reps(N):
         return 1 if args.quick or N >= 1000 else 3
 
-    drag = read_ocp_problem("ocp_speed_change_drag")
-    fuel = read_ocp_problem("ocp_speed_change")
+    drag = read_ocp_problem("ocp_speed_change_drag").problem
+    fuel = read_ocp_problem("ocp_speed_change").problem
     show("speed change, thrust input, integrated drag, Radau collocation (d = 3)",
          bench(drag, Ns, reps), 1.0)
     show("same, RK4 multiple shooting (0.125 s sub-steps)",

@@ -10,7 +10,9 @@ import pytest
 from trimopt import load_model
 from trimopt.physics.thin_airfoil import cruise_flap_law
 from trimopt.errors import InputError, ProblemFileError
-from trimopt.optimal.ocp import SpeedChange, read_ocp_problem, solve_ocp
+from trimopt.io.ocp_problem_file import read_ocp_problem
+from trimopt.optimal.ocp_problem import SpeedChange
+from trimopt.optimal.ocp_solver import solve_ocp
 from trimopt.optimal.schedule import law_constants
 
 # The fast variant: thrust as an input, integrated drag, 60 s horizon.
@@ -35,7 +37,7 @@ def runs(model):
 
 def test_all_converged(runs):
     for k, r in runs.items():
-        assert r.success, (k, r.message)
+        assert r.ok, (k, r.message)
         assert r.constraint_violation < 1e-4, k  # 1e-4 m in h (bound relaxation 1e-8 x scale)
 
 
@@ -105,7 +107,7 @@ def test_fuel_objective_is_fuel_burned():
     prob = SpeedChange(propulsion="engine", objective="fuel", horizon=40.0, intervals=20,
                        speed_end=31.0)
     r = solve_ocp(prob)
-    assert r.success, r.message
+    assert r.ok, r.message
     burned = r.states["m_fuel"][0] - r.states["m_fuel"][-1]
     assert abs(burned - r.objective_value) < 1e-7 * max(burned, 1e-3)
     # ~ 0.22 kg/h at 30 m/s (the static trim): 40 s burn 2.2-3 g
@@ -115,7 +117,7 @@ def test_fuel_objective_is_fuel_burned():
 def test_infeasible_names_constraint_group(model):
     # 30 -> 40 m/s in 1 s needs ~10 m/s^2, far beyond 40 N of thrust
     r = solve_ocp(replace(BASE, horizon=1.0, speed_end=40.0, intervals=10), model)
-    assert not r.success
+    assert not r.ok
     assert any(g in r.message for g in ("terminal speed", "continuity", "terminal trim",
                                         "dynamics"))
     assert "violated" in r.message
@@ -137,8 +139,10 @@ def test_bad_input(field, value, words):
 
 
 def test_problem_files(tmp_path):
-    p = read_ocp_problem("ocp_speed_change")
+    pf = read_ocp_problem("ocp_speed_change")
+    p = pf.problem
     assert (p.speed_start, p.speed_end, p.objective) == (30.0, 33.0, "fuel")
+    assert pf.flap_modes == ("free", "zero", "law")
     assert math.isclose(p.flap_rate_max, math.radians(10.0))
     bad = tmp_path / "bad.toml"
     bad.write_text('[problem]\nkind = "ocp"\nname = "x"\n\n[ocp]\nhorizon_s = '
@@ -157,7 +161,7 @@ def test_cli(tmp_path, capsys):
                "--out", str(tmp_path)])
     assert rc == 0
     d = json.loads((tmp_path / "ocp_summary.json").read_text())
-    assert d["runs"]["free"]["status"] == "Solve_Succeeded"
+    assert d["runs"]["free"]["status"] == "converged"
     head = (tmp_path / "ocp_free.csv").read_text().splitlines()[0].split(",")
     assert {"t_s", "V", "h", "flap", "elevator", "thrust", "drag"} <= set(head)
     assert (tmp_path / "ocp_histories.png").stat().st_size > 0

@@ -40,7 +40,7 @@ def _trims_at_flap(model, V, flaps, output="drag"):
 
 
 def test_every_optimum_converged_and_trimmed(sched):
-    assert all(s == "Solve_Succeeded" for s in sched.status)
+    assert all(s == "converged" for s in sched.status)
     # Ipopt's scaled KKT error is below its tol (1e-10) at the kept branch
     assert np.all(sched.inf_du <= 1e-9) and np.all(sched.inf_pr <= 1e-9)
     # trim equations re-evaluated from f at the optimum
@@ -82,7 +82,7 @@ def test_optimum_is_the_eq41_law_without_trim_drag():
     # theta_f) vanishes exactly on the law of Eq. 4.1 (dCL/dflap != 2 sin theta_f).
     m = _model_without_elevator_drag()
     s = flap_schedule(m, [22.0, 26.0, 30.0, 34.0, 38.0], H, mass=MASS, scan=0)
-    assert all(st == "Solve_Succeeded" for st in s.status)
+    assert all(st == "converged" for st in s.status)
     CLi0, thf = law_constants(m)
     law = cruise_flap_law(s.CL, CLi0, thf)
     # both sides converge to 1e-10; 1e-7 rad (6e-6 deg) bounds the KKT-tolerance error
@@ -153,7 +153,7 @@ def test_interpolant_passes_through_optima(sched):
 def test_fuel_schedule_with_engine():
     m = load_model("aerosonde-adaptive", propulsion="engine")
     s = flap_schedule(m, [22.0, 28.0], H, mass=MASS, objective="fuel", scan=41)
-    assert all(st == "Solve_Succeeded" for st in s.status)
+    assert all(st == "converged" for st in s.status)
     assert np.all(s.value <= s.scan_value + 1e-12)  # kg/s; fuel flow ~ 3e-5 kg/s
     assert np.all(s.value <= s.value_zero + 1e-12)
 
@@ -179,7 +179,7 @@ def test_thrust_objective(model):
     # the thrust optimum is within 1 % of the drag optimum's drag, and never above the scan
     s = flap_schedule(model, [22.0, 30.0], H, mass=MASS, objective="thrust", scan=41)
     d = flap_schedule(model, [22.0, 30.0], H, mass=MASS, objective="drag", scan=0)
-    assert all(st == "Solve_Succeeded" for st in s.status)
+    assert all(st == "converged" for st in s.status)
     assert np.all(s.value <= s.scan_value + 1e-9)
     np.testing.assert_allclose(s.value, s.thrust, rtol=1e-12)
     np.testing.assert_allclose(s.value, d.drag, rtol=0.01)
@@ -193,7 +193,7 @@ def test_aerosim_drag_optimum_is_zero_flap():
     # flap, at the |flap| kink: the schedule must find it (flap branches) and report it.
     m = load_model("aerosonde")
     s = flap_schedule(m, [22.0, 30.0, 38.0], H, mass=MASS, scan=21)
-    assert all(st == "Solve_Succeeded" for st in s.status)
+    assert all(st == "converged" for st in s.status)
     np.testing.assert_allclose(s.flap, 0.0, atol=1e-8)
     np.testing.assert_allclose(s.value, s.value_zero, rtol=1e-9)
     assert all("flap=0" in a for a in s.active)

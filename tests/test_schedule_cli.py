@@ -22,7 +22,7 @@ def test_json_points_inclusive_range(capsys):
     assert [round(p["speed_m_s"]) for p in pts] == [24, 27, 30]  # stop included
     for p in pts:
         assert {"speed_m_s", "flap_deg", "CD", "drag_N", "status"} <= set(p)
-        assert p["status"] == "Solve_Succeeded"
+        assert p["status"] == "converged"
         # drag = qbar S CD with rho(200 m) = 1.2017 kg/m^3, S = 0.55 m^2 (closed form)
         qS = 0.5 * 1.2017 * p["speed_m_s"] ** 2 * 0.55
         assert abs(p["drag_N"] - qS * p["CD"]) < 1e-4 * p["drag_N"]
@@ -36,7 +36,7 @@ def test_out_dir_and_problem_file(capsys, tmp_path):
         assert (tmp_path / f).stat().st_size > 0
     d = json.loads((tmp_path / "schedule.json").read_text())
     assert len(d["points"]) == 3 and d["model"] == "aerosonde-adaptive"
-    assert "Solve_Succeeded" in out
+    assert "converged" in out
 
 
 @pytest.mark.parametrize("argv, words", [

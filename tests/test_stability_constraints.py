@@ -84,7 +84,7 @@ def test_stability_aware_schedule(model):
     V = [20.0, 21.0, 22.0, 30.0]
     free = flap_schedule(model, V, 200.0, mass=11.0, scan=0)
     con = flap_schedule(model, V, 200.0, mass=11.0, stability="B", scan=0)
-    assert all(s == "Solve_Succeeded" for s in con.status)
+    assert all(s == "converged" for s in con.status)
     # The modes reported are from numpy eigenvalues at the optimum: an independent check
     # of the factor constraints. Feasibility 1e-10 in the scaled residuals -> 1e-7 in zeta.
     assert np.all(con.zeta_ph >= 0.04 - 1e-7) and np.all(con.zeta_sp >= 0.3 - 1e-7)

@@ -25,7 +25,7 @@ from trimopt.io.catalog import list_models, load_model, load_model_data
 from trimopt.linear.analysis import analyse
 from trimopt.linear.linearization import linearize, linearize_table
 from trimopt.model import Model
-from trimopt.optimal.ocp import solve_ocp
+from trimopt.optimal.ocp_solver import solve_ocp
 from trimopt.optimal.schedule import flap_schedule
 from trimopt.steady.statics import static_stability
 from trimopt.steady.tables import trim_table

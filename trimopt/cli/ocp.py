@@ -7,14 +7,30 @@ it solves the manoeuvre with the flap free, fixed at zero and on the Eq. 4.1 law
 
 from __future__ import annotations
 
+import argparse
+from dataclasses import replace
 from pathlib import Path
 
-from trimopt.errors import InputError
 from trimopt.cli.common import dump_json
+from trimopt.errors import InputError
+from trimopt.io.catalog import load_model
+from trimopt.io.ocp_problem_file import read_ocp_problem
 from trimopt.io.writers import write_atomic
+from trimopt.optimal.ocp_problem import FLAP_MODES
+from trimopt.optimal.ocp_result import FlapModeComparison
+from trimopt.optimal.ocp_solver import compare_flap_modes
+
+__all__ = ["register", "run"]
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``ocp`` sub-command.
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        The sub-parsers of the ``trimopt`` parser.
+    """
     p = sub.add_parser("ocp", help="optimal speed-change trajectories (direct collocation or "
                                    "multiple shooting, Ipopt)")
     p.add_argument("problem", help="problem file of kind 'ocp' (embedded name or path)")
@@ -28,14 +44,11 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def run(args) -> int:
-    from dataclasses import replace
-
-    from trimopt.optimal.ocp import FLAP_MODES, read_ocp_problem, solve_ocp
-
-    prob = read_ocp_problem(args.problem)
-    compare = getattr(prob, "_compare", False)
-    over = {}
+def _solve(args: argparse.Namespace) -> FlapModeComparison:
+    """The problem file with the command line's overrides, solved in every mode asked."""
+    pf = read_ocp_problem(args.problem)
+    modes = pf.flap_modes
+    over: dict = {}
     if args.intervals is not None:
         if args.intervals < 2:
             raise InputError(f"--intervals {args.intervals}: must be >= 2")
@@ -43,44 +56,49 @@ def run(args) -> int:
     if args.transcription:
         over["transcription"] = args.transcription
     if args.flap:
-        compare = args.flap == "compare"
-        if not compare:
-            over["flap"] = args.flap
-    prob = replace(prob, **over).validate()
-    modes = FLAP_MODES if compare else (prob.flap,)
-    from trimopt.io.catalog import load_model
-
+        modes = FLAP_MODES if args.flap == "compare" else (args.flap,)
+    prob = replace(pf.problem, flap=modes[0], **over).validate()
     model = load_model(prob.model, propulsion=prob.propulsion)
-    runs = {}
-    for mode in modes:
-        runs[mode] = solve_ocp(replace(prob, flap=mode), model)
-    summary = {"problem": prob.describe(), "runs": {k: r.summary() for k, r in runs.items()}}
-    if "free" in runs:
-        ref = runs["free"].objective_value
-        summary["saving_of_free_flap_pct"] = {
-            k: 100 * (r.objective_value - ref) / r.objective_value
-            for k, r in runs.items() if k != "free"}
+    return compare_flap_modes(prob, model, modes)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Solve the OCP problem file and write or print the results.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed options (``problem``, ``--out``, ``--intervals``, ``--transcription``,
+        ``--flap``, ``--json``).
+
+    Returns
+    -------
+    int
+        0 when every run converged, 1 otherwise.
+    """
+    runs = _solve(args)
+    summary = runs.to_dict()
     if args.out:
-        from trimopt.report.schedule import plot_ocp
+        from trimopt.plots.optimal import plot_ocp
 
         out = Path(args.out)
         for k, r in runs.items():
             write_atomic(out / f"ocp_{k}.csv", r.to_csv())
         write_atomic(out / "ocp_summary.json", dump_json(summary))
-        plot_ocp(runs, out / "ocp_histories.png")
+        plot_ocp(runs.runs, out / "ocp_histories.png")
     if args.json:
         print(dump_json(summary))
     else:
-        print(f"{model.name}: {prob.describe()}")
+        first = next(iter(runs.values()))
+        print(f"{first.model}: {runs.description}")
         for k, r in runs.items():
             print(f"  flap {k:<5} {r.objective_text():>16}  {r.status} ({r.iterations} it, "
                   f"build {r.build_seconds:.2f} s, solve {r.solve_seconds:.2f} s, "
                   f"violation {r.constraint_violation:.1e})")
-            if not r.success:
+            if not r.ok:
                 print(f"    {r.message}")
-        for k, v in summary.get("saving_of_free_flap_pct", {}).items():
+        for k, v in runs.saving_pct().items():
             print(f"  free flap saves {v:.2f} % against flap {k}")
         if args.out:
             print(f"wrote {args.out}/ocp_*.csv, ocp_summary.json, ocp_histories.png")
-    failed = [k for k, r in runs.items() if not r.success]
-    return 1 if failed else 0
+    return 0 if runs.ok else 1

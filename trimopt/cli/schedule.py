@@ -8,16 +8,29 @@ condition options of ``trimopt trim`` apply) or from a problem file of kind ``sc
 
 from __future__ import annotations
 
+import argparse
 import math
+from pathlib import Path
 
-from trimopt.errors import InputError
 from trimopt.cli.common import add_condition_options, dump_json, parse_range
+from trimopt.errors import InputError
+from trimopt.io.catalog import load_model
+from trimopt.io.schedule_problem import read_schedule_problem
 from trimopt.io.writers import write_atomic
+from trimopt.optimal.schedule import FlapSchedule, flap_schedule
+from trimopt.results import DEG_TO_RAD
 
-DEG = math.pi / 180
+__all__ = ["register", "run"]
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``schedule`` sub-command.
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        The sub-parsers of the ``trimopt`` parser.
+    """
     p = sub.add_parser("schedule", help="minimum-drag flap schedule over a speed range "
                                         "(Ipopt, one NLP built once)")
     p.add_argument("problem", nargs="?", default=None,
@@ -38,11 +51,12 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def _settings(args) -> dict:
+def _settings(args: argparse.Namespace) -> dict:
+    """``model``, ``propulsion`` and the arguments of ``flap_schedule``: from the problem
+    file (options given on the command line win) or from the options alone."""
     if args.problem is not None:
-        from trimopt.optimal.schedule import read_schedule_problem
-
-        kw = read_schedule_problem(args.problem)
+        prob = read_schedule_problem(args.problem)
+        kw = {"model": prob.model, "propulsion": prob.propulsion, **prob.arguments()}
         if args.speed is not None:
             kw["speed"] = parse_range(args.speed, "--speed")
         for name in ("objective", "stability"):
@@ -60,16 +74,14 @@ def _settings(args) -> dict:
         raise InputError("give --speed (e.g. 20:40:1) or a schedule problem file")
     return {"model": args.model, "propulsion": args.propulsion,
             "speed": parse_range(args.speed, "--speed"), "altitude": args.altitude,
-            "mass": args.mass, "gamma": args.gamma_deg * DEG,
+            "mass": args.mass, "gamma": args.gamma_deg * DEG_TO_RAD,
             "objective": args.objective or "drag",
             "stability": None if args.stability in (None, "none") else args.stability,
             "flap_bounds": None, "scan": 81 if args.scan_points is None else args.scan_points}
 
 
-def run(args) -> int:
-    from trimopt.io.catalog import load_model
-    from trimopt.optimal.schedule import flap_schedule
-
+def _solve(args: argparse.Namespace) -> FlapSchedule:
+    """Check the options, load the model and solve the schedule."""
     if args.load_factor != 1.0:
         raise InputError(f"--load-factor {args.load_factor:g}: the flap schedule is for "
                          "straight flight; only 1 is allowed")
@@ -83,36 +95,57 @@ def run(args) -> int:
     if kw["objective"] == "fuel" and propulsion is None:
         propulsion = "engine"  # fuel flow exists only with the engine model
     model = load_model(kw.pop("model"), propulsion=propulsion)
-    sched = flap_schedule(model, kw.pop("speed"), kw.pop("altitude"), **kw)
-    d = sched.to_dict()
-    if args.out:
-        from pathlib import Path
+    return flap_schedule(model, kw.pop("speed"), kw.pop("altitude"), **kw)
 
-        from trimopt.report.schedule import plot_schedule
 
-        out = Path(args.out)
-        write_atomic(out / "schedule.json", dump_json(d))
-        write_atomic(out / "schedule.csv", sched.to_csv())
-        plot_schedule(sched, out / "schedule_flap.png")
-    if args.json:
-        print(dump_json(d))
-        return 0
+def _print_table(sched: FlapSchedule, d: dict) -> None:
+    """The schedule as a text table on stdout."""
     unit = "g/h" if sched.objective == "fuel" else "N"
     k = 3.6e6 if sched.objective == "fuel" else 1.0
-    print(f"{model.name}: minimum-{sched.objective} flap schedule, h = {sched.altitude[0]:g} m,"
+    print(f"{sched.model}: minimum-{sched.objective} flap schedule, h = {sched.altitude[0]:g} m,"
           f" NLP built in {sched.build_seconds:.3f} s, {len(sched)} points solved in "
           f"{sched.solve_seconds:.3f} s")
     print(f"  {'V m/s':>6} {'flap deg':>9} {'law deg':>8} {'elev deg':>9} {'CD':>8} "
           f"{'obj ' + unit:>9} {'vs 0 %':>7} {'vs law %':>8} {'iter':>4}  status / active")
+
+    def f(v, fmt):
+        return format(v, fmt) if v is not None and math.isfinite(v) else \
+            "-".rjust(int(fmt.split(".")[0]))
+
     for p, i in zip(d["points"], range(len(sched))):
-        def f(v, fmt):
-            return format(v, fmt) if v is not None and math.isfinite(v) else \
-                "-".rjust(int(fmt.split(".")[0]))
         print(f"  {p['speed_m_s']:>6.2f} {f(p['flap_deg'], '9.3f')} "
               f"{f(p['flap_law_deg'], '8.3f')} {f(p['elevator_deg'], '9.3f')} "
               f"{f(p['CD'], '8.5f')} {f(sched.value[i] * k, '9.4f')} "
               f"{f(p['saving_vs_zero_flap_pct'], '7.2f')} {f(p['saving_vs_law_pct'], '8.2f')} "
               f"{p['iterations']:>4}  {p['status']} {' '.join(p['active_bounds'])}")
+
+
+def run(args: argparse.Namespace) -> int:
+    """Solve the schedule and print it (``--json``: one object) or write it (``--out``).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed options.
+
+    Returns
+    -------
+    int
+        0.
+    """
+    sched = _solve(args)
+    d = sched.to_dict()
+    if args.out:
+        from trimopt.plots.optimal import plot_schedule
+
+        out = Path(args.out)
+        write_atomic(out / "schedule.json", dump_json(d))
+        sched.to_csv(out / "schedule.csv")
+        plot_schedule(sched, out / "schedule_flap.png")
+    if args.json:
+        print(dump_json(d))
+        return 0
+    _print_table(sched, d)
     if args.out:
         print(f"wrote {args.out}/schedule.csv, schedule.json, schedule_flap.png")
     return 0

@@ -1,76 +1,103 @@
-"""Problem files: what to solve (``problems/*.toml``), read by kind.
+"""Problem files (``problems/*.toml``): one reader for every kind, returning typed problems.
 
-Every problem file has a ``[problem]`` section with ``kind`` (which analysis reads it),
-``name`` and ``description``; the rest belongs to that kind's reader, which validates it
-with :mod:`trimopt.io.schema` and raises :class:`~trimopt.errors.ProblemFileError` naming the
-file and key. Embedded problems are found by name (``trimopt table aerosonde_table``) or
-any file by path.
+The grammar (sections, units in the keys, ranges, errors, the migration of older files) is
+described in :mod:`trimopt.io.problem_grammar` and ``docs/files.md``. :func:`read_problem`
+reads any problem file and returns the typed problem of its kind:
+
+==================  ==============================================  =======================
+kind                returns                                         run by
+==================  ==============================================  =======================
+``trim_table``      :class:`~trimopt.io.table_problem.TableProblem`  ``trimopt table NAME``
+``linearize``       :class:`~trimopt.io.condition_problem.ConditionProblem`
+                                                                    ``trimopt linearize
+                                                                    --problem NAME``
+``step``            :class:`~trimopt.io.condition_problem.ConditionProblem`
+                                                                    ``trimopt step
+                                                                    --problem NAME``
+``schedule``        :class:`~trimopt.io.schedule_problem.ScheduleProblem`
+                                                                    ``trimopt schedule NAME``
+``ocp``             :class:`~trimopt.io.ocp_problem_file.OCPProblemFile`
+                                                                    ``trimopt ocp NAME``
+``unsteady_loads``  :class:`~trimopt.io.loads_problem.LoadsProblem`  ``trimopt loads NAME``
+==================  ==============================================  =======================
+
+Embedded problems are found by name (``trimopt table aerosonde_table``), any file by path.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
-from trimopt.errors import ProblemFileError
-from trimopt.io.schema import check_keys, embedded_names, read_toml, resolve_file, take_value
+from trimopt.io.condition_problem import read_condition_problem
+from trimopt.io.loads_problem import load_loads_problem
+from trimopt.io.ocp_problem_file import read_ocp_problem
+from trimopt.io.problem_grammar import KINDS, read_problem_table
+from trimopt.io.schedule_problem import read_schedule_problem
+from trimopt.io.schema import embedded_names
+from trimopt.io.table_problem import read_table_problem
 
-__all__ = ["read_problem", "read_problem_section", "list_problems"]
+__all__ = ["KINDS", "list_problems", "problem_kind", "read_problem", "read_problem_table"]
+
+_READERS = {
+    "trim_table": read_table_problem,
+    "linearize": lambda p: read_condition_problem(p, "linearize"),
+    "step": lambda p: read_condition_problem(p, "step"),
+    "schedule": read_schedule_problem,
+    "ocp": read_ocp_problem,
+    "unsteady_loads": load_loads_problem,
+}
 
 
-def read_problem(name_or_path: str | Path, kind: str | None = None) -> tuple[Path, dict]:
-    """Read a problem file and check its ``[problem]`` section.
+def problem_kind(name_or_path: str | Path) -> str:
+    """The ``problem.kind`` of a problem file.
+
+    Parameters
+    ----------
+    name_or_path : str or Path
+        Embedded problem name or a path.
+
+    Returns
+    -------
+    str
+        One of :data:`~trimopt.io.problem_grammar.KINDS`.
+    """
+    _, table, _ = read_problem_table(name_or_path)
+    return table["problem"]["kind"]
+
+
+def read_problem(name_or_path: str | Path, kind: str | None = None) -> Any:
+    """Read any problem file into the typed problem of its kind.
 
     Parameters
     ----------
     name_or_path : str or Path
         Embedded problem name or a path.
     kind : str, optional
-        The kind the caller reads; another kind is an error naming both.
+        The kind expected; a file of another kind is refused naming both.
 
     Returns
     -------
-    path, table
-        The file's path and its parsed TOML (``table["problem"]`` validated).
+    TableProblem, ConditionProblem, ScheduleProblem, OCPProblemFile or LoadsProblem
+        See the table of the module docstring.
     """
-    path = resolve_file("problems", name_or_path, error=ProblemFileError)
-    table = read_toml(path, error=ProblemFileError)
-    meta = table.get("problem")
-    if not isinstance(meta, dict):
-        raise ProblemFileError(f"{path}: missing section [problem] (kind, name, description)")
-    check_keys(meta, ("kind", "name", "description"), file=path, where="problem",
-               error=ProblemFileError)
-    found = take_value(meta, "kind", file=path, where="problem", error=ProblemFileError)
-    take_value(meta, "name", file=path, where="problem", error=ProblemFileError)
-    if kind is not None and found != kind:
-        raise ProblemFileError(f"{path}: problem.kind = {found!r}, but this command reads "
-                               f"kind {kind!r}")
-    return path, table
-
-
-def read_problem_section(name_or_path: str | Path, kind: str,
-                         keys: tuple[str, ...] | list[str]) -> tuple[Path, dict]:
-    """Read a problem file whose settings sit in one section named like its kind
-    (``[schedule]``, ``[ocp]``, ...), rejecting other sections and unknown keys.
-
-    Returns
-    -------
-    path, section
-    """
-    path, table = read_problem(name_or_path, kind)
-    check_keys(table, ("problem", kind), file=path, where="", error=ProblemFileError)
-    sec = table.get(kind)
-    if not isinstance(sec, dict):
-        raise ProblemFileError(f"{path}: missing section [{kind}] (keys: "
-                               + ", ".join(keys) + ")")
-    check_keys(sec, tuple(keys), file=path, where=kind, error=ProblemFileError)
-    return path, sec
+    found = problem_kind(name_or_path)
+    if kind is not None:
+        read_problem_table(name_or_path, kind)  # refuses another kind, naming both
+    return _READERS[found](name_or_path)
 
 
 def list_problems() -> list[tuple[str, str, str]]:
-    """``(name, kind, description)`` of every embedded problem file."""
+    """``(name, kind, description)`` of every embedded problem file.
+
+    Returns
+    -------
+    list of tuple
+        One entry per file of ``trimopt/problems``.
+    """
     out = []
     for stem in embedded_names("problems"):
-        path, table = read_problem(stem)
+        _, table, _ = read_problem_table(stem)
         meta = table["problem"]
         out.append((stem, meta["kind"], meta.get("description", "")))
     return out

@@ -31,8 +31,7 @@ characteristic polynomial, damping ratios at or above the Level 1 limits).
 
 from __future__ import annotations
 
-import csv
-import io
+import itertools
 import math
 import time
 from collections.abc import Sequence
@@ -41,11 +40,15 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from trimopt.optimal import hq_constraints as sc
-from trimopt.physics.thin_airfoil import cruise_flap_law, hinge_angle
 from trimopt.errors import InputError
 from trimopt.model import Model
-from trimopt.steady.trimming import TrimProblem, solve_newton_batch
+from trimopt.optimal import hq_constraints as sc
+from trimopt.physics.atmosphere import ALTITUDE_RANGE
+from trimopt.physics.thin_airfoil import cruise_flap_law, hinge_angle
+from trimopt.results import RAD_TO_DEG, TabularResult, ipopt_status
+from trimopt.steady.newton import solve_newton_batch
+from trimopt.steady.optimum import OBJECTIVES
+from trimopt.steady.problem import TrimProblem
 
 __all__ = [
     "OBJECTIVES",
@@ -54,19 +57,28 @@ __all__ = [
     "flap_schedule",
     "law_constants",
     "law_trim",
-    "read_schedule_problem",
 ]
 
-#: objective name -> model output it minimises
-OBJECTIVES = {"drag": "drag", "thrust": "thrust", "fuel": "fuel_flow"}
+# OBJECTIVES (objective name -> model output it minimises) is trim's, so that trim and
+# flap_schedule name their objectives the same way.
 #: scale of each objective (the NLP minimises J / scale, of order one)
 _OBJ_SCALE = {"drag": 10.0, "thrust": 10.0, "fuel": 1e-4}
-DEG = 180 / math.pi
 
 
 def law_constants(model: Model) -> tuple[float, float] | None:
-    """``(CL_ideal0, theta_f)`` of the cruise-flap law (Eq. 4.1), or None if the model has
-    no flap polar / thin-airfoil flap data (then no law is defined)."""
+    """The constants of the cruise-flap law (thesis Eq. 4.1).
+
+    Parameters
+    ----------
+    model : Model
+        Aircraft model.
+
+    Returns
+    -------
+    tuple of float or None
+        ``(CL_ideal0, theta_f)``; ``None`` if the model has no ``[flap_polar]`` data
+        (then no law is defined).
+    """
     s = model.data.sections
     if "flap_polar" in s:
         fp = s["flap_polar"]
@@ -192,9 +204,13 @@ class ScheduleNLP:
         self.build_seconds = time.perf_counter() - t0
 
     def branches(self) -> list[tuple[int, ...]]:
-        """Sign patterns of :attr:`kinks` (one smooth NLP each); empty ones left out."""
-        import itertools
+        """Sign patterns of :attr:`kinks` (one smooth NLP each); empty ones left out.
 
+        Returns
+        -------
+        list of tuple of int
+            ``+1``/``-1`` per entry of :attr:`kinks`.
+        """
         out = []
         for signs in itertools.product((+1, -1), repeat=len(self.kinks)):
             lbx, ubx = self._branch_bounds(signs)
@@ -212,10 +228,28 @@ class ScheduleNLP:
                 ubx[i] = min(ubx[i], 0.0)
         return lbx, ubx
 
-    def solve(self, c: np.ndarray, w0: np.ndarray, lam_x0=None, lam_g0=None,
-              signs: tuple[int, ...] = ()) -> dict:
-        """One solve at condition vector ``c`` from ``w0`` (unscaled); ``signs`` (+1/-1 per
-        entry of :attr:`kinks`) restricts those variables to one branch (module docstring)."""
+    def solve(self, c: np.ndarray, w0: np.ndarray, lam_x0: np.ndarray | None = None,
+              lam_g0: np.ndarray | None = None, signs: tuple[int, ...] = ()) -> dict:
+        """One solve at a condition from a starting point.
+
+        Parameters
+        ----------
+        c : ndarray
+            Condition vector (``TrimProblem.conditions``).
+        w0 : ndarray
+            Starting point (unscaled NLP variables).
+        lam_x0, lam_g0 : ndarray, optional
+            Multipliers of a previous solve (warm start).
+        signs : tuple of int
+            ``+1``/``-1`` per entry of :attr:`kinks`: restricts those variables to one
+            branch (module docstring).
+
+        Returns
+        -------
+        dict
+            ``w``, ``f`` (objective), ``lam_x``, ``lam_g``, ``g``, ``status`` (Ipopt's),
+            ``success``, ``iterations``, ``inf_pr``, ``inf_du``, ``lbx``, ``ubx``.
+        """
         lbx, ubx = self._branch_bounds(signs)
         ws0 = np.clip(np.asarray(w0, float) / self.scale, lbx, ubx)
         args = dict(x0=ws0, p=c, lbx=lbx, ubx=ubx, lbg=self.lbg, ubg=self.ubg)
@@ -235,11 +269,38 @@ class ScheduleNLP:
                 "lbx": lbx, "ubx": ubx}
 
     def outputs(self, w: np.ndarray, c: np.ndarray) -> dict:
+        """Model outputs at NLP variables ``w`` and condition ``c``.
+
+        Parameters
+        ----------
+        w : ndarray
+            Unscaled NLP variables.
+        c : ndarray
+            Condition vector.
+
+        Returns
+        -------
+        dict
+            Output name -> value.
+        """
         y = np.array(self.out_fn(np.asarray(w) / self.scale, c)).ravel()
         return dict(zip(self.model.outputs, y.tolist()))
 
     def active_bounds(self, r: dict, tol: float = 1e-7) -> list[str]:
-        """Names of the bounds and inequality constraints active at a solution ``r``."""
+        """Names of the bounds and inequality constraints active at a solution.
+
+        Parameters
+        ----------
+        r : dict
+            A result of :meth:`solve`.
+        tol : float
+            Relative distance to a bound that counts as on it.
+
+        Returns
+        -------
+        list of str
+            ``"flap:upper"``, ``"elevator=0"`` (at a branch bound), ``"phugoid_damping"``...
+        """
         out = []
         ws = r["w"] / self.scale
         for i, n in enumerate(self.names):
@@ -280,8 +341,20 @@ def _newton(step_fn, res_fn, z0, c, tol=1e-10, max_iter=40):
     return z, F, iters
 
 
-def law_trim(model: Model, c: np.ndarray, z0: np.ndarray | None = None, tol: float = 1e-10):
+def law_trim(model: Model, c: np.ndarray, z0: np.ndarray | None = None,
+             tol: float = 1e-10) -> tuple[np.ndarray, np.ndarray, np.ndarray, TrimProblem]:
     """Trims that follow the cruise-flap law (thesis Eq. 4.1) at conditions ``c``.
+
+    Parameters
+    ----------
+    model : Model
+        Aircraft model with ``[flap_polar]`` data.
+    c : ndarray (n_c, N)
+        Condition vectors of ``TrimProblem(model, fixed=("V",))``.
+    z0 : ndarray (n_unknowns, N), optional
+        Starting points (default the problem's guess).
+    tol : float
+        Largest accepted absolute residual.
 
     The law ``flap = (CL - CL_ideal0)/(2 sin theta_f)`` is appended to the trim equations
     of ``TrimProblem(model, fixed=("V",))`` as one more equation (CL depends on the flap,
@@ -291,10 +364,13 @@ def law_trim(model: Model, c: np.ndarray, z0: np.ndarray | None = None, tol: flo
     Returns
     -------
     z : ndarray (n_unknowns, N)
+        The trims.
     F : ndarray (n_eq + 1, N)
         Residuals (the last row is the law's).
     iterations : ndarray (N,)
+        Newton iterations per point.
     problem : TrimProblem
+        The trim problem whose unknowns ``z`` are.
     """
     lc = law_constants(model)
     if lc is None:
@@ -336,13 +412,15 @@ def _within_bounds(model, problem, z, tol=1e-9):
 # The result
 # ---------------------------------------------------------------------------------------
 @dataclass
-class FlapSchedule:
+class FlapSchedule(TabularResult):
     """Optimal flap per flight condition, with its evidence and references.
 
     All arrays have one entry per condition (SI units, radians). ``value*`` are objective
     values (N for drag/thrust, kg/s for fuel); ``saving_*`` are reference minus optimum
     (positive = the optimum is better), ``saving_*_pct`` the same in percent of the
-    reference.
+    reference. A table of the result protocol: one row per condition
+    (:meth:`table_columns`, ``to_csv``, ``to_dataframe``); ``to_dict`` holds the
+    settings and ``points``.
 
     Attributes
     ----------
@@ -353,10 +431,16 @@ class FlapSchedule:
     flap, alpha, elevator, thrust, throttle, CL, CD, drag, fuel_flow, value : ndarray
         The optimum.
     status : list of str
-        Ipopt's return status per point (``"Solve_Succeeded"`` when converged and the
-        trim re-check passed; otherwise why not).
+        Per point, a word of :data:`trimopt.results.STATUSES`: ``converged`` (Ipopt
+        solved and the trim re-check passed), ``acceptable`` (Ipopt's
+        Solved_To_Acceptable_Level), ``local optimum`` (a KKT point worse than the
+        zero-flap trim), ``not converged`` (also: the trim re-check failed), ...
+    solver_status : list of str
+        Ipopt's own return status per point.
+    details : list of str
+        Per point, why the status is not ``converged`` (``''`` when it is).
     iterations : ndarray of int
-        Ipopt iterations (both elevator branches).
+        Ipopt iterations (every branch).
     inf_pr, inf_du : ndarray
         Ipopt's final primal and dual infeasibility (scaled) of the kept branch.
     residual : ndarray
@@ -375,6 +459,8 @@ class FlapSchedule:
         The damping minima that were imposed, if any.
     build_seconds, solve_seconds : float
         Time to build the NLP once and to solve all points.
+    units : dict
+        The model's units.
     """
 
     model: str
@@ -394,99 +480,126 @@ class FlapSchedule:
     drag: np.ndarray
     fuel_flow: np.ndarray
     value: np.ndarray
-    status: list
-    iterations: np.ndarray
-    inf_pr: np.ndarray
-    inf_du: np.ndarray
-    residual: np.ndarray
-    active: list
-    value_zero: np.ndarray
-    flap_law: np.ndarray
-    value_law: np.ndarray
-    scan_flap: np.ndarray
-    scan_value: np.ndarray
-    zeta_sp: np.ndarray
-    wn_sp: np.ndarray
-    zeta_ph: np.ndarray
-    wn_ph: np.ndarray
+    status: list = field(default_factory=list)
+    solver_status: list = field(default_factory=list)
+    details: list = field(default_factory=list)
+    iterations: np.ndarray = field(default_factory=lambda: np.zeros(0, int))
+    inf_pr: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    inf_du: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    residual: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    active: list = field(default_factory=list)
+    value_zero: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    flap_law: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    value_law: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    scan_flap: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    scan_value: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    zeta_sp: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    wn_sp: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    zeta_ph: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    wn_ph: np.ndarray = field(default_factory=lambda: np.zeros(0))
     stability: dict | None = None
     build_seconds: float = 0.0
     solve_seconds: float = 0.0
     units: dict = field(default_factory=dict)
 
     @property
-    def ok(self) -> np.ndarray:
-        return np.array([s == "Solve_Succeeded" for s in self.status])
+    def point_ok(self) -> np.ndarray:
+        """Per point, whether it converged (``status == "converged"``)."""
+        return np.array([s == "converged" for s in self.status], bool)
+
+    @property
+    def message(self) -> str:  # type: ignore[override]
+        """The points that did not converge and why (``''`` when all did)."""
+        bad = [f"{v:g} m/s: {s}" + (f" ({d})" if d else "")
+               for v, s, d in zip(self.speed, self.status, self.details) if s != "converged"]
+        return "; ".join(bad)
 
     @property
     def saving_zero(self) -> np.ndarray:
+        """Objective at zero flap minus the optimum."""
         return self.value_zero - self.value
 
     @property
     def saving_zero_pct(self) -> np.ndarray:
+        """:attr:`saving_zero` in percent of the zero-flap objective."""
         return 100 * self.saving_zero / self.value_zero
 
     @property
     def saving_law(self) -> np.ndarray:
+        """Objective on the Eq. 4.1 law minus the optimum."""
         return self.value_law - self.value
 
     @property
     def saving_law_pct(self) -> np.ndarray:
+        """:attr:`saving_law` in percent of the law's objective."""
         return 100 * self.saving_law / self.value_law
 
     def __len__(self) -> int:
         return len(self.speed)
 
+    def _objective_unit(self) -> str:
+        return {"drag": "N", "thrust": "N", "fuel": "kg_s"}[self.objective]
+
+    def table_columns(self) -> dict[str, np.ndarray]:
+        """One column per quantity, one row per condition (degrees in ``_deg`` keys).
+
+        Returns
+        -------
+        dict
+            Key -> (N,) array: conditions, the optimum, the references, the modes and the
+            evidence (``status``, ``solver_status``, ``iterations``, ``inf_pr``, ``inf_du``,
+            ``residual``, ``active_bounds`` joined with ``;``).
+        """
+        vu = self._objective_unit()
+        d = RAD_TO_DEG
+        return {
+            "speed_m_s": self.speed, "altitude_m": self.altitude, "mass_kg": self.mass,
+            "gamma_deg": self.gamma * d, "flap_rad": self.flap, "flap_deg": self.flap * d,
+            "alpha_deg": self.alpha * d, "elevator_deg": self.elevator * d,
+            "thrust_N": self.thrust, "throttle": self.throttle, "CL": self.CL, "CD": self.CD,
+            "drag_N": self.drag, "fuel_flow_kg_s": self.fuel_flow,
+            f"objective_{vu}": self.value, f"objective_zero_flap_{vu}": self.value_zero,
+            "saving_vs_zero_flap_pct": self.saving_zero_pct,
+            "flap_law_deg": self.flap_law * d, f"objective_law_{vu}": self.value_law,
+            "saving_vs_law_pct": self.saving_law_pct, "scan_flap_deg": self.scan_flap * d,
+            f"scan_objective_{vu}": self.scan_value,
+            "zeta_short_period": self.zeta_sp, "wn_short_period_rad_s": self.wn_sp,
+            "zeta_phugoid": self.zeta_ph, "wn_phugoid_rad_s": self.wn_ph,
+            "status": np.array(self.status, dtype=object),
+            "solver_status": np.array(self.solver_status, dtype=object),
+            "iterations": np.asarray(self.iterations, int), "inf_pr": self.inf_pr,
+            "inf_du": self.inf_du, "residual": self.residual,
+            "active_bounds": np.array([";".join(a) for a in self.active], dtype=object),
+        }
+
     def points(self) -> list[dict]:
-        """One JSON-ready dict per condition (degrees in ``_deg`` keys, NaN as null)."""
-        vu = {"drag": "N", "thrust": "N", "fuel": "kg_s"}[self.objective]
-        pts = []
-        for i in range(len(self)):
-            d = {
-                "speed_m_s": self.speed[i], "altitude_m": self.altitude[i],
-                "mass_kg": self.mass[i], "gamma_deg": self.gamma[i] * DEG,
-                "flap_rad": self.flap[i], "flap_deg": self.flap[i] * DEG,
-                "alpha_deg": self.alpha[i] * DEG, "elevator_deg": self.elevator[i] * DEG,
-                "thrust_N": self.thrust[i], "throttle": self.throttle[i],
-                "CL": self.CL[i], "CD": self.CD[i], "drag_N": self.drag[i],
-                "fuel_flow_kg_s": self.fuel_flow[i], f"objective_{vu}": self.value[i],
-                f"objective_zero_flap_{vu}": self.value_zero[i],
-                "saving_vs_zero_flap_pct": self.saving_zero_pct[i],
-                "flap_law_deg": self.flap_law[i] * DEG,
-                f"objective_law_{vu}": self.value_law[i],
-                "saving_vs_law_pct": self.saving_law_pct[i],
-                "scan_flap_deg": self.scan_flap[i] * DEG,
-                f"scan_objective_{vu}": self.scan_value[i],
-                "zeta_short_period": self.zeta_sp[i], "wn_short_period_rad_s": self.wn_sp[i],
-                "zeta_phugoid": self.zeta_ph[i], "wn_phugoid_rad_s": self.wn_ph[i],
-                "status": self.status[i], "iterations": int(self.iterations[i]),
-                "inf_pr": self.inf_pr[i], "inf_du": self.inf_du[i],
-                "residual": self.residual[i], "active_bounds": list(self.active[i]),
-            }
-            pts.append({k: _json_value(v) for k, v in d.items()})
+        """One JSON-ready dict per condition (the columns; ``active_bounds`` as a list).
+
+        Returns
+        -------
+        list of dict
+            Keys of :meth:`table_columns`; NaN as ``None``.
+        """
+        pts = self.records()
+        for p, a, det in zip(pts, self.active, self.details):
+            p["active_bounds"] = list(a)
+            p["message"] = det
         return pts
 
-    def to_dict(self) -> dict:
-        """``{"model", "objective", "stability", "points": [...], timings}`` (JSON-ready)."""
+    def _payload(self) -> dict:
         return {"model": self.model, "objective": self.objective, "output": self.output,
                 "stability": self.stability, "build_seconds": self.build_seconds,
                 "solve_seconds": self.solve_seconds, "points": self.points()}
 
-    def to_csv(self) -> str:
-        """The points as CSV (active bounds joined with ``;``)."""
-        pts = self.points()
-        buf = io.StringIO()
-        wr = csv.DictWriter(buf, fieldnames=list(pts[0]) if pts else ["speed_m_s"])
-        wr.writeheader()
-        for p in pts:
-            wr.writerow({k: (";".join(v) if isinstance(v, list) else ("" if v is None else v))
-                         for k, v in p.items()})
-        return buf.getvalue()
-
     def interpolant(self) -> ca.Function:
-        """A smooth schedule ``flap(V)`` for a controller: a cubic B-spline through the
-        converged optima (CasADi Function; call it on floats or symbols)."""
-        ok = self.ok & np.isfinite(self.flap)
+        """A smooth schedule ``flap(V)`` for a controller.
+
+        Returns
+        -------
+        casadi.Function
+            A cubic B-spline through the converged optima (call it on floats or symbols).
+        """
+        ok = self.point_ok & np.isfinite(self.flap)
         if ok.sum() < 2:
             raise InputError("need at least two converged points for a schedule interpolant")
         V = self.speed[ok]
@@ -494,15 +607,8 @@ class FlapSchedule:
         return ca.interpolant("flap_schedule", "bspline", [V[order]], self.flap[ok][order])
 
 
-def _json_value(v):
-    if isinstance(v, (list, str, int)) or v is None:
-        return v
-    v = float(v)
-    return v if math.isfinite(v) else None
-
-
 # ---------------------------------------------------------------------------------------
-# The sweep
+# The sweep, in named steps
 # ---------------------------------------------------------------------------------------
 def flap_schedule(model: Model, speed: Sequence[float] | float, altitude: float = 0.0, *,
                   mass: float | Sequence[float] | None = None, gamma: float = 0.0,
@@ -524,7 +630,8 @@ def flap_schedule(model: Model, speed: Sequence[float] | float, altitude: float 
     gamma : float
         Flight-path angle in rad.
     objective : {"drag", "thrust", "fuel"}
-        What the flap minimises (``fuel`` = fuel flow, needs ``propulsion="engine"``).
+        What the flap minimises (``fuel`` = fuel flow, needs ``propulsion="engine"``); the
+        names of :func:`trimopt.trim`'s ``objective``.
     stability : dict or str, optional
         Handling-quality constraints: a flight-phase category ``"A"``, ``"B"``, ``"C"``
         (MIL-F-8785C Level 1 limits) or ``{"zeta_sp": ..., "zeta_ph": ...}``.
@@ -540,16 +647,40 @@ def flap_schedule(model: Model, speed: Sequence[float] | float, altitude: float 
     Returns
     -------
     FlapSchedule
+        One row per speed, with statuses, references and modes.
 
     Examples
     --------
     >>> from trimopt import load_model
     >>> s = flap_schedule(load_model("aerosonde-adaptive"), [25.0, 30.0], 200.0, mass=11.0)
-    >>> [st for st in s.status]
-    ['Solve_Succeeded', 'Solve_Succeeded']
+    >>> s.status
+    ['converged', 'converged']
     """
-    from trimopt.physics.atmosphere import ALTITUDE_RANGE
+    V, M, stability = _checked_conditions(model, speed, altitude, mass, gamma, stability,
+                                          flap_bounds)
+    if nlp is None:
+        nlp = ScheduleNLP(model, objective, stability=stability, flap_bounds=flap_bounds,
+                          tol=tol)
+    output, tp = nlp.output, nlp.problem
+    C = tp.conditions(altitude, gamma, 1.0, M, {"V": V})
+    frange = flap_bounds or model.bounds["flap"]
+    zero = _zero_flap_trims(model, altitude, gamma, M, V, output)
+    flap_law, value_law = _law_references(model, tp, C, zero, altitude, gamma, M, V, output,
+                                          frange)
+    t0 = time.perf_counter()
+    sweep = _solve_sweep(nlp, C, zero)
+    solve_seconds = time.perf_counter() - t0
+    Z = sweep["W"][:nlp.nz]
+    residual = _recheck(nlp, tp, Z, C, sweep, zero["value"], frange)
+    scan_flap, scan_value = (_dense_scan(model, zero["problem"], zero["z"], altitude, gamma, M,
+                                         V, output, frange, scan)
+                             if scan else (np.full(V.size, np.nan), np.full(V.size, np.nan)))
+    return _assemble(model, nlp, V, M, altitude, gamma, Z, C, sweep, residual, zero["value"],
+                     flap_law, value_law, scan_flap, scan_value, stability, solve_seconds)
 
+
+def _checked_conditions(model, speed, altitude, mass, gamma, stability, flap_bounds):
+    """Validate the conditions; returns ``(V, M, stability dict or None)``."""
     V = np.atleast_1d(np.asarray(speed, float))
     if V.size == 0:
         raise InputError("speed: give at least one airspeed")
@@ -562,7 +693,7 @@ def flap_schedule(model: Model, speed: Sequence[float] | float, altitude: float 
         raise InputError(f"altitude = {altitude:g} m is outside [{ALTITUDE_RANGE[0]:g}, "
                          f"{ALTITUDE_RANGE[1]:g}] m")
     if not (-math.pi / 2 < gamma < math.pi / 2):
-        raise InputError(f"gamma = {gamma * DEG:g} deg must lie in (-90, 90) deg")
+        raise InputError(f"gamma = {gamma * RAD_TO_DEG:g} deg must lie in (-90, 90) deg")
     mass = model.nominal["mass"] if mass is None else mass
     M = np.broadcast_to(np.asarray(mass, float), V.shape).copy()
     mlo, mhi = model.bounds["mass"]
@@ -582,66 +713,75 @@ def flap_schedule(model: Model, speed: Sequence[float] | float, altitude: float 
         if not (flo <= flap_bounds[0] < flap_bounds[1] <= fhi):
             raise InputError(f"flap_bounds = {flap_bounds} rad must be increasing and within "
                              f"the model's flap bounds [{flo:g}, {fhi:g}] rad")
-    if nlp is None:
-        nlp = ScheduleNLP(model, objective, stability=stability, flap_bounds=flap_bounds,
-                          tol=tol)
-    output = nlp.output
-    tp = nlp.problem
-    N = V.size
-    C = tp.conditions(altitude, gamma, 1.0, M, {"V": V})
+    return V, M, stability
 
-    # zero-flap references (also the cold start of the first NLP solve)
+
+def _zero_flap_trims(model, altitude, gamma, M, V, output) -> dict:
+    """Zero-flap trims: the reference objective and the cold start of the NLP sweep."""
     tp0 = TrimProblem(model, fixed=("V", "flap"))
-    C0 = tp0.conditions(altitude, gamma, 1.0, M, {"V": V, "flap": np.zeros(N)})
+    C0 = tp0.conditions(altitude, gamma, 1.0, M, {"V": V, "flap": np.zeros(V.size)})
     z0, F0, _ = solve_newton_batch(tp0, C0, tp0.guess(C0))
     ok0 = np.all(np.abs(F0) < 1e-8, axis=0) & _within_bounds(model, tp0, z0)
     y0, _ = _objective_values(model, tp0, z0, C0, output)
-    value_zero = np.where(ok0, y0[model.outputs.index(output)], np.nan)
+    value = np.where(ok0, y0[model.outputs.index(output)], np.nan)
+    return {"problem": tp0, "z": z0, "ok": ok0, "value": value}
 
-    # Eq. 4.1 law references
-    lc = law_constants(model)
-    flap_law = np.full(N, np.nan)
-    value_law = np.full(N, np.nan)
-    if lc is not None:
-        zl_guess = np.vstack([z0[tp0.unknowns.index(n)] if n in tp0.unknowns else np.zeros(N)
-                              for n in tp.unknowns])
-        zl, Fl, _, _ = law_trim(model, C, zl_guess)
-        okl = np.all(np.abs(Fl) < 1e-8, axis=0) & _within_bounds(model, tp, zl)
-        yl, ul = _objective_values(model, tp, zl, C, output)
-        flap_law = np.where(okl, ul[model.inputs.index("flap")], np.nan)
-        value_law = np.where(okl, yl[model.outputs.index(output)], np.nan)
-        # Where the law asks for more than the flap's travel, the thesis's flap
-        # controller saturates at the deflection limit (Sec. 4.3.2): trim there.
-        flo, fhi = flap_bounds or model.bounds["flap"]
-        fi = tp.unknowns.index("flap")
-        sat = ~okl & np.all(np.abs(Fl) < 1e-8, axis=0) & ((zl[fi] > fhi) | (zl[fi] < flo))
-        if sat.any():
-            fs = np.clip(zl[fi, sat], flo, fhi)
-            Cs = tp0.conditions(altitude, gamma, 1.0, M[sat], {"V": V[sat], "flap": fs})
-            zs, Fs, _ = solve_newton_batch(tp0, Cs, z0[:, sat])
-            oks = np.all(np.abs(Fs) < 1e-8, axis=0) & _within_bounds(model, tp0, zs)
-            ys, _ = _objective_values(model, tp0, zs, Cs, output)
-            flap_law[sat] = np.where(oks, fs, np.nan)
-            value_law[sat] = np.where(oks, ys[model.outputs.index(output)], np.nan)
 
-    # the NLP sweep, warm-started branch by branch
-    t0 = time.perf_counter()
-    nw = len(nlp.names)
-    W = np.full((nw, N), np.nan)
-    rows = {k: np.full(N, np.nan) for k in ("value", "inf_pr", "inf_du")}
-    status, active, iters = [], [], np.zeros(N, int)
+def _law_references(model, tp, C, zero, altitude, gamma, M, V, output, frange):
+    """Flap and objective of the Eq. 4.1 law trims (saturated at the flap's travel)."""
+    N = V.size
+    flap_law, value_law = np.full(N, np.nan), np.full(N, np.nan)
+    if law_constants(model) is None:
+        return flap_law, value_law
+    tp0, z0 = zero["problem"], zero["z"]
+    zl_guess = np.vstack([z0[tp0.unknowns.index(n)] if n in tp0.unknowns else np.zeros(N)
+                          for n in tp.unknowns])
+    zl, Fl, _, _ = law_trim(model, C, zl_guess)
+    okl = np.all(np.abs(Fl) < 1e-8, axis=0) & _within_bounds(model, tp, zl)
+    yl, ul = _objective_values(model, tp, zl, C, output)
+    flap_law = np.where(okl, ul[model.inputs.index("flap")], np.nan)
+    value_law = np.where(okl, yl[model.outputs.index(output)], np.nan)
+    # Where the law asks for more than the flap's travel, the thesis's flap controller
+    # saturates at the deflection limit (Sec. 4.3.2): trim there.
+    flo, fhi = frange
+    fi = tp.unknowns.index("flap")
+    sat = ~okl & np.all(np.abs(Fl) < 1e-8, axis=0) & ((zl[fi] > fhi) | (zl[fi] < flo))
+    if sat.any():
+        fs = np.clip(zl[fi, sat], flo, fhi)
+        Cs = tp0.conditions(altitude, gamma, 1.0, M[sat], {"V": V[sat], "flap": fs})
+        zs, Fs, _ = solve_newton_batch(tp0, Cs, z0[:, sat])
+        oks = np.all(np.abs(Fs) < 1e-8, axis=0) & _within_bounds(model, tp0, zs)
+        ys, _ = _objective_values(model, tp0, zs, Cs, output)
+        flap_law[sat] = np.where(oks, fs, np.nan)
+        value_law[sat] = np.where(oks, ys[model.outputs.index(output)], np.nan)
+    return flap_law, value_law
+
+
+def _cold_start(nlp, C, zero, warm, branches, i):
+    """Starting point of point ``i``: its zero-flap trim, else a previous optimum."""
+    tp, tp0, z0 = nlp.problem, zero["problem"], zero["z"]
+    cold = np.array([z0[tp0.unknowns.index(n)][i] if n in tp0.unknowns else 0.0
+                     for n in tp.unknowns])
+    if not zero["ok"][i]:  # no zero-flap trim here: start from the previous optimum or a guess
+        prev = next((warm[b] for b in branches if warm[b] and warm[b]["success"]), None)
+        cold = prev["w"][:nlp.nz].copy() if prev else tp.guess(C[:, i:i + 1])[:, 0]
+    if nlp.stability:
+        A0 = np.array(nlp.A_fn(cold, C[:, i]))
+        cold = np.r_[cold, sc.factor_guess(A0) if np.all(np.isfinite(A0))
+                     else [10.0, 100.0, 0.1, 0.2]]
+    return cold
+
+
+def _solve_sweep(nlp, C, zero) -> dict:
+    """The NLP at every condition, warm-started branch by branch; keeps the best branch."""
+    N = C.shape[1]
+    W = np.full((len(nlp.names), N), np.nan)
+    out = {k: np.full(N, np.nan) for k in ("value", "inf_pr", "inf_du")}
+    raw, active, iters = [], [], np.zeros(N, int)
     branches = nlp.branches()
     warm = {b: None for b in branches}
     for i in range(N):
-        cold = np.array([z0[tp0.unknowns.index(n)][i] if n in tp0.unknowns else 0.0
-                         for n in tp.unknowns])
-        if not ok0[i]:  # no zero-flap trim here: start from the previous optimum or a guess
-            prev = next((warm[b] for b in branches if warm[b] and warm[b]["success"]), None)
-            cold = prev["w"][:nlp.nz].copy() if prev else tp.guess(C[:, i:i + 1])[:, 0]
-        if nlp.stability:
-            A0 = np.array(nlp.A_fn(cold, C[:, i]))
-            cold = np.r_[cold, sc.factor_guess(A0) if np.all(np.isfinite(A0))
-                         else [10.0, 100.0, 0.1, 0.2]]
+        cold = _cold_start(nlp, C, zero, warm, branches, i)
         best = None
         for sign in branches:
             prev = warm[sign]
@@ -658,64 +798,81 @@ def flap_schedule(model: Model, speed: Sequence[float] | float, altitude: float 
             if best is None or (r["success"] and (not best["success"] or r["f"] < best["f"])):
                 best = r
         W[:, i] = best["w"]
-        rows["value"][i] = best["f"]
-        rows["inf_pr"][i] = best["inf_pr"]
-        rows["inf_du"][i] = best["inf_du"]
-        status.append(best["status"])
+        for k, key in (("value", "f"), ("inf_pr", "inf_pr"), ("inf_du", "inf_du")):
+            out[k][i] = best[key]
+        raw.append(best["status"])
         active.append(nlp.active_bounds(best))
-    solve_seconds = time.perf_counter() - t0
+    return {"W": W, **out, "solver_status": raw, "active": active, "iterations": iters}
 
-    # re-check every optimum from f, and collect outputs
-    Z = W[:nlp.nz]
+
+def _recheck(nlp, tp, Z, C, sweep, value_zero, frange) -> np.ndarray:
+    """Statuses from the trim re-check of every optimum (sets ``sweep["status"]``,
+    ``sweep["details"]``); returns the residuals."""
+    N = C.shape[1]
     resid = np.array((tp.residual_fn.map(N) if N > 1 else tp.residual_fn)(Z, C))
     residual = np.max(np.abs(resid), axis=0)
-    flo, fhi = flap_bounds or model.bounds["flap"]
-    zero_feasible = nlp.stability is None and flo <= 0.0 <= fhi
-    for i in range(N):
-        if status[i] == "Solve_Succeeded" and not residual[i] < 1e-8:
-            status[i] = f"not trimmed (residual {residual[i]:.1e})"
-        elif status[i] == "Solve_Succeeded" and zero_feasible and \
-                rows["value"][i] > value_zero[i] + 1e-9 * max(1.0, abs(value_zero[i])):
+    zero_feasible = nlp.stability is None and frange[0] <= 0.0 <= frange[1]
+    status, details = [], []
+    for i, raw in enumerate(sweep["solver_status"]):
+        st, det = ipopt_status(raw), "" if raw == "Solve_Succeeded" else f"Ipopt: {raw}"
+        if st == "converged" and not residual[i] < 1e-8:
+            st, det = "not converged", f"not trimmed (residual {residual[i]:.1e})"
+        elif st == "converged" and zero_feasible and \
+                sweep["value"][i] > value_zero[i] + 1e-9 * max(1.0, abs(value_zero[i])):
             # a KKT point of its branch, but the zero-flap trim (a feasible point of this
             # NLP) is better: a local optimum, never passed off as the schedule
-            status[i] = "local optimum (worse than zero flap)"
-    Y, U = _objective_values(model, tp, Z, C, output)
+            st, det = "local optimum", "worse than zero flap"
+        status.append(st)
+        details.append(det)
+    sweep["status"], sweep["details"] = status, details
+    return residual
+
+
+def _modes_at(model, tp, Z, C, U) -> np.ndarray:
+    """Short-period and phugoid (zeta, wn) of the 4-state linearisation at each optimum."""
+    N = C.shape[1]
+    modes = np.full((4, N), np.nan)
+    xup = tp.xup_fn.map(N) if N > 1 else tp.xup_fn
+    X, _, P = (np.array(v) for v in xup(Z, C))
+    for i in range(N):
+        A = np.array(sc.longitudinal_A(model, X[:, i], U[:, i], P[:, i] if P.size else []))
+        if not np.all(np.isfinite(A)):
+            continue
+        md = sc.factor_modes(*sc.factor_guess(A))
+        modes[:, i] = [md["short_period"]["zeta"], md["short_period"]["wn_rad_s"],
+                       md["phugoid"]["zeta"], md["phugoid"]["wn_rad_s"]]
+    return modes
+
+
+def _assemble(model, nlp, V, M, altitude, gamma, Z, C, sweep, residual, value_zero,
+              flap_law, value_law, scan_flap, scan_value, stability, solve_seconds):
+    """The :class:`FlapSchedule` of a finished sweep."""
+    N = V.size
+    tp = nlp.problem
+    Y, U = _objective_values(model, tp, Z, C, nlp.output)
     oi = model.outputs.index
 
     def out(name):
         return Y[oi(name)] if name in model.outputs else np.full(N, np.nan)
 
-    # modes of the 4-state linearisation at each optimum
-    modes = np.full((4, N), np.nan)
-    X = np.array((tp.xup_fn.map(N) if N > 1 else tp.xup_fn)(Z, C)[0])
-    P = np.array((tp.xup_fn.map(N) if N > 1 else tp.xup_fn)(Z, C)[2])
-    for i in range(N):
-        A = np.array(sc.longitudinal_A(model, X[:, i], U[:, i], P[:, i] if P.size else []))
-        if not np.all(np.isfinite(A)):
-            continue
-        f = sc.factor_guess(A)
-        md = sc.factor_modes(*f)
-        modes[:, i] = [md["short_period"]["zeta"], md["short_period"]["wn_rad_s"],
-                       md["phugoid"]["zeta"], md["phugoid"]["wn_rad_s"]]
-
-    scan_flap, scan_value = (_dense_scan(model, tp0, z0, altitude, gamma, M, V, output,
-                                         flap_bounds or model.bounds["flap"], scan)
-                             if scan else (np.full(N, np.nan), np.full(N, np.nan)))
+    modes = _modes_at(model, tp, Z, C, U)
     zi = {n: i for i, n in enumerate(tp.unknowns)}
     thrust = U[model.inputs.index("thrust")] if "thrust" in model.inputs else out("thrust")
     throttle = U[model.inputs.index("throttle")] if "throttle" in model.inputs \
         else np.full(N, np.nan)
     return FlapSchedule(
-        model=model.name, objective=objective, output=output, speed=V,
+        model=model.name, objective=nlp.objective, output=nlp.output, speed=V,
         altitude=np.full(N, float(altitude)), mass=M, gamma=np.full(N, float(gamma)),
         flap=Z[zi["flap"]], alpha=Z[zi["alpha"]], elevator=Z[zi["elevator"]],
         thrust=thrust, throttle=throttle, CL=out("CL"), CD=out("CD"), drag=out("drag"),
-        fuel_flow=out("fuel_flow"), value=rows["value"], status=status, iterations=iters,
-        inf_pr=rows["inf_pr"], inf_du=rows["inf_du"], residual=residual, active=active,
-        value_zero=value_zero, flap_law=flap_law, value_law=value_law,
-        scan_flap=scan_flap, scan_value=scan_value, zeta_sp=modes[0], wn_sp=modes[1],
-        zeta_ph=modes[2], wn_ph=modes[3], stability=stability,
-        build_seconds=nlp.build_seconds, solve_seconds=solve_seconds, units=dict(model.units))
+        fuel_flow=out("fuel_flow"), value=sweep["value"], status=sweep["status"],
+        solver_status=sweep["solver_status"], details=sweep["details"],
+        iterations=sweep["iterations"], inf_pr=sweep["inf_pr"], inf_du=sweep["inf_du"],
+        residual=residual, active=sweep["active"], value_zero=value_zero,
+        flap_law=flap_law, value_law=value_law, scan_flap=scan_flap, scan_value=scan_value,
+        zeta_sp=modes[0], wn_sp=modes[1], zeta_ph=modes[2], wn_ph=modes[3],
+        stability=stability, build_seconds=nlp.build_seconds, solve_seconds=solve_seconds,
+        units=dict(model.units))
 
 
 def _dense_scan(model, tp0, z0, altitude, gamma, M, V, output, flap_range, n):
@@ -745,68 +902,3 @@ def _dense_scan(model, tp0, z0, altitude, gamma, M, V, output, flap_range, n):
             best_f[better] = grid[k]
     best_v[~np.isfinite(best_v)] = np.nan
     return best_f, best_v
-
-
-# ---------------------------------------------------------------------------------------
-# Problem files (kind "schedule")
-# ---------------------------------------------------------------------------------------
-SCHEDULE_KEYS = ("model", "propulsion", "objective", "speed_m_s", "altitude_m", "mass_kg",
-                 "gamma_deg", "stability", "flap_bounds_deg", "scan_points")
-
-
-def read_schedule_problem(name_or_path) -> dict:
-    """Read a ``kind = "schedule"`` problem file into keyword arguments.
-
-    The ``[schedule]`` section holds ``model``, ``propulsion`` (``"thrust"``/``"engine"``),
-    ``objective`` (``drag``/``thrust``/``fuel``), ``speed_m_s = {value = [start, stop,
-    step], unit = "m/s"}`` (stop included), ``altitude_m``, ``mass_kg``, ``gamma_deg``,
-    ``stability`` (``"none"``, ``"A"``, ``"B"``, ``"C"``), ``flap_bounds_deg`` and
-    ``scan_points``. Unknown keys are errors.
-
-    Returns
-    -------
-    dict
-        ``model``, ``propulsion``, ``speed`` (list, m/s), ``altitude``, ``mass``, ``gamma``
-        (rad), ``objective``, ``stability``, ``flap_bounds`` (rad or None), ``scan``.
-    """
-    from trimopt.errors import ProblemFileError
-    from trimopt.io.schema import Param, take_param, take_value
-    from trimopt.io.problem_file import read_problem_section
-
-    path, sec = read_problem_section(name_or_path, "schedule", SCHEDULE_KEYS)
-    E = dict(file=path, where="schedule", error=ProblemFileError)
-
-    def three(v):
-        if len(v) != 3 or v[2] <= 0 or v[1] < v[0]:
-            return "must be [start, stop, step] with start <= stop and step > 0"
-        return None
-
-    def bounds2(v):
-        return None if len(v) == 2 and v[0] < v[1] else "must be [lower, upper], lower < upper"
-
-    out = {
-        "model": take_value(sec, "model", **E),
-        "propulsion": take_value(sec, "propulsion", choices=("thrust", "engine"),
-                                 required=False, default=None, **E),
-        "objective": take_value(sec, "objective", choices=tuple(OBJECTIVES),
-                                required=False, default="drag", **E),
-    }
-    a, b, st = take_param(sec, "speed_m_s", Param("m/s", "vector", three), **E)
-    n = int(math.floor((b - a) / st + 1e-9)) + 1
-    out["speed"] = [a + i * st for i in range(n)]
-    out["altitude"] = take_param(sec, "altitude_m", Param("m", required=False, default=0.0),
-                                 **E)
-    out["mass"] = take_param(sec, "mass_kg", Param("kg", required=False, default=None), **E)
-    out["gamma"] = take_param(sec, "gamma_deg", Param("deg", required=False, default=0.0),
-                              **E) / DEG
-    stab = take_value(sec, "stability", choices=("none", "A", "B", "C"), required=False,
-                      default="none", **E)
-    out["stability"] = None if stab == "none" else stab
-    fb = take_param(sec, "flap_bounds_deg",
-                    Param("deg", "vector", bounds2, required=False, default=None), **E)
-    out["flap_bounds"] = None if fb is None else (fb[0] / DEG, fb[1] / DEG)
-    out["scan"] = int(take_value(sec, "scan_points", kind=int, required=False, default=81,
-                                 **E))
-    if out["scan"] < 0:
-        raise ProblemFileError(f"{path}: schedule.scan_points = {out['scan']} must be >= 0")
-    return out

@@ -1,0 +1,114 @@
+"""OCP problem files (``kind = "ocp"``), in the one problem-file grammar.
+
+::
+
+    [problem]    kind = "ocp", name, description
+    [model]      name = "aerosonde-adaptive", propulsion = "engine" | "thrust"
+    [condition]  altitude_m, mass_kg
+    [ocp]        objective = "fuel" | "drag", flap = "free" | "zero" | "law" | "compare",
+                 transcription = "collocation" | "multiple_shooting", speed_start_m_s,
+                 speed_end_m_s, horizon_s, intervals, degree, flap_rate_max_deg_s,
+                 altitude_band_m, regularisation, max_substep_s, tol, speed_margin_m_s
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from trimopt.errors import InputError, ProblemFileError
+from trimopt.io.problem_grammar import ProblemSource, read_problem_table
+from trimopt.optimal.ocp_problem import FLAP_MODES, TRANSCRIPTION_NAMES, SpeedChange
+from trimopt.results import DEG_TO_RAD
+
+__all__ = ["OCP_KEYS", "OCPProblemFile", "read_ocp_problem"]
+
+OCP_KEYS = {
+    # [ocp] key -> (SpeedChange field, unit factor to SI, or None for a word or an integer)
+    "objective": ("objective", None), "flap": ("flap", None),
+    "transcription": ("transcription", None), "intervals": ("intervals", None),
+    "degree": ("degree", None),
+    "speed_start_m_s": ("speed_start", 1.0), "speed_end_m_s": ("speed_end", 1.0),
+    "horizon_s": ("horizon", 1.0), "flap_rate_max_deg_s": ("flap_rate_max", DEG_TO_RAD),
+    "altitude_band_m": ("altitude_band", 1.0), "regularisation": ("regularisation", 1.0),
+    "max_substep_s": ("max_substep", 1.0), "tol": ("tol", 1.0),
+    "speed_margin_m_s": ("speed_margin", 1.0),
+}
+"""Keys of ``[ocp]``: the :class:`SpeedChange` field each sets and its factor to SI."""
+
+_CHOICES = {"objective": ("fuel", "drag"), "flap": FLAP_MODES + ("compare",),
+            "transcription": TRANSCRIPTION_NAMES}
+
+
+@dataclass(frozen=True)
+class OCPProblemFile:
+    """An OCP problem file: the manoeuvre and the flap modes the file asks for.
+
+    Attributes
+    ----------
+    name, description : str
+        From ``[problem]``.
+    problem : SpeedChange
+        The manoeuvre (with ``flap`` the first of ``flap_modes``).
+    flap_modes : tuple of str
+        ``("free", "zero", "law")`` for ``flap = "compare"``, else the one mode.
+    path : str
+        The file read.
+    """
+
+    name: str
+    description: str
+    problem: SpeedChange
+    flap_modes: tuple[str, ...]
+    path: str = ""
+
+    @property
+    def compare(self) -> bool:
+        """Whether the file asks for the flap-mode comparison (``flap = "compare"``)."""
+        return len(self.flap_modes) > 1
+
+
+def read_ocp_problem(name_or_path: str | Path) -> OCPProblemFile:
+    """Read a ``kind = "ocp"`` problem file.
+
+    Parameters
+    ----------
+    name_or_path : str or Path
+        Embedded problem name (``ocp_speed_change``) or a path.
+
+    Returns
+    -------
+    OCPProblemFile
+        The :class:`SpeedChange` (SI, rad) and the flap modes to solve.
+    """
+    path, t, _ = read_problem_table(name_or_path, "ocp")
+    src = ProblemSource(path, t)
+    src.sections(("problem", "model", "condition", "ocp"))
+    model, prop = src.model(default="aerosonde-adaptive")
+    kw: dict = {"model": model}
+    if prop is not None:
+        kw["propulsion"] = prop
+    cond = src.section("condition", ("altitude_m", "mass_kg"))
+    for key, fld in (("altitude_m", "altitude"), ("mass_kg", "mass")):
+        v = src.number(cond, key, where="condition", default=None)
+        if v is not None:
+            kw[fld] = v
+    sec = src.section("ocp", tuple(OCP_KEYS), required=True)
+    for key, (fld, factor) in OCP_KEYS.items():
+        if key not in sec:
+            continue
+        if key in _CHOICES:
+            kw[fld] = src.choice(sec, key, _CHOICES[key], where="ocp")
+        elif factor is None:
+            kw[fld] = src.integer(sec, key, where="ocp")
+        else:
+            kw[fld] = src.number(sec, key, where="ocp") * factor
+    modes = FLAP_MODES if kw.get("flap", "free") == "compare" else (kw.get("flap", "free"),)
+    kw["flap"] = modes[0]
+    try:
+        prob = SpeedChange(**kw).validate()
+    except InputError as exc:
+        raise ProblemFileError(f"{path}: [ocp] {exc}") from None
+    meta = t["problem"]
+    return OCPProblemFile(name=meta["name"], description=meta.get("description", ""),
+                          problem=prob, flap_modes=tuple(modes), path=str(path))

@@ -1,0 +1,389 @@
+"""The speed-change optimal-control problem, continuous in time, apart from any transcription.
+
+:class:`SpeedChange` is the problem as data (what a problem file holds); :class:`OCP` is
+that problem on a loaded model: states, controls, dynamics ``F(X, U)``, the running cost,
+bounds, the terminal trim and the start and end trims. It knows nothing of how it is
+transcribed into an NLP (:mod:`trimopt.optimal.transcription`) or of the result
+(:mod:`trimopt.optimal.ocp_result`); :func:`trimopt.optimal.ocp_solver.solve_ocp` joins them
+(rockit's split of problem, transcription and solver).
+
+Problem (continuous time, horizon ``T``)::
+
+    states    X = (model states: V, alpha, q, theta, h [, omega, m_fuel]),  flap,  cost
+              (the distance x enters nothing and is a quadrature, not a variable)
+    controls  U = (elevator, flap_rate, throttle | thrust)     piecewise constant
+    dynamics  dX/dt = (f(x, (elevator, flap, throttle), p),  flap_rate,  L(x, u))
+    minimise  cost(T) + w_reg sum_k |(U_(k+1) - U_k)/U_scale|^2 / dt
+    s.t.      X(0) = the mode's trim at the start speed (cost 0)
+              V(T) = end speed, and trimmed at T: dV/dt = dalpha/dt = dq/dt (= domega/dt)
+              = 0, q = 0, theta - alpha = 0, flap_rate = 0
+              min(V0, V1) - margin <= V <= max(V0, V1) + margin at the nodes
+              |h - h0| <= band;  alpha, omega bounds
+              elevator, throttle|thrust, flap bounds;  |flap_rate| <= flap_rate_max
+              flap = (CL - CL_ideal0)/(2 sin theta_f) at every node     (mode "law", Eq. 4.1)
+              flap = 0                                                   (mode "zero")
+
+with running cost ``L`` the fuel flow (``objective="fuel"``, engine model: ``cost(T)`` is
+the fuel burned, equal to ``m_fuel(0) - m_fuel(T)``) or the drag (``objective="drag"``:
+integrated drag, N s).
+
+Variables are scaled by the model's nominal values (:attr:`OCP.scale_x`,
+:attr:`OCP.scale_u`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from trimopt.errors import InputError
+from trimopt.model import Model
+from trimopt.physics.thin_airfoil import cruise_flap_law
+from trimopt.results import RAD_TO_DEG
+
+__all__ = ["FLAP_MODES", "OCP", "TRANSCRIPTION_NAMES", "SpeedChange"]
+
+FLAP_MODES = ("free", "zero", "law")
+"""How the flap moves: optimised, held at zero, or on the Eq. 4.1 law at every node."""
+TRANSCRIPTION_NAMES = ("collocation", "multiple_shooting")
+"""The transcriptions of :mod:`trimopt.optimal.transcription`, by name."""
+
+# ---------------------------------------------------------------------------------------
+# Problem description
+# ---------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class SpeedChange:
+    """A speed change at constant altitude (all SI, rad).
+
+    Attributes
+    ----------
+    model : str
+        Embedded model name or path (``aerosonde-adaptive``).
+    propulsion : str
+        ``"engine"`` (needed for ``objective="fuel"``) or ``"thrust"``.
+    speed_start, speed_end : float
+        m/s; the speed is kept between them.
+    altitude : float
+        m, start altitude; kept within ``altitude_band``.
+    mass : float
+        kg at the start.
+    horizon : float
+        s.
+    intervals : int
+        Number of control intervals N.
+    objective : {"fuel", "drag"}
+        Fuel burned (kg) or integrated drag (N s).
+    flap : {"free", "zero", "law"}
+        Flap free, held at zero, or following Eq. 4.1 at every node.
+    flap_rate_max : float
+        rad/s.
+    altitude_band : float
+        m, half-width of the altitude band.
+    regularisation : float
+        Weight of the control-rate penalty (relative to the scaled objective).
+    transcription : {"collocation", "multiple_shooting"}
+    degree : int
+        Collocation degree.
+    max_substep : float
+        s, largest RK4 sub-step of multiple shooting.
+    tol : float
+        Ipopt tolerance.
+    elevator_sign : {"auto", "positive", "negative", "free"}
+        Branch of the elevator's sign. The drag build-ups contain ``CDde |elevator|``,
+        whose kink at zero elevator stalls Ipopt when the optimum rides on it (it does for
+        the free flap, see :mod:`trimopt.optimal.schedule`). On one branch every function is
+        smooth. ``"auto"`` takes the sign the start and end trims share (positive for
+        the Aerosonde from 25 m/s up), or ``"free"`` if they differ.
+    speed_margin : float
+        m/s by which the speed band is widened on both sides. At t = 0 the start trim has
+        dV/dt = 0 and the throttle acts on V only through the shaft dynamics, so a band
+        edge exactly at the start speed is degenerate (Ipopt reports a false local
+        infeasibility); 0.05 m/s removes that and changes the fuel by < 0.1 %.
+    expand : bool
+        Expand the NLP's MX graph into SX (faster evaluations, much slower build).
+    ipopt_options : tuple of (key, value)
+        Extra Ipopt options, e.g. ``(("print_level", 5),)``.
+    """
+
+    model: str = "aerosonde-adaptive"
+    propulsion: str = "engine"
+    speed_start: float = 30.0
+    speed_end: float = 33.0
+    altitude: float = 200.0
+    mass: float = 11.0
+    horizon: float = 100.0
+    intervals: int = 100
+    objective: str = "fuel"
+    flap: str = "free"
+    flap_rate_max: float = math.radians(10.0)
+    altitude_band: float = 5.0
+    regularisation: float = 1e-3
+    transcription: str = "collocation"
+    degree: int = 3
+    max_substep: float = 0.125
+    tol: float = 1e-8
+    elevator_sign: str = "auto"
+    speed_margin: float = 0.05
+    expand: bool = False
+    ipopt_options: tuple = ()
+
+    def validate(self) -> SpeedChange:
+        """Check every field; raise :class:`InputError` naming the first one not allowed.
+
+        Returns
+        -------
+        SpeedChange
+            ``self``, so that ``SpeedChange(...).validate()`` chains.
+        """
+        def bad(name, value, allowed):
+            raise InputError(f"{name} = {value!r} is not allowed: {allowed}")
+
+        if self.objective not in ("fuel", "drag"):
+            bad("objective", self.objective, "use 'fuel' or 'drag'")
+        if self.objective == "fuel" and self.propulsion != "engine":
+            bad("propulsion", self.propulsion, "objective 'fuel' needs propulsion 'engine'")
+        if self.propulsion not in ("engine", "thrust"):
+            bad("propulsion", self.propulsion, "use 'engine' or 'thrust'")
+        if self.flap not in FLAP_MODES:
+            bad("flap", self.flap, "use " + ", ".join(FLAP_MODES))
+        if self.transcription not in TRANSCRIPTION_NAMES:
+            bad("transcription", self.transcription, "use " + ", ".join(TRANSCRIPTION_NAMES))
+        for name in ("speed_start", "speed_end", "horizon", "flap_rate_max", "altitude_band",
+                     "max_substep", "tol", "mass"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+                bad(name, v, "must be a positive finite number")
+        if self.speed_start == self.speed_end:
+            bad("speed_end", self.speed_end, "must differ from speed_start")
+        if not (isinstance(self.intervals, int) and 2 <= self.intervals <= 100000):
+            bad("intervals", self.intervals, "must be an integer in [2, 100000]")
+        if not (isinstance(self.degree, int) and 1 <= self.degree <= 9):
+            bad("degree", self.degree, "must be an integer in [1, 9]")
+        if not (math.isfinite(self.speed_margin) and 0 <= self.speed_margin < 1):
+            bad("speed_margin", self.speed_margin, "must lie in [0, 1) m/s")
+        if self.elevator_sign not in ("auto", "positive", "negative", "free"):
+            bad("elevator_sign", self.elevator_sign, "use auto, positive, negative or free")
+        if not (self.regularisation >= 0 and math.isfinite(self.regularisation)):
+            bad("regularisation", self.regularisation, "must be >= 0")
+        return self
+
+    def describe(self) -> str:
+        """One line describing the manoeuvre.
+
+        Returns
+        -------
+        str
+            Speeds, altitude, horizon, mass, objective, flap-rate limit, N, transcription.
+        """
+        return (f"{self.speed_start:g} to {self.speed_end:g} m/s at {self.altitude:g} m "
+                f"(band +-{self.altitude_band:g} m) in {self.horizon:g} s, {self.mass:g} kg, "
+                f"objective {self.objective}, flap rate <= "
+                f"{self.flap_rate_max * RAD_TO_DEG:g} deg/s, N = {self.intervals}, "
+                f"{self.transcription}")
+
+
+class OCP:
+    """The continuous-time problem of a :class:`SpeedChange` on a loaded model.
+
+    Parameters
+    ----------
+    prob : SpeedChange
+        The problem (validated here).
+    model : Model, optional
+        The model; loaded from ``prob.model`` and ``prob.propulsion`` when not given.
+
+    Attributes
+    ----------
+    model : Model
+    states, controls : list of str
+        OCP state names (model states, ``flap``, ``cost``) and control names.
+    F : casadi.Function
+        ``F(X, U) -> dX/dt`` (unscaled).
+    x0 : ndarray
+        Initial state (the mode's trim at the start speed).
+    u_trim0, u_trim1 : ndarray
+        Trim controls at the start and end speeds (for the initial guess).
+    """
+
+    def __init__(self, prob: SpeedChange, model: Model | None = None):
+        from trimopt.io.catalog import load_model
+
+        self.prob = prob.validate()
+        m = self.model = model or load_model(prob.model, propulsion=prob.propulsion)
+        if "flap" not in m.inputs:
+            raise InputError(f"model {m.name!r} has no flap input")
+        self.engine = "omega" in m.states
+        if prob.objective == "fuel" and not self.engine:
+            raise InputError("objective 'fuel' needs the engine model (propulsion 'engine')")
+        self.thrust_name = m.inputs[2]
+        # NLP states: the model's without the distance x (nothing depends on it, so it is
+        # a quadrature), the flap actuator and the running cost's integral (a state, so
+        # the objective is linear in the variables)
+        self.ix = m.states.index("x")
+        self.states = [n for n in m.states if n != "x"] + ["flap", "cost"]
+        self.quads = ["x"]
+        self.controls = ["elevator", "flap_rate", self.thrust_name]
+        nx = m.nx
+        X = ca.SX.sym("X", nx + 1)
+        U = ca.SX.sym("U", 3)
+        ix = self.ix
+        x = ca.vertcat(X[:ix], 0, X[ix:nx - 1])
+        flap = X[nx - 1]
+        u = ca.vertcat(U[0], flap, U[2])
+        # thrust model: the mass is a constant parameter; the engine model burns fuel
+        p = ca.DM([prob.mass]) if m.np else ca.DM(0, 1)
+        xdot = m.f(x, u, p)
+        y = m.g(x, u, p)
+        L = y[m.outputs.index("fuel_flow" if prob.objective == "fuel" else "drag")]
+        keep = [i for i in range(nx) if i != ix]
+        self.F = ca.Function("ocp_rhs", [X, U], [ca.vertcat(xdot[keep], U[1], L)],
+                             ["X", "U"], ["Xdot"])
+        self.Q = ca.Function("ocp_quad", [X, U], [xdot[ix]], ["X", "U"], ["Qdot"])
+        self.Y = ca.Function("ocp_outputs", [X, U], [y], ["X", "U"], ["y"])
+        self.p = p
+        self.cost_scale = 1e-3 if prob.objective == "fuel" else 100.0
+        # terminal trim residuals: rates that vanish in steady level flight
+        si = {n: i for i, n in enumerate(m.states)}
+        rate_names = ["V", "alpha", "q"] + (["omega"] if self.engine else [])
+        self.trim_names = [f"d{n}/dt" for n in rate_names] + ["q", "theta - alpha"]
+        trim_res = [xdot[si[n]] for n in rate_names] + [x[si["q"]], x[si["theta"]]
+                                                         - x[si["alpha"]]]
+        if prob.flap == "free":  # otherwise the flap's own constraints fix its rate
+            self.trim_names.append("flap_rate")
+            trim_res.append(U[1])
+        self.trim_fn = ca.Function("end_trim", [X, U], [ca.vertcat(*trim_res)])
+        lc = None
+        if prob.flap == "law":
+            from trimopt.optimal.schedule import law_constants
+
+            lc = law_constants(m)
+            if lc is None:
+                raise InputError(f"flap = 'law' needs a model with [flap_polar] data; "
+                                 f"{m.name!r} has none")
+            CL = y[m.outputs.index("CL")]
+            self.law_fn = ca.Function("flap_law", [X, U],
+                                      [flap - cruise_flap_law(CL, lc[0], lc[1])])
+        else:
+            self.law_fn = None
+        self.scale_x = np.array([max(abs(m.nominal.get(n, 1.0)), 1e-3)
+                                 for n in self.states[:-2]] + [0.1, self.cost_scale])
+        self.scale_u = np.array([0.05, 0.02, m.nominal[self.thrust_name]])
+        self._bounds()
+        self._trims()
+
+    # -- bounds -------------------------------------------------------------------------
+    def _bounds(self):
+        m, prob = self.model, self.prob
+        nX = len(self.states)
+        lo, hi = np.full(nX, -np.inf), np.full(nX, np.inf)
+        si = {n: i for i, n in enumerate(self.states)}
+        lo[si["V"]] = min(prob.speed_start, prob.speed_end) - prob.speed_margin
+        hi[si["V"]] = max(prob.speed_start, prob.speed_end) + prob.speed_margin
+        lo[si["h"]], hi[si["h"]] = prob.altitude - prob.altitude_band, \
+            prob.altitude + prob.altitude_band
+        lo[si["alpha"]], hi[si["alpha"]] = m.bounds["alpha"]
+        if self.engine:
+            lo[si["omega"]], hi[si["omega"]] = m.bounds["omega"]
+            lo[si["m_fuel"]], hi[si["m_fuel"]] = m.bounds["m_fuel"]
+        flo, fhi = m.bounds["flap"]
+        lo[si["flap"]], hi[si["flap"]] = flo, fhi
+        # bounds at collocation points: the speed band is imposed at the nodes only
+        # (inside an interval V is a polynomial between them; bounding every point of it
+        # made the band nearly degenerate next to the fixed start trim)
+        self.xc_lb, self.xc_ub = lo.copy(), hi.copy()
+        self.xc_lb[si["V"]], self.xc_ub[si["V"]] = -np.inf, np.inf
+        if prob.flap == "zero":
+            # fixed at the nodes; the flap rate then follows from the flap's dynamics
+            # (bounding both would leave redundant equations)
+            lo[si["flap"]] = hi[si["flap"]] = 0.0
+        self.x_lb, self.x_ub = lo, hi
+        r = prob.flap_rate_max
+        elo, ehi = m.bounds["elevator"]
+        tlo, thi = m.bounds[self.thrust_name]
+        self.u_lb = np.array([elo, -r, tlo])
+        self.u_ub = np.array([ehi, r, thi])
+        # the names of the bounded groups, for reports of violations
+        self.x_groups = {"V": "speed band", "h": "altitude band", "alpha": "alpha bounds",
+                         "omega": "engine speed bounds", "m_fuel": "fuel bounds",
+                         "flap": "flap bounds"}
+        self.u_groups = {"elevator": "elevator bounds", "flap_rate": "flap rate limit",
+                         self.thrust_name: f"{self.thrust_name} bounds"}
+
+    # -- trims for the initial state and the initial guess ------------------------------
+    def _trim_point(self, V):
+        from trimopt.optimal.schedule import flap_schedule, law_trim
+        from trimopt.steady.trimming import trim
+
+        m, prob = self.model, self.prob
+        if prob.flap == "zero":
+            r = trim(m, V, prob.altitude, flap=0.0, mass=prob.mass)
+            return r.x, r.u
+        if prob.flap == "free":
+            s = flap_schedule(m, [V], prob.altitude, mass=prob.mass,
+                              objective="fuel" if prob.objective == "fuel" else "drag",
+                              scan=0)
+            if s.status[0] != "converged":
+                raise InputError(f"no optimal trim at speed {V:g} m/s ({s.status[0]})")
+            r = trim(m, V, prob.altitude, flap=float(s.flap[0]), mass=prob.mass)
+            return r.x, r.u
+        from trimopt.steady.trimming import TrimProblem
+
+        tp = TrimProblem(m, fixed=("V",))
+        c = tp.conditions(prob.altitude, 0.0, 1.0, prob.mass, {"V": V})
+        r0 = trim(m, V, prob.altitude, flap=0.0, mass=prob.mass)
+        z0 = np.array([[{**r0.states, **r0.inputs}[n]] for n in tp.unknowns])
+        z, F, _, _ = law_trim(m, c, z0)
+        if not np.all(np.abs(F) < 1e-8):
+            raise InputError(f"the Eq. 4.1 law cannot be trimmed at speed {V:g} m/s")
+        x, u, _ = (np.array(v).ravel() for v in tp.xup_fn(z[:, 0], c[:, 0]))
+        return x, u
+
+    def _trims(self):
+        prob = self.prob
+        x0, u0 = self._trim_point(prob.speed_start)
+        x1, u1 = self._trim_point(prob.speed_end)
+        fi = self.model.inputs.index("flap")
+        self.x0 = np.r_[np.delete(x0, self.ix), u0[fi], 0.0]
+        self.x1 = np.r_[np.delete(x1, self.ix), u1[fi], 0.0]
+        self.u_trim0 = np.array([u0[0], 0.0, u0[2]])
+        self.u_trim1 = np.array([u1[0], 0.0, u1[2]])
+        sign = {"positive": 1, "negative": -1, "free": 0}.get(prob.elevator_sign)
+        if sign is None:  # auto
+            e = (u0[0], u1[0])
+            sign = 1 if min(e) >= -1e-6 else (-1 if max(e) <= 1e-6 else 0)
+        self.elevator_sign = sign
+
+    def guess(self, t_nodes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Initial guess from the two trims.
+
+        The speed ramps linearly over the horizon, the other states and controls blend
+        between the start and end trims; the cost and the fuel integrate along the ramp.
+
+        Parameters
+        ----------
+        t_nodes : ndarray
+            Node times, s (N + 1).
+
+        Returns
+        -------
+        X : ndarray
+            States at the nodes, (n_states, N + 1), unscaled.
+        U : ndarray
+            Controls per interval, (n_controls, N), unscaled.
+        """
+        s = t_nodes / self.prob.horizon
+        X = self.x0[:, None] * (1 - s) + self.x1[:, None] * s
+        si = {n: i for i, n in enumerate(self.states)}
+        X[si["h"]] = self.prob.altitude
+        rates = np.array([np.array(self.F(X[:, k], self.u_trim0 * (1 - s[k]) + self.u_trim1
+                                          * s[k])).ravel() for k in range(len(s))]).T
+        for name in ("cost",) + (("m_fuel",) if self.engine else ()):
+            i = si[name]
+            X[i] = self.x0[i] + np.r_[0, np.cumsum(0.5 * (rates[i, 1:] + rates[i, :-1])
+                                                   * np.diff(t_nodes))]
+        U = (self.u_trim0[:, None] * (1 - s[:-1]) + self.u_trim1[:, None] * s[:-1])
+        return X, U
+

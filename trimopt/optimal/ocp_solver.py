@@ -1,0 +1,68 @@
+"""Solving the speed-change OCP: pick the transcription, build, solve, compare flap modes.
+
+``solve_ocp(problem, model=None)`` joins the three parts of the OCP: the problem
+(:mod:`trimopt.optimal.ocp_problem`), its transcription (:mod:`trimopt.optimal.transcription`)
+and the result (:mod:`trimopt.optimal.ocp_result`). The model comes from the problem
+(``problem.model``, ``problem.propulsion``) unless one is given.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import replace
+
+from trimopt.errors import InputError
+from trimopt.io.catalog import load_model
+from trimopt.model import Model
+from trimopt.optimal.ocp_problem import FLAP_MODES, OCP, SpeedChange
+from trimopt.optimal.ocp_result import FlapModeComparison, OCPResult
+from trimopt.optimal.transcription import TRANSCRIPTIONS
+
+__all__ = ["compare_flap_modes", "solve_ocp"]
+
+
+def solve_ocp(problem: SpeedChange, model: Model | None = None) -> OCPResult:
+    """Build and solve an OCP with its transcription.
+
+    Parameters
+    ----------
+    problem : SpeedChange
+        The manoeuvre (``problem.transcription`` picks the transcription).
+    model : Model, optional
+        The model to use instead of loading ``problem.model`` with ``problem.propulsion``.
+
+    Returns
+    -------
+    OCPResult
+        Histories and evidence; when Ipopt fails the result says so (``.status``,
+        ``.message`` naming the violated constraint groups), nothing is raised.
+    """
+    ocp = OCP(problem, model)
+    return TRANSCRIPTIONS[problem.transcription](ocp).solve()
+
+
+def compare_flap_modes(problem: SpeedChange, model: Model | None = None,
+                       modes: Sequence[str] = FLAP_MODES) -> FlapModeComparison:
+    """Solve the same manoeuvre with the flap free, fixed at zero and following Eq. 4.1.
+
+    Parameters
+    ----------
+    problem : SpeedChange
+        The manoeuvre (its ``flap`` field is replaced by each mode).
+    model : Model, optional
+        The model (loaded once from the problem when not given).
+    modes : sequence of str
+        Flap modes to solve, in order (default ``free``, ``zero``, ``law``).
+
+    Returns
+    -------
+    FlapModeComparison
+        ``mode -> OCPResult`` with the savings of the free flap.
+    """
+    problem = problem.validate()
+    bad = [m for m in modes if m not in FLAP_MODES]
+    if bad or not modes:
+        raise InputError(f"modes = {list(modes)!r}: choose from " + ", ".join(FLAP_MODES))
+    model = model or load_model(problem.model, propulsion=problem.propulsion)
+    runs = {mode: solve_ocp(replace(problem, flap=mode), model) for mode in modes}
+    return FlapModeComparison(runs=runs, description=problem.describe())

@@ -1,0 +1,356 @@
+"""Transcriptions of the speed-change OCP into one Ipopt NLP each.
+
+Both keep the controls constant over each of ``N`` equal intervals and build one CasADi
+Function per interval, ``map``-ped over all intervals:
+
+- :class:`Collocation`: Radau IIA collocation of degree ``d`` (default 3) in every
+  interval; the quadratures (distance, running cost) use the Radau weights;
+- :class:`MultipleShooting`: an explicit Runge-Kutta 4 integrator with ``M`` sub-steps per
+  interval (``M`` chosen so the sub-step stays below ``max_substep``, inside RK4's
+  stability region for the short-period mode), the quadratures on the same stages.
+
+All variables are scaled by the :class:`~trimopt.optimal.ocp_problem.OCP`'s scales; the NLP
+is an MX graph of the mapped SX interval Functions (``expand=True`` is an option: faster
+evaluations, but a much slower build). A solve returns an
+:class:`~trimopt.optimal.ocp_result.OCPResult` with the constraint violation per named
+constraint group; a solve that fails says which group is violated, by name.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import casadi as ca
+import numpy as np
+
+from trimopt.optimal.ocp_problem import OCP
+from trimopt.optimal.ocp_result import OCPResult
+from trimopt.results import ipopt_status
+
+__all__ = ["TRANSCRIPTIONS", "Collocation", "MultipleShooting", "Transcription"]
+
+# How the interval Functions are mapped: 2 threads (the machine has 2 cores).
+_MAP_MODE, _MAP_THREADS = "thread", 2
+
+
+class Transcription:
+    """Shared NLP assembly: variables, bounds, boundary conditions, objective, groups.
+
+    A subclass implements ``_dynamics(Xs, Us)`` (its defects) and names itself.
+
+    Parameters
+    ----------
+    ocp : OCP
+        The continuous-time problem on its model.
+    """
+
+    name = ""
+
+    def __init__(self, ocp: OCP):
+        t0 = time.perf_counter()
+        self.ocp = ocp
+        prob = ocp.prob
+        self.N = N = prob.intervals
+        self.h = prob.horizon / N
+        self.t = np.linspace(0.0, prob.horizon, N + 1)
+        self.nX, self.nU = len(ocp.states), len(ocp.controls)
+        sx, su = ca.DM(ocp.scale_x), ca.DM(ocp.scale_u)
+        self.sx, self.su = sx, su
+        Xs = ca.MX.sym("X", self.nX, N + 1)  # scaled node states
+        Us = ca.MX.sym("U", self.nU, N)  # scaled controls
+        extra, g_dyn, dyn_names, qinc = self._dynamics(Xs, Us)
+        g, lbg, ubg, groups = [], [], [], []
+
+        def add(expr, lo, hi, group):
+            n = expr.numel()
+            g.append(ca.vec(expr))
+            lbg.append(np.broadcast_to(lo, n).astype(float))
+            ubg.append(np.broadcast_to(hi, n).astype(float))
+            groups.append((group, n))
+
+        for expr, name in zip(g_dyn, dyn_names):
+            add(expr, 0.0, 0.0, name)
+        # the initial state (the mode's trim) is fixed through the bounds of node 0, so
+        # Ipopt removes those variables instead of carrying redundant equalities
+        # terminal speed and trim (with the last interval's control)
+        iV = ocp.states.index("V")
+        add(Xs[iV, N] - prob.speed_end / ocp.scale_x[iV], 0.0, 0.0, "terminal speed")
+        XN = Xs[:, N] * sx
+        UN = Us[:, N - 1] * su
+        add(ocp.trim_fn(XN, UN), 0.0, 0.0, "terminal trim")
+        if ocp.law_fn is not None:
+            lawmap = ocp.law_fn.map(N, _MAP_MODE, _MAP_THREADS)
+            add(lawmap(Xs[:, :N] * ca.repmat(sx, 1, N), Us * ca.repmat(su, 1, N)) * 10,
+                0.0, 0.0, "flap law (Eq. 4.1)")
+        # objective: the running cost's quadrature (scaled), plus the control-rate
+        # regularisation
+        dU = Us[:, 1:] - Us[:, :-1]
+        reg = prob.regularisation * ca.sumsqr(dU) / self.h / prob.horizon
+        J = Xs[ocp.states.index("cost"), N] + reg
+        w = ca.vertcat(ca.vec(Xs), *[ca.vec(e) for e in extra], ca.vec(Us))
+        self.qinc_fn = ca.Function("quadratures", [w], [qinc])
+        nlp = {"x": w, "f": J, "g": ca.vertcat(*g)}
+        opts = {"expand": bool(prob.expand), "print_time": False, "error_on_fail": False,
+                "ipopt.print_level": 0, "ipopt.sb": "yes", "ipopt.tol": prob.tol,
+                "ipopt.constr_viol_tol": 1e-8, "ipopt.max_iter": 1000,
+                "ipopt.linear_solver": "mumps", "ipopt.mu_strategy": "adaptive",
+                # METIS ordering: less fill on the banded KKT of long horizons (measured
+                # 10.4 -> 6.1 s at N = 300 with the engine, 2.3 -> 1.8 s with thrust)
+                "ipopt.mumps_pivot_order": 5}
+        opts.update({f"ipopt.{k}": v for k, v in prob.ipopt_options})
+        self.solver = ca.nlpsol(f"ocp_{self.name}", "ipopt", nlp, opts)
+        self.lbg, self.ubg = np.concatenate(lbg), np.concatenate(ubg)
+        self.groups = groups
+        self.n_extra = [e.shape for e in extra]
+        self.build_seconds = time.perf_counter() - t0
+
+    # variable bounds and guess, in the order of w
+    def _var_bounds(self):
+        ocp = self.ocp
+        xl, xu = ocp.x_lb / ocp.scale_x, ocp.x_ub / ocp.scale_x
+        ul, uu = ocp.u_lb / ocp.scale_u, ocp.u_ub / ocp.scale_u
+        N = self.N
+        x0 = ocp.x0 / ocp.scale_x
+        # collocation points: the flap of mode "zero" is left free there (the defects fix it)
+        cl, cu = ocp.xc_lb / ocp.scale_x, ocp.xc_ub / ocp.scale_x
+        lb = [x0, np.tile(xl, N)] + [np.tile(cl, s[1]) for s in self.n_extra] \
+            + [np.tile(ul, N)]
+        ub = [x0, np.tile(xu, N)] + [np.tile(cu, s[1]) for s in self.n_extra] \
+            + [np.tile(uu, N)]
+        lb, ub = np.concatenate(lb), np.concatenate(ub)
+        # V(T) is fixed by the terminal-speed equality; bounding it too (it sits on the
+        # band's edge) would make the bound and the equality multipliers non-unique
+        # (LICQ fails and Ipopt's duals diverge), so the last node is left unbounded in V,
+        # and so is the last collocation point, which equals it.
+        iV = ocp.states.index("V")
+        for k in self._end_indices(iV):
+            lb[k], ub[k] = -np.inf, np.inf
+        ie = self.nX * (N + 1) + sum(s[0] * s[1] for s in self.n_extra)
+        if ocp.elevator_sign > 0:
+            lb[ie::self.nU] = 0.0
+        elif ocp.elevator_sign < 0:
+            ub[ie::self.nU] = 0.0
+        return lb, ub
+
+    def _end_indices(self, i):
+        """Positions in w of state ``i`` at the final node (and equal points)."""
+        return [self.nX * self.N + i]
+
+    def _guess(self):
+        ocp = self.ocp
+        X, U = ocp.guess(self.t)
+        Xs = X / ocp.scale_x[:, None]
+        Us = U / ocp.scale_u[:, None]
+        extra = self._extra_guess(X, U)
+        parts = [Xs.ravel(order="F")] + [(e / ocp.scale_x[:, None]).ravel(order="F")
+                                         for e in extra] + [Us.ravel(order="F")]
+        return np.concatenate(parts)
+
+    def _extra_guess(self, X, U):
+        return []
+
+    def solve(self, w0: np.ndarray | None = None) -> OCPResult:
+        """Solve the NLP (from the trims' guess unless ``w0`` is given).
+
+        Parameters
+        ----------
+        w0 : ndarray, optional
+            Scaled initial guess of every NLP variable.
+
+        Returns
+        -------
+        OCPResult
+            Histories and evidence; a failed solve is marked by its status and message
+            (naming the violated constraint groups), never raised.
+        """
+        ocp, prob = self.ocp, self.ocp.prob
+        lbx, ubx = self._var_bounds()
+        x0 = self._guess() if w0 is None else w0
+        x0 = np.clip(x0, lbx, ubx)
+        t0 = time.perf_counter()
+        sol = self.solver(x0=x0, lbx=lbx, ubx=ubx, lbg=self.lbg, ubg=self.ubg)
+        solve_s = time.perf_counter() - t0
+        st = self.solver.stats()
+        w = np.array(sol["x"]).ravel()
+        self.w_opt = w
+        N = self.N
+        Xs = w[:self.nX * (N + 1)].reshape((self.nX, N + 1), order="F") * ocp.scale_x[:, None]
+        Us = w[-self.nU * N:].reshape((self.nU, N), order="F") * ocp.scale_u[:, None]
+        viol = self._violations(np.array(sol["g"]).ravel(), Xs, Us)
+        states, outputs = self._histories(w, Xs, Us)
+        raw = st["return_status"]
+        status = ipopt_status(raw)
+        if status == "converged":
+            msg = f"Ipopt: {raw} in {st['iter_count']} iterations"
+        else:
+            worst = sorted(((v, n) for n, v in viol.items() if v > 1e-6), reverse=True)
+            msg = (f"Ipopt: {raw} after {st['iter_count']} iterations; violated: "
+                   + (", ".join(f"{n} ({v:.2g})" for v, n in worst[:4]) if worst else
+                      "no constraint group above 1e-6 (not converged in optimality)"))
+        return OCPResult(
+            model=ocp.model.name, objective=prob.objective, flap_mode=prob.flap,
+            transcription=self.name, intervals=N, t=self.t.copy(),
+            states=states,
+            controls={n: Us[i] for i, n in enumerate(ocp.controls)}, outputs=outputs,
+            objective_value=float(Xs[ocp.states.index("cost"), N]),
+            nlp_objective=float(sol["f"]), status=status, solver_status=raw,
+            iterations=int(st["iter_count"]), build_seconds=self.build_seconds,
+            solve_seconds=solve_s, constraint_violation=max(viol.values()), violations=viol,
+            message=msg,
+            problem={k: v for k, v in prob.__dict__.items() if not k.startswith("_")})
+
+    def _violations(self, gval, Xs, Us) -> dict:
+        """Largest violation per named group: constraints, then state and control bounds."""
+        ocp = self.ocp
+        viol: dict = {}
+        k = 0
+        for name, n in self.groups:
+            gv, lo, hi = gval[k:k + n], self.lbg[k:k + n], self.ubg[k:k + n]
+            viol[name] = max(viol.get(name, 0.0),
+                             float(np.max(np.maximum(lo - gv, gv - hi), initial=0.0)))
+            k += n
+        for i, nm in enumerate(ocp.states):
+            grp = ocp.x_groups.get(nm)
+            if grp:
+                v = np.maximum(ocp.x_lb[i] - Xs[i], Xs[i] - ocp.x_ub[i])
+                viol[grp] = max(viol.get(grp, 0.0), float(np.max(v, initial=0.0)))
+        for i, nm in enumerate(ocp.controls):
+            v = np.maximum(ocp.u_lb[i] - Us[i], Us[i] - ocp.u_ub[i])
+            grp = ocp.u_groups[nm]
+            viol[grp] = max(viol.get(grp, 0.0), float(np.max(v, initial=0.0)))
+        return viol
+
+    def _histories(self, w, Xs, Us) -> tuple[dict, dict]:
+        """States (with the distance quadrature, in the model's order) and outputs."""
+        ocp, N = self.ocp, self.N
+        Uext = np.c_[Us, Us[:, -1:]]
+        Y = np.array(ocp.Y.map(N + 1)(Xs, Uext))
+        outputs = {n: Y[i] for i, n in enumerate(ocp.model.outputs)}
+        qinc = np.array(self.qinc_fn(w))
+        quad = np.c_[np.zeros((1, 1)), np.cumsum(qinc, axis=1)]
+        states = {n: Xs[i] for i, n in enumerate(ocp.states)}
+        states["x"] = quad[0]
+        order = list(ocp.model.states) + ["flap", "cost"]
+        return {n: states[n] for n in order}, outputs
+
+
+def _radau(d: int):
+    """Radau IIA collocation points and the matrices of the interval polynomial."""
+    tau = np.r_[0.0, ca.collocation_points(d, "radau")]
+    C = np.zeros((d + 1, d + 1))  # C[r, j]: derivative of basis r at tau_j
+    D = np.zeros(d + 1)  # basis values at tau = 1
+    for r in range(d + 1):
+        coef = np.poly1d([1.0])
+        for s in range(d + 1):
+            if s != r:
+                coef *= np.poly1d([1.0, -tau[s]]) / (tau[r] - tau[s])
+        D[r] = coef(1.0)
+        dcoef = np.polyder(coef)
+        for j in range(d + 1):
+            C[r, j] = dcoef(tau[j])
+    # Radau IIA weights: integrals over [0, 1] of the Lagrange basis on tau_1..tau_d
+    B = np.zeros(d)
+    for j in range(1, d + 1):
+        coef = np.poly1d([1.0])
+        for s in range(1, d + 1):
+            if s != j:
+                coef *= np.poly1d([1.0, -tau[s]]) / (tau[j] - tau[s])
+        integ = np.polyint(coef)
+        B[j - 1] = integ(1.0) - integ(0.0)
+    return tau, C, D, B
+
+
+class Collocation(Transcription):
+    """Radau IIA collocation of degree ``prob.degree``, one interval Function mapped.
+
+    Parameters
+    ----------
+    ocp : OCP
+        The continuous-time problem on its model.
+    """
+
+    name = "collocation"
+
+    def _dynamics(self, Xs, Us):
+        ocp = self.ocp
+        d = ocp.prob.degree
+        N, nX = self.N, self.nX
+        tau, C, D, B = _radau(d)
+        self.tau = tau
+        sx, su = self.sx, self.su
+        xk = ca.SX.sym("xk", nX)
+        xc = ca.SX.sym("xc", nX, d)
+        uk = ca.SX.sym("uk", self.nU)
+        pts = [xk] + [xc[:, j] for j in range(d)]
+        defects = []
+        for j in range(1, d + 1):
+            xp = sum(C[r, j] * pts[r] for r in range(d + 1))  # scaled derivative * h
+            fj = ocp.F(pts[j] * sx, uk * su)
+            defects.append((xp * sx - self.h * fj) / sx)
+        xend = sum(D[r] * pts[r] for r in range(d + 1))
+        # quadratures (distance, running cost): the collocation polynomial's exact
+        # integral, i.e. the Radau weights B_j applied to the rates at the points
+        qinc = self.h * sum(B[j - 1] * ocp.Q(pts[j] * sx, uk * su) for j in range(1, d + 1))
+        interval = ca.Function("radau_interval", [xk, xc, uk],
+                               [ca.horzcat(*defects), xend, qinc])
+        Xc = ca.MX.sym("Xc", nX, d * N)
+        fmap = interval.map(N, _MAP_MODE, _MAP_THREADS)
+        defs, xends, qincs = fmap(Xs[:, :N], Xc, Us)
+        return [Xc], [defs, Xs[:, 1:] - xends], ["dynamics (collocation)", "continuity"], \
+            qincs
+
+    def _end_indices(self, i):
+        # the final node and the last Radau point of the last interval (tau = 1)
+        d = self.ocp.prob.degree
+        last = self.nX * (self.N + 1) + self.nX * (d * self.N - 1) + i
+        return [self.nX * self.N + i, last]
+
+    def _extra_guess(self, X, U):
+        tau = self.tau[1:]
+        cols = []
+        for k in range(self.N):
+            for tj in tau:
+                cols.append(X[:, k] * (1 - tj) + X[:, k + 1] * tj)
+        return [np.array(cols).T]
+
+
+class MultipleShooting(Transcription):
+    """RK4 multiple shooting with ``M`` sub-steps per interval, one step Function mapped.
+
+    Parameters
+    ----------
+    ocp : OCP
+        The continuous-time problem on its model.
+    """
+
+    name = "multiple_shooting"
+
+    def _dynamics(self, Xs, Us):
+        ocp = self.ocp
+        M = max(1, int(math.ceil(self.h / ocp.prob.max_substep - 1e-9)))
+        self.substeps = M
+        dt = self.h / M
+        sx, su = self.sx, self.su
+        xk = ca.SX.sym("xk", self.nX)
+        uk = ca.SX.sym("uk", self.nU)
+        x = xk * sx
+        u = uk * su
+        q = ca.DM.zeros(1)
+        for _ in range(M):  # RK4 on the states and, with the same stages, the quadratures
+            k1, l1 = ocp.F(x, u), ocp.Q(x, u)
+            x2 = x + dt / 2 * k1
+            k2, l2 = ocp.F(x2, u), ocp.Q(x2, u)
+            x3 = x + dt / 2 * k2
+            k3, l3 = ocp.F(x3, u), ocp.Q(x3, u)
+            x4 = x + dt * k3
+            k4, l4 = ocp.F(x4, u), ocp.Q(x4, u)
+            x = x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+            q = q + dt / 6 * (l1 + 2 * l2 + 2 * l3 + l4)
+        step = ca.Function("rk4_interval", [xk, uk], [x / sx, q])
+        xends, qincs = step.map(self.N, _MAP_MODE, _MAP_THREADS)(Xs[:, :self.N], Us)
+        return [], [Xs[:, 1:] - xends], ["continuity (RK4 shooting)"], qincs
+
+
+TRANSCRIPTIONS = {"collocation": Collocation, "multiple_shooting": MultipleShooting}
+"""Transcription classes by the names of ``SpeedChange.transcription``."""
