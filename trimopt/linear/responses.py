@@ -35,6 +35,7 @@ import numpy as np
 from trimopt.errors import InputError, SolverError
 from trimopt.model import Model
 from trimopt.results import RAD_TO_DEG, TabularResult, unit_keys
+from trimopt.steady.newton import newton_functions, solve_newton
 
 __all__ = ["StepResponse", "step_response", "static_prediction", "OUTPUTS"]
 
@@ -149,28 +150,12 @@ class StepResponse(TabularResult):
                 "units": {n: self.units.get(n, "-") for n in self.outputs}}
 
 
-def _damped_newton(step: ca.Function, z0: np.ndarray, tol: float, max_iter: int):
-    """Newton with steps limited to 0.2 rad of alpha (component 1): ``(z, X, res, ok)``."""
-    zk = np.array(z0, float)
-    res = np.inf
-    for _ in range(max_iter):
-        zn, Fk, Xk = (np.array(v).ravel() for v in step(zk))
-        res = float(np.max(np.abs(Fk)))
-        if res < tol:
-            return zk, Xk, res, True
-        if not np.all(np.isfinite(zn)):
-            break
-        dz = zn - zk
-        # damp steps that would take alpha beyond +-0.5 rad in one go
-        zk = zk + dz * min(1.0, 0.2 / max(abs(dz[1]), 1e-300))
-    return zk, np.array(step(zk)[2]).ravel(), res, False
-
-
 def static_prediction(model: Model, x0: np.ndarray, u1: np.ndarray, p: np.ndarray, *,
                       tol: float = 1e-10, max_iter: int = 50) -> tuple[np.ndarray, str, str]:
     """Steady state with inputs ``u1`` held, at the altitude of ``x0`` (damped Newton).
 
-    Solves ``dV/dt = dalpha/dt = dq/dt (= domega/dt) = 0`` with ``q = 0`` for
+    Uses the one Newton of :mod:`trimopt.steady.newton` (steps limited to 0.2 rad of
+    alpha). Solves ``dV/dt = dalpha/dt = dq/dt (= domega/dt) = 0`` with ``q = 0`` for
     ``V, alpha, theta (, omega)``.
 
     Parameters
@@ -208,10 +193,14 @@ def static_prediction(model: Model, x0: np.ndarray, u1: np.ndarray, p: np.ndarra
     xs[model.index("states", "q")] = ca.SX(0.0)
     X = ca.vertcat(*xs)
     F = model.f(X, ca.DM(u1), ca.DM(p))[ie]
-    step = ca.Function("static_newton", [z], [z - ca.solve(ca.jacobian(F, z), F), F, X])
-    _, Xk, res, ok = _damped_newton(step, np.array([x0[i] for i in iz], float), tol, max_iter)
-    if ok:
+    step, residual = newton_functions(F, z, name="static_newton")
+    # damped: a step longer than 0.2 rad of alpha (component 1) is scaled down as a whole
+    sol = solve_newton(step, residual, np.array([x0[i] for i in iz], float), tol=tol,
+                       max_iter=max_iter, max_step={1: 0.2}, stop_nonfinite=True)
+    Xk = np.array(ca.Function("static_state", [z], [X])(sol.z)).ravel()
+    if sol.iterations <= max_iter:
         return Xk, "converged", ""
+    res = float(np.max(np.abs(sol.F)))
     return Xk, "not converged", f"residual {res:.3g} after {max_iter} Newton steps"
 
 
