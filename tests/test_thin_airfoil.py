@@ -52,7 +52,8 @@ def reference_loads(alpha, delta, xh):
         return np.where(m == 0, math.pi - tf, -np.sin(m * tf) / safe)
 
     n = np.arange(1, len(An) + 1)
-    # sin n th sin th = [cos(n-1)th - cos(n+1)th]/2, sin n th sin th cos th = [cos(n-2) - cos(n+2)]/4
+    # sin n th sin th = [cos(n-1)th - cos(n+1)th]/2,
+    # sin n th sin th cos th = [cos(n-2) - cos(n+2)]/4
     i1 = (icos(n - 1) - icos(n + 1)) / 2
     i2 = (icos(np.abs(n - 2)) - icos(n + 2)) / 4
     CH = ch0 - (4 * An * (np.cos(tf) * i1 - i2) / 4).sum()

@@ -87,7 +87,8 @@ def test_best_glide_is_at_the_closed_form_max_L_over_D(tmp_path):
                 raise_on_failure=False)
     assert best.residual < 1e-9
     assert best.outputs["CL"] == pytest.approx(CLstar, rel=1e-3)
-    assert best.outputs["L_D"] == pytest.approx(CLstar / (a["CDmin"] + k * (CLstar - a["CLmind"]) ** 2), rel=1e-6)
+    LD_star = CLstar / (a["CDmin"] + k * (CLstar - a["CLmind"]) ** 2)
+    assert best.outputs["L_D"] == pytest.approx(LD_star, rel=1e-6)
 
 
 def test_climb_and_pullup_satisfy_their_kinematics(aerosonde):
@@ -185,3 +186,37 @@ def test_free_flap_trim_converges_across_the_kinks(request, fixture, V):
     assert opt.outputs["drag"] <= min(r.outputs["drag"] for r in scan if r.ok) + 1e-9
     if fixture == "aerosonde":  # CDdf |flap| costs drag and the flap buys none
         assert abs(opt.inputs["flap"]) < 1e-6
+
+
+def test_the_one_newton_on_closed_forms():
+    """steady.newton on z^2 = c (root sqrt(c)) for several c at once, one point, damping
+    and a non-finite step: the answers against the closed form, the iteration counts
+    against Newton's quadratic convergence."""
+    import casadi as ca
+
+    from trimopt.steady.newton import newton_functions, solve_newton
+
+    z, c = ca.SX.sym("z"), ca.SX.sym("c")
+    step, res = newton_functions(z**2 - c, z, c)
+    cs = np.array([[0.25, 2.0, 9.0, 1e4]])
+    sol = solve_newton(step, res, np.ones((1, 4)), cs, tol=1e-12)
+    np.testing.assert_allclose(sol.z[0], np.sqrt(cs[0]), rtol=1e-13)
+    assert np.all(np.abs(sol.F) < 1e-12) and np.all(sol.iterations <= 12)
+    one = solve_newton(step, res, np.array([3.0]), np.array([2.0]), tol=1e-12)
+    assert one.z[0] == pytest.approx(math.sqrt(2.0), rel=1e-14) and isinstance(one.iterations, int)
+    # damped: no step longer than 0.5, so from 1 to 100 (root of z^2 = 1e4) needs >= 198
+    # steps, and the first iterate is exactly 1.5
+    damped = solve_newton(step, res, np.array([1.0]), np.array([1e4]), tol=1e-9,
+                          max_step={0: 0.5}, max_iter=400)
+    assert damped.z[0] == pytest.approx(100.0, rel=1e-12) and damped.iterations >= 198
+    first = solve_newton(step, res, np.array([1.0]), np.array([1e4]), max_step={0: 0.5},
+                         max_iter=0)
+    assert first.z[0] == 1.5
+    # z = 0 gives a singular Jacobian: without stop_nonfinite the point carries NaN on,
+    # with it the point stops at its last finite iterate
+    bad = solve_newton(step, res, np.array([0.0]), np.array([2.0]))
+    assert not np.isfinite(bad.z[0]) and bad.iterations == 31
+    kept = solve_newton(step, res, np.array([0.0]), np.array([2.0]), stop_nonfinite=True)
+    assert kept.z[0] == 0.0 and kept.F[0] == -2.0
+    with pytest.raises(InputError, match="square"):
+        newton_functions(ca.vertcat(z, z), z)
