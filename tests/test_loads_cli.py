@@ -105,3 +105,70 @@ def test_incommensurate_frequencies_write_the_motion_at_the_written_times(tmp_pa
     assert t[0] == pytest.approx(0.4) and t[-1] == pytest.approx(0.6)
     assert np.allclose(col["delta_deg"], 5.4 * np.sin(2 * np.pi * 7.3 * t + math.radians(148)),
                        atol=1e-8)
+
+
+# ---------------------------------------------------------------- problem files by name
+
+PHASE_FILES = ["loads_fig12_14_phi148.csv", "loads_fig12_14_phi298.csv",
+               "loads_fig12_14_phi357.csv"]
+
+
+def test_embedded_problem_by_name_writes_every_loop_the_scan_and_a_summary(tmp_path, capsys):
+    import json
+
+    out = tmp_path / "fig12"
+    assert main(["loads", "loads_fig12_14", "--out", str(out), "--samples-per-period", "36"]) == 0
+    for name in PHASE_FILES + ["loads_fig12_14_pitch_only.csv", "loads_fig12_14_scan.csv",
+                               "loads_fig12_14.json", "loads_fig12_14.png",
+                               "loads_fig12_14_scan.png"]:
+        assert (out / name).exists(), name
+    head, col = read(out / PHASE_FILES[0])
+    assert head[:7] == COLUMNS and len(col["t_s"]) == 37
+    t = col["t_s"]  # the last of 6 periods of 0.2 s
+    assert t[0] == pytest.approx(1.0, rel=1e-9) and t[-1] == pytest.approx(1.2, rel=1e-9)
+    assert np.allclose(col["delta_deg"], 5.4 * np.sin(2 * np.pi * 10 * t + math.radians(148)),
+                       atol=1e-8)
+    # the same loop as the one-case command with the problem's values
+    single = tmp_path / "single.csv"
+    assert main(ARGS + ["--samples-per-period", "36", "--csv", str(single)]) == 0
+    _, one = read(single)
+    for c in COLUMNS:
+        assert np.allclose(col[c], one[c], rtol=0, atol=1e-11 * max(1.0, np.abs(one[c]).max()))
+    shead, scan = read(out / "loads_fig12_14_scan.csv")
+    assert shead == ["phase_deg", "CL_max", "CL_min", "CM_c4_max", "CM_c4_min"]
+    assert scan["phase_deg"][np.argmax(scan["CL_max"])] == 270
+    d = json.loads((out / "loads_fig12_14.json").read_text())
+    assert d["problem"] == "loads_fig12_14" and d["status"] == "converged"
+    assert [lp["phase_deg"] for lp in d["loops"]] == [148.0, 298.0, 357.0]
+    assert d["loops"][0]["CL_max"] == pytest.approx(one["CL"].max(), rel=1e-10)
+    text = capsys.readouterr().out
+    assert "loads_fig12_14: M = 0.4" in text and "Fig. 13: phi = 298 deg" in text
+    assert "wrote" in text
+
+
+def test_problem_default_out_is_a_folder_named_after_it(tmp_path, monkeypatch, capsys):
+    import json
+
+    monkeypatch.chdir(tmp_path)
+    assert main(["loads", "loads_fig19_21", "--no-plot", "--json", "--periods", "2",
+                 "--approximation", "exact"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["approximation"] == "exact" and len(d["loops"]) == 3
+    assert (tmp_path / "loads_fig19_21" / "loads_fig19_21.json").exists()
+    assert not list((tmp_path / "loads_fig19_21").glob("*.png"))
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["loads", "loads_fig12_14", "--mach", "0.5"], "--mach: the problem file"),
+    (["loads", "loads_fig12_14", "--csv", "x.csv"], "--csv: the problem file"),
+    (["loads", "no_such_problem"], "no_such_problem"),
+    (["loads", "--mach", "0.4", "--csv", "x.csv"], "--alpha0-deg"),
+    (ARGS, "--csv FILE or --out DIR is required"),
+], ids=["case_option", "csv", "unknown", "missing", "no_output"])
+def test_problem_and_case_mistakes_are_one_line_exit_2(tmp_path, monkeypatch, capsys, argv,
+                                                         message):
+    monkeypatch.chdir(tmp_path)
+    assert main(argv + ["--no-plot"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert message in err and len(err.splitlines()) == 1 and "Traceback" not in err
+    assert not list(tmp_path.iterdir())  # nothing written

@@ -21,8 +21,8 @@ from trimopt.airfoil.motions import HarmonicMotion, Motion
 from trimopt.airfoil.responses import frequency_response, periodic_response, simulate
 from trimopt.airfoil.section_loads import INPUTS, OUTPUTS, flap_integrals
 from trimopt.airfoil.state_space import build_unsteady_model
-from trimopt.airfoil.study import phase_scan, unsteady_loads
-from trimopt.airfoil.theodorsen import JONES, TABLE1
+from trimopt.airfoil.study import LoadsStudy, phase_scan, run_problem, unsteady_loads
+from trimopt.airfoil.theodorsen import JONES, TABLE1, approximation_error
 from trimopt.airfoil.velocities import flap_fourier
 from trimopt.errors import InputError, ModelFileError, ProblemFileError
 from trimopt.io.airfoil_file import read_airfoil
@@ -443,3 +443,72 @@ def test_linear_system_is_a_named_control_statespace(models):
     # alpha column: alpha, alpha_dot, alpha_ddot driven by a unit harmonic alpha
     Ga = G[:, 2] + 1j * w * G[:, 3] - w**2 * G[:, 4]
     assert np.allclose(Ga, H[:, 1], rtol=1e-10)
+
+
+# ------------------------------------------------------------------ the result protocol
+
+
+CASE = {"mach": 0.4, "alpha0_deg": 4, "dalpha_deg": 6, "f_alpha": 5, "delta0_deg": 0,
+        "ddelta_deg": 5.4, "f_delta": 10}
+
+
+def test_loads_result_tables_speak_the_result_protocol():
+    import json
+
+    r = unsteady_loads(NACA, phase_deg=148, periods=2, samples_per_period=24, **CASE)
+    assert r.ok and r.status == "converged" and r.message == ""
+    cols = ["t_s", "alpha_deg", "delta_deg", "CL", "CM_c4", "CM_axis", "CH"]
+    df = r.to_dataframe()
+    assert list(df.columns[:7]) == cols and len(df) == 25
+    assert np.array_equal(df["CL"].to_numpy(), r["CL"])
+    assert np.allclose(df["alpha_deg"], np.degrees(r.alpha), rtol=1e-15, atol=0)
+    text = r.to_csv()
+    assert text.splitlines()[0].split(",")[:7] == cols
+    back = np.loadtxt(text.splitlines()[1:], delimiter=",")
+    assert np.allclose(back[:, 3], r["CL"], rtol=1e-11, atol=0)  # 12 significant digits
+    d = r.to_dict()
+    json.dumps(d, allow_nan=False)
+    assert d["status"] == "converged" and d["ok"] is True and d["meta"]["mach"] == 0.4
+    assert d["CL"] == pytest.approx(list(r["CL"]), rel=1e-15)
+    assert np.array_equal(r.to_xarray()["CH"].values, r["CH"])
+
+
+def test_phase_scan_and_approximation_error_are_tables_on_their_axis():
+    scan = phase_scan(NACA, phases_deg=[0, 90, 180, 270], samples_per_period=72, **CASE)
+    ds = scan.to_xarray()
+    assert list(ds.dims) == ["phase_deg"]
+    assert float(ds["CL_max"].sel(phase_deg=270)) == scan.CL_max[3]
+    assert scan.to_dict()["CM_c4_min"] == pytest.approx(list(scan.CM_min), rel=1e-15)
+    err = approximation_error("table1")
+    assert err.ok and err.to_dataframe()["rel_error"].max() == err.worst
+    assert float(err.to_xarray()["F"].sel(k=err.k[0])) == err.exact[0].real
+
+
+def test_run_problem_equals_the_single_cases_it_is_made_of():
+    import dataclasses
+
+    prob = dataclasses.replace(load_loads_problem("loads_fig12_14"), samples_per_period=36,
+                               scan_phase_deg=(0.0, 360.0, 90.0))
+    st = run_problem(NACA, prob)
+    assert isinstance(st, LoadsStudy) and st.ok and len(st.loops) == 3
+    one = unsteady_loads(NACA, phase_deg=298, periods=6, samples_per_period=36, **CASE)
+    assert np.array_equal(st.loops[1]["CL"], one["CL"])
+    assert np.array_equal(st.loops[1].t, one.t)
+    assert np.all(st.pitch_only.delta == 0.0)  # delta0 = 0, flap held
+    assert list(st.scan.phase_deg) == [0, 90, 180, 270, 360]
+    assert st.scan.phase_deg[np.argmax(st.scan.CL_max)] == 270  # as the full scan
+    d = st.to_dict()
+    assert d["problem"] == "loads_fig12_14" and d["status"] == "converged"
+    assert [lp["label"] for lp in d["loops"]][1] == "Fig. 13: phi = 298 deg"
+    assert d["loops"][1]["CL_max"] == pytest.approx(float(one["CL"].max()), rel=1e-15)
+
+
+def test_study_functions_take_a_model_object_not_a_name():
+    with pytest.raises(InputError, match="not an airfoil_flap model.*trimopt.load_model"):
+        unsteady_loads("naca0012_flap", phase_deg=0, **CASE)
+    jones = build_unsteady_model(NACA, "jones")
+    r = unsteady_loads(jones, phase_deg=0, periods=1, samples_per_period=8, **CASE)
+    assert r.meta["approximation"] == "jones"  # the model's own C(k) by default
+    r = unsteady_loads(jones, phase_deg=0, periods=1, samples_per_period=8,
+                       approximation="exact", **CASE)
+    assert r.meta["approximation"] == "exact"

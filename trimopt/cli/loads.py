@@ -258,7 +258,7 @@ def _study_lines(study: LoadsStudy, files: list[Path]) -> list[str]:
         lines.append(f"  scan over phi: CL max largest {sc.CL_max[i]:.3f} at "
                      f"{sc.phase_deg[i]:g} deg, smallest {sc.CL_max[j]:.3f} at "
                      f"{sc.phase_deg[j]:g} deg")
-    lines.append("  wrote " + ", ".join(str(f) for f in files))
+    lines.append(f"  wrote into {files[0].parent}: " + ", ".join(f.name for f in files))
     return lines
 
 
