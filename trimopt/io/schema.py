@@ -75,7 +75,20 @@ def in_range(lo: float, hi: float) -> Callable[[Any], str | None]:
 
 
 def read_toml(path: str | Path, error: type[Exception] = ModelFileError) -> dict:
-    """Parse a TOML file, turning I/O and syntax errors into ``error`` naming the file."""
+    """Parse a TOML file, turning I/O and syntax errors into ``error`` naming the file.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+    error : type
+        Exception class raised on failure.
+
+    Returns
+    -------
+    dict
+        The parsed table.
+    """
     path = Path(path)
     try:
         with open(path, "rb") as fh:
@@ -96,7 +109,21 @@ def check_keys(
     where: str,
     error: type[Exception] = ModelFileError,
 ) -> None:
-    """Raise ``error`` for any key of ``table`` that is not in ``allowed``."""
+    """Raise ``error`` for any key of ``table`` that is not in ``allowed``.
+
+    Parameters
+    ----------
+    table : dict
+        The table checked.
+    allowed : sequence of str
+        Its allowed keys.
+    file : str or Path
+        The file (for the message).
+    where : str
+        Dotted path of the table (``""`` for the top level).
+    error : type
+        Exception class raised.
+    """
     unknown = [k for k in table if k not in allowed]
     if unknown:
         raise error(
@@ -134,11 +161,31 @@ def take_param(
     file: str | Path,
     where: str,
     error: type[Exception] = ModelFileError,
-):
+) -> Any:
     """Read one parameter ``table[key]`` according to ``spec`` and return its value.
 
     Accepts ``{value, unit, source, note}`` inline tables, or a bare value when the
     schema unit is ``"-"``.
+
+    Parameters
+    ----------
+    table : dict
+        The section.
+    key : str
+        The parameter's key.
+    spec : Param
+        Its schema entry.
+    file : str or Path
+        The file (for messages).
+    where : str
+        Dotted path of the section.
+    error : type
+        Exception class raised.
+
+    Returns
+    -------
+    float or list
+        The value (float for scalars), or ``spec.default`` when absent.
     """
     name = f"{where}.{key}" if where else key
     if key not in table:
@@ -180,8 +227,35 @@ def take_value(
     required: bool = True,
     default: Any = None,
     error: type[Exception] = ModelFileError,
-):
-    """Read a plain (non-physical) setting such as a name or an option choice."""
+) -> Any:
+    """Read a plain (non-physical) setting such as a name or an option choice.
+
+    Parameters
+    ----------
+    table : dict
+        The section.
+    key : str
+        The setting's key.
+    file : str or Path
+        The file (for messages).
+    where : str
+        Dotted path of the section.
+    kind : type or tuple of type
+        Allowed Python type(s).
+    choices : sequence, optional
+        Allowed values.
+    required : bool
+        Whether the key must be present.
+    default : object
+        Value when absent and not required.
+    error : type
+        Exception class raised.
+
+    Returns
+    -------
+    object
+        The value, or ``default``.
+    """
     name = f"{where}.{key}" if where else key
     if key not in table:
         if required:
@@ -202,12 +276,36 @@ def take_value(
 
 
 def embedded_path(kind: str, name: str) -> Path:
-    """Path of an embedded ``models``/``problems`` file shipped inside the package."""
+    """Path of an embedded ``models``/``problems`` file shipped inside the package.
+
+    Parameters
+    ----------
+    kind : {"models", "problems"}
+        The folder.
+    name : str
+        File stem.
+
+    Returns
+    -------
+    Path
+        The file's path.
+    """
     return Path(str(resources.files(f"trimopt.{kind}").joinpath(f"{name}.toml")))
 
 
 def embedded_names(kind: str) -> list[str]:
-    """Names (file stems) of the embedded model or problem files."""
+    """Names (file stems) of the embedded model or problem files.
+
+    Parameters
+    ----------
+    kind : {"models", "problems"}
+        The folder.
+
+    Returns
+    -------
+    list of str
+        Sorted file stems.
+    """
     folder = resources.files(f"trimopt.{kind}")
     return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml"))
 
@@ -215,7 +313,22 @@ def embedded_names(kind: str) -> list[str]:
 def resolve_file(
     kind: str, name_or_path: str | Path, error: type[Exception] = ModelFileError
 ) -> Path:
-    """An embedded file by name (``aerosonde``) or any file by path."""
+    """An embedded file by name (``aerosonde``) or any file by path.
+
+    Parameters
+    ----------
+    kind : {"models", "problems"}
+        The folder of embedded files.
+    name_or_path : str or Path
+        Embedded name or a path.
+    error : type
+        Exception class raised when there is no such file.
+
+    Returns
+    -------
+    Path
+        The file.
+    """
     s = str(name_or_path)
     if s.endswith(".toml") or "/" in s or Path(s).exists():
         p = Path(s)

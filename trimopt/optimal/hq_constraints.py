@@ -26,9 +26,13 @@ phugoid damping ratio at least 0.04.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
 
 import casadi as ca
 import numpy as np
+
+from trimopt.errors import InputError
+from trimopt.model import Model
 
 __all__ = [
     "LEVEL1",
@@ -49,9 +53,18 @@ MODE_STATES = ("V", "alpha", "q", "theta")
 
 
 def level1_limits(category: str = "B") -> tuple[float, float]:
-    """``(zeta_sp_min, zeta_ph_min)`` of MIL-F-8785C Level 1 for flight-phase ``category``."""
-    from trimopt.errors import InputError
+    """The MIL-F-8785C Level 1 damping minima of a flight-phase category.
 
+    Parameters
+    ----------
+    category : {"A", "B", "C"}
+        Flight-phase category (case-insensitive).
+
+    Returns
+    -------
+    tuple of float
+        ``(zeta_sp_min, zeta_ph_min)``.
+    """
     try:
         return LEVEL1[str(category).upper()]
     except KeyError:
@@ -59,12 +72,27 @@ def level1_limits(category: str = "B") -> tuple[float, float]:
                          "of A, B, C (MIL-F-8785C)") from None
 
 
-def longitudinal_A(model, x, u, p, states: Sequence[str] = MODE_STATES):
+def longitudinal_A(model: Model, x: Any, u: Any, p: Any,
+                   states: Sequence[str] = MODE_STATES) -> Any:
     """The block of ``A = df/dx`` on ``states`` (default ``V, alpha, q, theta``).
 
     Works on CasADi symbols (returns an SX/MX matrix) and on numbers (returns a DM). The
     altitude, distance and engine states are left out, as in the thesis's 4-state model
     (App. B): density changes with altitude are too slow to matter for the two modes.
+
+    Parameters
+    ----------
+    model : Model
+        Aircraft model.
+    x, u, p : casadi.SX, casadi.MX or array_like
+        State, input and parameter vectors of the model.
+    states : sequence of str
+        States of the block.
+
+    Returns
+    -------
+    casadi.SX, casadi.MX or casadi.DM
+        The ``len(states) x len(states)`` Jacobian block.
     """
     idx = model.indices("states", states)
     xs = ca.SX.sym("x", model.nx)
@@ -74,11 +102,21 @@ def longitudinal_A(model, x, u, p, states: Sequence[str] = MODE_STATES):
     return J(x, u, p)
 
 
-def char_poly(A) -> list:
+def char_poly(A: Any) -> list:
     """Coefficients ``[c1, ..., cn]`` of ``det(sI - A) = s^n + c1 s^(n-1) + ... + cn``.
 
     Faddeev-LeVerrier: ``M_1 = I``, ``c_k = -tr(A M_k)/k``, ``M_(k+1) = A M_k + c_k I``;
     exact in exact arithmetic and a polynomial in the entries of ``A`` (smooth).
+
+    Parameters
+    ----------
+    A : ndarray or casadi matrix
+        Square matrix (numbers or symbols).
+
+    Returns
+    -------
+    list
+        ``[c1, ..., cn]``, of the type of ``A``'s entries.
     """
     n = A.shape[0]
     eye = ca.DM.eye(n) if not isinstance(A, np.ndarray) else np.eye(n)
@@ -94,43 +132,87 @@ def char_poly(A) -> list:
     return coeffs
 
 
-def routh_hurwitz_quartic(c) -> list:
+def routh_hurwitz_quartic(c: Sequence) -> list:
     """Hurwitz conditions of ``s^4 + c1 s^3 + c2 s^2 + c3 s + c4``.
 
-    Returns ``[c1, c3, c4, c1 c2 - c3, c3 (c1 c2 - c3) - c1^2 c4]``: all positive if and
-    only if every root has a negative real part (Routh-Hurwitz; the remaining coefficient
-    c2 > 0 follows from these).
+    Parameters
+    ----------
+    c : sequence
+        ``[c1, c2, c3, c4]`` (numbers or symbols).
+
+    Returns
+    -------
+    list
+        ``[c1, c3, c4, c1 c2 - c3, c3 (c1 c2 - c3) - c1^2 c4]``: all positive if and only
+        if every root has a negative real part (Routh-Hurwitz; the remaining coefficient
+        c2 > 0 follows from these).
     """
     c1, c2, c3, c4 = c
     d2 = c1 * c2 - c3
     return [c1, c3, c4, d2, c3 * d2 - c1**2 * c4]
 
 
-def quadratic_factor_residual(c, a1, a0, b1, b0) -> list:
+def quadratic_factor_residual(c: Sequence, a1: Any, a0: Any, b1: Any, b0: Any) -> list:
     """Residuals of ``s^4 + c1 s^3 + c2 s^2 + c3 s + c4 = (s^2 + a1 s + a0)(s^2 + b1 s + b0)``.
 
     Matching the coefficients of ``s^3, s^2, s, 1``: all four vanish exactly at a
     factorisation (no approximation is made).
+
+    Parameters
+    ----------
+    c : sequence
+        ``[c1, c2, c3, c4]``.
+    a1, a0 : float or casadi symbol
+        Short-period factor ``s^2 + a1 s + a0``.
+    b1, b0 : float or casadi symbol
+        Phugoid factor ``s^2 + b1 s + b0``.
+
+    Returns
+    -------
+    list
+        The four coefficient residuals.
     """
     c1, c2, c3, c4 = c
     return [c1 - (a1 + b1), c2 - (a0 + b0 + a1 * b1), c3 - (a1 * b0 + a0 * b1), c4 - a0 * b0]
 
 
-def damping_margin(k1, k0, zeta_min: float):
+def damping_margin(k1: Any, k0: Any, zeta_min: float) -> Any:
     """``k1 - 2 zeta_min sqrt(k0)`` of a factor ``s^2 + k1 s + k0`` (needs ``k0 > 0``).
 
     Non-negative if and only if the factor's damping ratio ``k1/(2 sqrt(k0))`` is at least
     ``zeta_min``. Dividing by ``sqrt(k0)`` gives the damping-ratio margin times two.
+
+    Parameters
+    ----------
+    k1, k0 : float or casadi symbol
+        Coefficients of the factor.
+    zeta_min : float
+        Damping-ratio minimum.
+
+    Returns
+    -------
+    float or casadi symbol
+        The margin.
     """
     sqrt = np.sqrt if isinstance(k0, (float, int, np.ndarray, np.floating)) else ca.sqrt
     return k1 - 2 * zeta_min * sqrt(k0)
 
 
-def factor_guess(A) -> np.ndarray:
+def factor_guess(A: Any) -> np.ndarray:
     """A starting point ``[a1, a0, b1, b0]`` for the factor unknowns from a numeric ``A``.
 
     Used only to initialise the NLP (the constraints themselves call no eigenvalue
     routine): the two roots of largest modulus form the short-period factor.
+
+    Parameters
+    ----------
+    A : array_like
+        Numeric 4 x 4 system matrix.
+
+    Returns
+    -------
+    ndarray
+        ``[a1, a0, b1, b0]``.
     """
     lam = np.linalg.eigvals(np.asarray(A, float))
     lam = lam[np.argsort(-np.abs(lam))]
@@ -138,8 +220,21 @@ def factor_guess(A) -> np.ndarray:
     return np.real([-(sp[0] + sp[1]), sp[0] * sp[1], -(ph[0] + ph[1]), ph[0] * ph[1]])
 
 
-def factor_modes(a1, a0, b1, b0) -> dict:
-    """Natural frequency (rad/s) and damping ratio of both factors."""
+def factor_modes(a1: float, a0: float, b1: float, b0: float) -> dict:
+    """Natural frequency (rad/s) and damping ratio of both factors.
+
+    Parameters
+    ----------
+    a1, a0 : float
+        Short-period factor ``s^2 + a1 s + a0``.
+    b1, b0 : float
+        Phugoid factor ``s^2 + b1 s + b0``.
+
+    Returns
+    -------
+    dict
+        ``{"short_period": {"wn_rad_s", "zeta"}, "phugoid": {...}}``.
+    """
     out = {}
     for name, k1, k0 in (("short_period", a1, a0), ("phugoid", b1, b0)):
         wn = float(np.sqrt(max(k0, 0.0)))
