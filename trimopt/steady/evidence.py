@@ -17,7 +17,10 @@ import numpy as np
 from trimopt.model import Model
 from trimopt.results import RAD_TO_DEG
 
-__all__ = ["bound_message", "check_point", "nan_hint", "outside_bounds", "trim_status"]
+__all__ = ["bound_message", "check_point", "nan_hint", "outside_bounds", "recheck_residual",
+           "trim_status"]
+
+_RATES = ("V", "alpha", "q", "omega")
 
 
 def bound_message(name: str, value: float, lo: float, hi: float, unit: str) -> str:
@@ -89,6 +92,35 @@ def nan_hint(problem: Any, F: Any) -> str:
         return ""
     return (" (the iteration left the propeller/engine tables: the condition probably "
             "needs more power than the engine gives)")
+
+
+def recheck_residual(model: Model, F: Any, xdot: Any) -> np.ndarray:
+    """The residual of trimmed points: the trim equations and, independently, the rates
+    that must vanish (``V, alpha, q``, and ``omega`` with the engine) evaluated from ``f``.
+
+    Parameters
+    ----------
+    model : Model
+        The model (its state names).
+    F : array_like (n_eq, N)
+        Residuals of the trim equations.
+    xdot : array_like (n_x, N)
+        ``f(x, u, p)`` at the points.
+
+    Returns
+    -------
+    ndarray (N,)
+        Largest absolute value of both per point; ``inf`` where any is not finite.
+    """
+    F = np.asarray(F, float)
+    F = F.reshape(F.shape[0], -1)
+    xdot = np.asarray(xdot, float).reshape(len(model.states), -1)
+    idx = [model.states.index(s) for s in _RATES if s in model.states]
+    both = np.vstack([F, xdot[idx]])
+    with np.errstate(invalid="ignore"):
+        out = np.max(np.abs(both), axis=0)
+    out[~np.all(np.isfinite(both), axis=0)] = np.inf
+    return out
 
 
 def trim_status(problem: Any, residual: Any, F: Any, values: Mapping[str, Any], tol: float,

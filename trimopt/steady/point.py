@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 
 from trimopt.results import Result, unit_keys
+from trimopt.steady.evidence import recheck_residual
 
 __all__ = ["TrimResult", "trim_point"]
 
@@ -121,11 +122,8 @@ def trim_point(problem: Any, z: np.ndarray, c: np.ndarray, iterations: int,
     y = m.y(x, u, p)
     F = np.array(problem.residual_fn(z, c)).ravel()
     residuals = dict(zip(problem.equations, F.tolist()))
-    residual = float(np.max(np.abs(F))) if np.all(np.isfinite(F)) else float("inf")
-    # Independent re-check from f itself: the rates that must vanish.
+    residual = float(recheck_residual(m, F[:, None], xdot[:, None])[0])
     si = {n: i for i, n in enumerate(m.states)}
-    recheck = [xdot[si[s]] for s in ("V", "alpha", "q", "omega") if s in si]
-    residual = max(residual, float(np.max(np.abs(recheck))))
     gamma = float(x[si["theta"]] - x[si["alpha"]])
     cond = {"speed": float(x[si["V"]]), "altitude": float(c[0]), "gamma": gamma,
             "load_factor": float(c[2]), "mass": float(c[3])}

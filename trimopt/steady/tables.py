@@ -21,7 +21,7 @@ from numpy.typing import ArrayLike
 from trimopt.errors import InputError
 from trimopt.model import Model
 from trimopt.results import TabularResult, unit_keys
-from trimopt.steady.evidence import trim_status
+from trimopt.steady.evidence import recheck_residual, trim_status
 from trimopt.steady.newton import solve_newton_batch
 from trimopt.steady.problem import TrimProblem, validate_conditions
 
@@ -374,12 +374,7 @@ def _assemble_table(model, problem, ev, c, iters, axes, fixed, shape, cols, n, t
     N = c.shape[1]
     x, u, y, xdot, F = ev["x"].T, ev["u"].T, ev["y"].T, ev["xdot"].T, ev["F"]
     p = ev["p"].T if model.np else np.zeros((N, 0))
-    si = {s: i for i, s in enumerate(model.states)}
-    rate_idx = [si[s] for s in ("V", "alpha", "q", "omega") if s in si]
-    with np.errstate(invalid="ignore"):
-        residual = np.maximum(np.max(np.abs(F), axis=0),
-                              np.max(np.abs(xdot[:, rate_idx]), axis=1))
-    residual[~np.isfinite(residual)] = np.inf
+    residual = recheck_residual(model, F, xdot.T)
     values = {n_: x[:, j] for j, n_ in enumerate(model.states)}
     values.update({n_: u[:, j] for j, n_ in enumerate(model.inputs)})
     values["mass"] = cols["mass"]
