@@ -345,6 +345,11 @@ def law_trim(model: Model, c: np.ndarray, z0: np.ndarray | None = None,
              tol: float = 1e-10) -> tuple[np.ndarray, np.ndarray, np.ndarray, TrimProblem]:
     """Trims that follow the cruise-flap law (thesis Eq. 4.1) at conditions ``c``.
 
+    The law ``flap = (CL - CL_ideal0)/(2 sin theta_f)`` is appended to the trim equations
+    of ``TrimProblem(model, fixed=("V",))`` as one more equation (CL depends on the flap,
+    so the law is a fixed point), and the square system is solved by Newton's method on
+    its exact Jacobian, vectorised over the columns of ``c``.
+
     Parameters
     ----------
     model : Model
@@ -355,11 +360,6 @@ def law_trim(model: Model, c: np.ndarray, z0: np.ndarray | None = None,
         Starting points (default the problem's guess).
     tol : float
         Largest accepted absolute residual.
-
-    The law ``flap = (CL - CL_ideal0)/(2 sin theta_f)`` is appended to the trim equations
-    of ``TrimProblem(model, fixed=("V",))`` as one more equation (CL depends on the flap,
-    so the law is a fixed point), and the square system is solved by Newton's method on
-    its exact Jacobian, vectorised over the columns of ``c``.
 
     Returns
     -------

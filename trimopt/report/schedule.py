@@ -22,9 +22,6 @@ from trimopt.results import RAD_TO_DEG
 
 __all__ = ["savings_table", "section"]
 
-DEG = RAD_TO_DEG  # local shorthand of the tables below: radians -> degrees
-
-
 def savings_table(sched: FlapSchedule, every: int = 2) -> str:
     """Markdown table of the schedule.
 
@@ -51,8 +48,9 @@ def savings_table(sched: FlapSchedule, every: int = 2) -> str:
 
     for i in range(0, len(sched), every):
         lines.append(
-            f"| {sched.speed[i]:g} | {f(sched.flap[i] * DEG, '.2f')} | "
-            f"{f(sched.flap_law[i] * DEG, '.2f')} | {f(sched.elevator[i] * DEG, '.2f')} | "
+            f"| {sched.speed[i]:g} | {f(sched.flap[i] * RAD_TO_DEG, '.2f')} | "
+            f"{f(sched.flap_law[i] * RAD_TO_DEG, '.2f')} | "
+            f"{f(sched.elevator[i] * RAD_TO_DEG, '.2f')} | "
             f"{f(sched.value[i] * k, '.3f')} | {f(sched.saving_zero_pct[i], '.2f')} | "
             f"{f(sched.saving_law_pct[i], '.2f')} | {' '.join(sched.active[i]) or '-'} | "
             f"{sched.status[i]} ({sched.iterations[i]} it) |")
