@@ -107,3 +107,16 @@ def test_bad_table_input(aerosonde):
         trim_table(aerosonde, speed=[20.0], mass=[11.0, 20.0])
     with pytest.raises(InputError, match="non-finite"):
         trim_table(aerosonde, speed=[20.0, float("nan")])
+
+
+def test_small_table_to_dict_and_ok_flag(aerosonde):
+    """A small table: .ok True when every point converged, .converged the mask, to_dict
+    with one record per point carrying the same numbers as the columns."""
+    t = trim_table(aerosonde, speed=[22.0, 30.0], mass=11.0)
+    d = t.to_dict()
+    assert t.ok is True and t.converged.tolist() == [True, True] and t.message == ""
+    assert d["status"] == "converged" and d["summary"] == {"points": 2, "converged": 2}
+    assert list(d["axes"]) == ["speed_m_s"] and d["fixed"]["mass_kg"] == 11.0
+    for i, rec in enumerate(d["points"]):
+        assert rec["alpha_rad"] == t.x[i, 1] and rec["status"] == "converged"
+        assert rec["alpha_deg"] == pytest.approx(t.x[i, 1] / DEG, rel=1e-14)

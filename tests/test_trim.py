@@ -220,3 +220,54 @@ def test_the_one_newton_on_closed_forms():
     assert kept.z[0] == 0.0 and kept.F[0] == -2.0
     with pytest.raises(InputError, match="square"):
         newton_functions(ca.vertcat(z, z), z)
+
+
+def test_ipopt_acceptable_level_is_acceptable_not_converged(adaptive, monkeypatch):
+    """A point Ipopt solved only to its acceptable level keeps that status (the shared
+    vocabulary's 'acceptable'), is not .ok, and does not raise; the same solution with
+    Solve_Succeeded is 'converged'."""
+    from trimopt.steady import optimum
+
+    real = optimum._nlp_solver
+
+    class Acceptable:
+        def __init__(self, solver):
+            self.solver = solver
+
+        def __call__(self, **kw):
+            return self.solver(**kw)
+
+        def stats(self):
+            st = dict(self.solver.stats())
+            if st.get("success"):
+                st["return_status"] = "Solved_To_Acceptable_Level"
+            return st
+
+    ref = trim(adaptive, 25.0, 200.0, mass=11.0, flap=None, objective="drag")
+    monkeypatch.setattr(optimum, "_nlp_solver",
+                        lambda *a: (lambda s, sc: (Acceptable(s), sc))(*real(*a)))
+    r = trim(adaptive, 25.0, 200.0, mass=11.0, flap=None, objective="drag")
+    assert ref.status == "converged" and ref.ok
+    assert r.status == "acceptable" and not r.ok and "Solved_To_Acceptable_Level" in r.message
+    assert r.inputs["flap"] == pytest.approx(ref.inputs["flap"], abs=1e-12)
+
+
+def test_trim_result_to_dict_keys_and_objective_names(adaptive):
+    """to_dict: units in the keys (alpha_rad and alpha_deg agree), JSON-ready; the
+    objectives are named as in flap_schedule ('fuel' maps to fuel_flow)."""
+    import json
+
+    r = trim(adaptive, 30.0, 200.0, mass=11.0)
+    d = json.loads(r.to_json())
+    for k in ("alpha_deg", "elevator_rad", "elevator_deg", "thrust_N", "theta_deg", "CL", "CD",
+              "residual", "status", "ok", "message"):
+        assert k in d
+    assert d["alpha_deg"] == pytest.approx(d["alpha_rad"] / DEG, rel=1e-14)
+    assert d["ok"] is True and d["status"] == "converged"
+    t = trim(adaptive, 30.0, 200.0, mass=11.0, flap=None, objective="thrust")
+    dr = trim(adaptive, 30.0, 200.0, mass=11.0, flap=None, objective="drag")
+    # level flight: T cos(alpha) = D, so minimum thrust and minimum drag differ only through
+    # cos(alpha) = 1 - 3e-4 here: the optimal flaps agree to well within 1e-4 rad
+    assert t.inputs["flap"] == pytest.approx(dr.inputs["flap"], abs=1e-4)
+    with pytest.raises(InputError, match="fuel_flow|objective"):
+        trim(adaptive, 30.0, 200.0, mass=11.0, flap=None, objective="no_such_output")
