@@ -90,50 +90,12 @@ def read_condition_problem(path_or_name: str, kind: str, extra: str,
     ProblemFileError
         Unknown or missing keys, values of the wrong type (the message names them).
     """
-    from trimopt.io.schema import check_keys, take_value
-    from trimopt.io.problem_file import read_problem
+    from pathlib import Path
 
-    path, table = read_problem(path_or_name, kind)
-    check_keys(table, ("problem", "model", "condition", extra), file=path, where="",
-               error=ProblemFileError)
-    out = {}
-    msec = table.get("model", {})
-    if not isinstance(msec, dict):
-        raise ProblemFileError(f"{path}: [model] must be a table (name, propulsion)")
-    check_keys(msec, tuple(MODEL_KEYS), file=path, where="model", error=ProblemFileError)
-    if "name" in msec:
-        out["model"] = take_value(msec, "name", file=path, where="model",
-                                  error=ProblemFileError)
-    if "propulsion" in msec:
-        out["propulsion"] = take_value(msec, "propulsion", file=path, where="model",
-                                       choices=("thrust", "engine"), error=ProblemFileError)
-    cond = table.get("condition")
-    if not isinstance(cond, dict):
-        raise ProblemFileError(f"{path}: missing section [condition] (keys "
-                               + ", ".join(CONDITION_KEYS) + ")")
-    check_keys(cond, tuple(CONDITION_KEYS), file=path, where="condition",
-               error=ProblemFileError)
-    for key, dest in CONDITION_KEYS.items():
-        if key not in cond:
-            continue
-        if key == "flap_deg":
-            v = cond[key]
-            if isinstance(v, str) and v.strip().lower() == "free":
-                out[dest] = "free"
-            else:
-                out[dest] = str(take_value(cond, key, file=path, where="condition",
-                                           kind=float, error=ProblemFileError))
-        else:
-            val = take_value(cond, key, file=path, where="condition", kind=float,
-                             error=ProblemFileError)
-            out[dest] = str(val) if dest == "speed" else val
-    if "speed" not in out:
-        raise ProblemFileError(f"{path}: missing key condition.speed_m_s (airspeed in m/s)")
-    sec = table.get(extra, {})
-    if not isinstance(sec, dict):
-        raise ProblemFileError(f"{path}: [{extra}] must be a table")
-    check_keys(sec, tuple(extra_keys), file=path, where=extra, error=ProblemFileError)
-    return out, dict(sec), path
+    from trimopt.io.condition_problem import read_condition_problem as read
+
+    prob = read(path_or_name, kind)  # the one problem-file reader (trimopt.io)
+    return prob.options(), dict(prob.settings), Path(prob.path)
 
 
 def _merge_problem(args, kind: str, extra: str, extra_keys) -> dict:
