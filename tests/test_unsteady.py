@@ -512,3 +512,13 @@ def test_study_functions_take_a_model_object_not_a_name():
     r = unsteady_loads(jones, phase_deg=0, periods=1, samples_per_period=8,
                        approximation="exact", **CASE)
     assert r.meta["approximation"] == "exact"
+
+
+def test_a_failing_integration_is_a_solver_error_with_its_status():
+    from trimopt.errors import SolverError
+
+    m = load_model("naca0012_flap")
+    mo = HarmonicMotion(U=134.6, alpha0=0.05, dalpha=0.1, f_alpha=5)
+    with pytest.raises(SolverError, match="CVODES failed") as exc:
+        simulate(m, mo, np.linspace(0, 100, 3), rtol=1e-15, atol=1e-300)  # unreachable
+    assert exc.value.status == "failed"
