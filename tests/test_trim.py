@@ -271,3 +271,15 @@ def test_trim_result_to_dict_keys_and_objective_names(adaptive):
     assert t.inputs["flap"] == pytest.approx(dr.inputs["flap"], abs=1e-4)
     with pytest.raises(InputError, match="fuel_flow|objective"):
         trim(adaptive, 30.0, 200.0, mass=11.0, flap=None, objective="no_such_output")
+
+
+def test_a_model_that_is_not_an_aircraft_is_refused():
+    """The NACA 0012 wind-tunnel airfoil is a model of the catalog, but not an aircraft:
+    trim, trim_table and static_stability say so (found by tests/test_fuzz.py)."""
+    from trimopt import load_model, static_stability, trim_table
+
+    foil = load_model("naca0012_flap")
+    for call in (lambda: trim(foil, 30.0), lambda: trim_table(foil, speed=[30.0]),
+                 lambda: static_stability(foil, 30.0)):
+        with pytest.raises(InputError, match="not a longitudinal aircraft model"):
+            call()

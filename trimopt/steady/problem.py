@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
+from typing import Any
 
 import casadi as ca
 import numpy as np
@@ -26,10 +27,33 @@ from trimopt.model import Model
 from trimopt.results import RAD_TO_DEG
 from trimopt.steady.newton import newton_functions
 
-__all__ = ["CONDITIONS", "TrimProblem", "jit_options", "validate_conditions"]
+__all__ = ["CONDITIONS", "TrimProblem", "check_aircraft", "jit_options", "validate_conditions"]
 
 CONDITIONS = ("altitude", "gamma", "load_factor", "mass")
 """Per-point conditions of every trim problem, in the order of the condition vector."""
+
+
+def check_aircraft(model: Any) -> None:
+    """Refuse anything but a longitudinal aircraft :class:`~trimopt.model.Model`.
+
+    Parameters
+    ----------
+    model : object
+        What the caller passed as the model.
+
+    Raises
+    ------
+    InputError
+        Naming the model and what trim needs (for example the NACA 0012 airfoil model of
+        the unsteady-loads analysis cannot be trimmed).
+    """
+    ok = isinstance(model, Model) and {"V", "alpha", "q", "theta"} <= set(model.states) \
+        and "mass" in model.bounds
+    if not ok:
+        name = getattr(model, "name", type(model).__name__)
+        raise InputError(f"model {name!r} is not a longitudinal aircraft model "
+                         f"({type(model).__name__}): trim needs one with states V, alpha, q, "
+                         "theta, e.g. aerosonde or aerosonde-adaptive")
 
 
 class TrimProblem:
@@ -56,6 +80,7 @@ class TrimProblem:
 
     def __init__(self, model: Model, fixed: Sequence[str] = ("V", "flap"),
                  pullup: bool = False, free_gamma: bool = False) -> None:
+        check_aircraft(model)
         self.model = model
         self.pullup = bool(pullup)
         self.free_gamma = bool(free_gamma)
@@ -369,8 +394,10 @@ def validate_conditions(model: Model, speed: float | None, altitude: float, gamm
     Raises
     ------
     InputError
-        Naming the condition, its value and the allowed range.
+        Naming the condition, its value and the allowed range (or the model, when it is
+        not an aircraft model).
     """
+    check_aircraft(model)
     from trimopt.physics.atmosphere import ALTITUDE_RANGE
 
     if speed is not None and not (np.isfinite(speed) and speed > 0):

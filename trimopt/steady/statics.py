@@ -20,6 +20,7 @@ from trimopt.errors import InputError
 from trimopt.model import Model
 from trimopt.results import DEG_TO_RAD, RAD_TO_DEG, Result, unit_keys
 from trimopt.steady.newton import newton_functions, solve_newton
+from trimopt.steady.problem import check_aircraft
 from trimopt.steady.trimming import trim
 
 __all__ = ["StaticStability", "static_stability"]
@@ -113,6 +114,7 @@ def static_stability(model: Model, speed: float, altitude: float = 0.0, *,
     InputError
         For a model with the engine (the thrust is held, so it must be an input).
     """
+    check_aircraft(model)
     if "thrust" not in model.inputs:
         raise InputError("static_stability holds the thrust fixed: load the model with "
                          "propulsion='thrust'")

@@ -23,7 +23,7 @@ from trimopt.model import Model
 from trimopt.results import TabularResult, unit_keys
 from trimopt.steady.evidence import recheck_residual, trim_status
 from trimopt.steady.newton import solve_newton_batch
-from trimopt.steady.problem import TrimProblem, validate_conditions
+from trimopt.steady.problem import TrimProblem, check_aircraft, validate_conditions
 
 __all__ = ["AXES", "TrimTable", "trim_table"]
 
@@ -212,6 +212,7 @@ def trim_table(model: Model, *, speed: ArrayLike, altitude: ArrayLike = 0.0,
     >>> t.shape, t.ok, int(t.converged.sum())
     ((2, 2), True, 4)
     """
+    check_aircraft(model)
     mass = model.nominal["mass"] if mass is None else mass
     given = {"speed": speed, "altitude": altitude, "gamma": gamma, "flap": flap, "mass": mass}
     arrays, axes, fixed, shape = _grid(model, given, load_factor)

@@ -27,7 +27,7 @@ from trimopt.steady.evidence import check_point
 from trimopt.steady.newton import solve_newton_batch
 from trimopt.steady.optimum import solve_trim_ipopt
 from trimopt.steady.point import TrimResult, trim_point
-from trimopt.steady.problem import TrimProblem, validate_conditions
+from trimopt.steady.problem import TrimProblem, check_aircraft, validate_conditions
 
 __all__ = ["trim"]
 
@@ -116,6 +116,7 @@ def trim(model: Model, speed: float | None, altitude: float = 0.0, *,
     >>> round(r.states["alpha"] * 180 / 3.141592653589793, 2)  # thesis: 1.31
     1.29
     """
+    check_aircraft(model)
     mass = model.nominal["mass"] if mass is None else float(mass)
     problem, c, z0 = _problem_and_start(model, speed, altitude, gamma, load_factor, flap,
                                         mass, fix, guess)
