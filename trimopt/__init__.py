@@ -30,8 +30,7 @@ from trimopt.optimal.schedule import flap_schedule
 from trimopt.steady.statics import static_stability
 from trimopt.steady.tables import trim_table
 from trimopt.steady.trimming import trim
-
-__version__ = "0.1.0"
+from trimopt.version import __version__
 
 __all__ = [
     "Model", "load_model", "load_model_data", "list_models",

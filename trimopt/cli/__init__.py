@@ -45,8 +45,9 @@ class _Formatter(argparse.RawDescriptionHelpFormatter):
 
     def _get_help_string(self, action):
         text = action.help or ""
-        if ("default" not in text and action.default not in (None, False, argparse.SUPPRESS)
-                and action.option_strings and action.nargs != 0):
+        d = action.default
+        if ("default" not in text and d is not None and d is not False
+                and d is not argparse.SUPPRESS and action.option_strings and action.nargs != 0):
             text += " (default: %(default)s)"
         return _plain(text)
 
@@ -75,7 +76,7 @@ def build_parser() -> argparse.ArgumentParser:
     argparse.ArgumentParser
         The parser.
     """
-    from trimopt import __version__
+    from trimopt.version import __version__
 
     parser = _Parser(prog="trimopt", description=__doc__.split("\n\n")[0],
                      epilog="\n".join(__doc__.split("\n\n")[2:]))
@@ -106,7 +107,7 @@ def main(argv: list[str] | None = None) -> int:
     int
         Exit status: 0 success, 2 bad input or a typed trimopt error, 130 interrupted.
     """
-    from trimopt import interrupts
+    import trimopt.interrupts as interrupts
     from trimopt.io.writers import written_files
 
     interrupts.install()
