@@ -154,30 +154,7 @@ class ScheduleNLP:
         lbg, ubg = [0.0] * tp.n_eq, [0.0] * tp.n_eq
         w = ca.SX.sym("w", 0)
         if self.stability:
-            # Exact factorisation of det(sI - A) (stability_constraints module docstring).
-            A = sc.longitudinal_A(model, x, u, p)
-            coeffs = sc.char_poly(A)
-            w = ca.SX.sym("w", 4)  # a1, a0 (short period), b1, b0 (phugoid)
-            a1, a0, b1, b0 = w[0], w[1], w[2], w[3]
-            res = sc.quadratic_factor_residual(coeffs, a1, a0, b1, b0)
-            # coefficient scales so each residual is of order one at the Aerosonde's modes
-            res_scale = [10.0, 100.0, 10.0, 10.0]
-            g_list += [r / s for r, s in zip(res, res_scale)]
-            self.g_names += ["factor_s3", "factor_s2", "factor_s1", "factor_s0"]
-            lbg += [0.0] * 4
-            ubg += [0.0] * 4
-            g_list += [a0 - b0,
-                       sc.damping_margin(a1, a0, self.stability["zeta_sp"]),
-                       sc.damping_margin(b1, b0, self.stability["zeta_ph"])]
-            self.g_names += ["mode_order", "short_period_damping", "phugoid_damping"]
-            lbg += [0.0, 0.0, 0.0]
-            ubg += [np.inf] * 3
-            self.names += ["a1", "a0", "b1", "b0"]
-            self.scale = np.r_[self.scale, 10.0, 100.0, 0.1, 0.1]
-            lb += [-np.inf, 1e-6, -np.inf, 1e-8]
-            ub += [np.inf] * 4
-            self.coeff_fn = ca.Function("char_poly", [z, c], [ca.vertcat(*coeffs)])
-            self.A_fn = ca.Function("A", [z, c], [A])
+            w = self._stability_constraints(x, u, p, z, c, g_list, lbg, ubg, lb, ub)
         wz = ca.vertcat(z, w)
         ws = ca.SX.sym("ws", wz.numel())
         wsub = ws * ca.DM(self.scale)
@@ -202,6 +179,36 @@ class ScheduleNLP:
         if model.options.get("drag") == "aerosim" and a.get("CDdf", 0.0) != 0.0:
             self.kinks.append("flap")
         self.build_seconds = time.perf_counter() - t0
+
+    def _stability_constraints(self, x, u, p, z, c, g_list, lbg, ubg, lb, ub):
+        """Append the handling-quality constraints (exact quadratic factorisation of
+        det(sI - A), damping margins) to the NLP lists; returns the factor unknowns."""
+        model = self.model
+        # Exact factorisation of det(sI - A) (hq_constraints module docstring).
+        A = sc.longitudinal_A(model, x, u, p)
+        coeffs = sc.char_poly(A)
+        w = ca.SX.sym("w", 4)  # a1, a0 (short period), b1, b0 (phugoid)
+        a1, a0, b1, b0 = w[0], w[1], w[2], w[3]
+        res = sc.quadratic_factor_residual(coeffs, a1, a0, b1, b0)
+        # coefficient scales so each residual is of order one at the Aerosonde's modes
+        res_scale = [10.0, 100.0, 10.0, 10.0]
+        g_list += [r / s for r, s in zip(res, res_scale)]
+        self.g_names += ["factor_s3", "factor_s2", "factor_s1", "factor_s0"]
+        lbg += [0.0] * 4
+        ubg += [0.0] * 4
+        g_list += [a0 - b0,
+                   sc.damping_margin(a1, a0, self.stability["zeta_sp"]),
+                   sc.damping_margin(b1, b0, self.stability["zeta_ph"])]
+        self.g_names += ["mode_order", "short_period_damping", "phugoid_damping"]
+        lbg += [0.0, 0.0, 0.0]
+        ubg += [np.inf] * 3
+        self.names += ["a1", "a0", "b1", "b0"]
+        self.scale = np.r_[self.scale, 10.0, 100.0, 0.1, 0.1]
+        lb += [-np.inf, 1e-6, -np.inf, 1e-8]
+        ub += [np.inf] * 4
+        self.coeff_fn = ca.Function("char_poly", [z, c], [ca.vertcat(*coeffs)])
+        self.A_fn = ca.Function("A", [z, c], [A])
+        return w
 
     def branches(self) -> list[tuple[int, ...]]:
         """Sign patterns of :attr:`kinks` (one smooth NLP each); empty ones left out.
