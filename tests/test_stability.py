@@ -1,19 +1,17 @@
-import math
 
 import numpy as np
 import pytest
 
 from trimopt import InputError
+from trimopt.results import DEG_TO_RAD, RAD_TO_DEG
 from trimopt.steady.statics import static_stability
 from trimopt.steady.trimming import trim
-
-DEG = math.pi / 180
 
 
 def test_static_curve_crosses_zero_at_the_trim_alpha(aerosonde):
     """At the reference flap the held elevator and thrust are the trim's, and at trim
     q = alpha_dot = 0, so Cm_cg = 0 exactly at the trimmed alpha."""
-    st = static_stability(aerosonde, 30.0, 200.0, mass=11.0, flaps=[0.0, 5 * DEG])
+    st = static_stability(aerosonde, 30.0, 200.0, mass=11.0, flaps=[0.0, 5 * DEG_TO_RAD])
     r = trim(aerosonde, 30.0, 200.0, mass=11.0)
     assert st.alpha_trim[0] == pytest.approx(r.states["alpha"], abs=1e-12)
     assert np.all(st.Cm_alpha < 0)  # statically stable, as the thesis finds (Sec. 3.1)
@@ -47,7 +45,7 @@ def test_result_protocol(aerosonde):
     st = static_stability(aerosonde, 30.0, 200.0, mass=11.0, flaps=[0.0])
     d = json.loads(st.to_json())
     assert st.ok and d["status"] == "converged" and st.message == ""
-    assert d["alpha_trim_deg"][0] == pytest.approx(st.alpha_trim[0] / DEG, rel=1e-12)
+    assert d["alpha_trim_deg"][0] == pytest.approx(st.alpha_trim[0] * RAD_TO_DEG, rel=1e-12)
     assert d["alpha_trim_rad"][0] == pytest.approx(st.alpha_trim[0], rel=1e-12)
     # alpha between 10 and 15 deg only: the zero-flap curve has no crossing there
     hi = static_stability(aerosonde, 30.0, 200.0, mass=11.0, flaps=[0.0],

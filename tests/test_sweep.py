@@ -1,15 +1,13 @@
 """Trim tables: point-by-point agreement with single trims, residuals, marking, export."""
 
 import json
-import math
 
 import numpy as np
 import pytest
 
+from trimopt.results import RAD_TO_DEG
 from trimopt.steady.tables import _evaluate, _problem, _warm_start_from_neighbours, trim_table
 from trimopt.steady.trimming import trim
-
-DEG = math.pi / 180
 
 
 @pytest.fixture(scope="module")
@@ -119,4 +117,4 @@ def test_small_table_to_dict_and_ok_flag(aerosonde):
     assert list(d["axes"]) == ["speed_m_s"] and d["fixed"]["mass_kg"] == 11.0
     for i, rec in enumerate(d["points"]):
         assert rec["alpha_rad"] == t.x[i, 1] and rec["status"] == "converged"
-        assert rec["alpha_deg"] == pytest.approx(t.x[i, 1] / DEG, rel=1e-14)
+        assert rec["alpha_deg"] == pytest.approx(t.x[i, 1] * RAD_TO_DEG, rel=1e-14)

@@ -6,10 +6,9 @@ import numpy as np
 import pytest
 
 from trimopt import InputError, TrimError
+from trimopt.results import DEG_TO_RAD, RAD_TO_DEG
 from trimopt.steady.problem import TrimProblem
 from trimopt.steady.trimming import trim
-
-DEG = math.pi / 180
 
 
 @pytest.mark.parametrize("fixture", ["aerosonde", "aerosonde_engine", "adaptive"])
@@ -19,7 +18,7 @@ def test_thesis_trim_is_reproduced(request, fixture):
     model = request.getfixturevalue(fixture)
     r = trim(model, 30.0, 200.0, mass=11.0)
     assert r.outputs["rho"] == pytest.approx(1.2017, abs=5e-5)
-    assert r.states["alpha"] / DEG == pytest.approx(1.31, abs=0.05)
+    assert r.states["alpha"] * RAD_TO_DEG == pytest.approx(1.31, abs=0.05)
     assert r.inputs["elevator"] == pytest.approx(0.0404, abs=0.002)
     assert r.residual < 1e-9
     assert r.ok and r.status == "converged"
@@ -92,12 +91,12 @@ def test_best_glide_is_at_the_closed_form_max_L_over_D(tmp_path):
 
 
 def test_climb_and_pullup_satisfy_their_kinematics(aerosonde):
-    r = trim(aerosonde, 28.0, 300.0, gamma=3 * DEG, mass=11.0)
+    r = trim(aerosonde, 28.0, 300.0, gamma=3 * DEG_TO_RAD, mass=11.0)
     g = aerosonde.data.sections["environment"]["g"]
-    assert r.states["theta"] - r.states["alpha"] == pytest.approx(3 * DEG, abs=1e-14)
+    assert r.states["theta"] - r.states["alpha"] == pytest.approx(3 * DEG_TO_RAD, abs=1e-14)
     T, D = r.outputs["thrust"], r.outputs["drag"]
     # T cos(alpha) - D - W sin(gamma) = 0 (steady climb)
-    assert T * math.cos(r.states["alpha"]) - D == pytest.approx(11 * g * math.sin(3 * DEG),
+    assert T * math.cos(r.states["alpha"]) - D == pytest.approx(11 * g * math.sin(3 * DEG_TO_RAD),
                                                                 abs=1e-9)
     p = trim(aerosonde, 30.0, 200.0, load_factor=2.5, mass=11.0)
     assert p.outputs["load_factor"] == pytest.approx(2.5, abs=1e-12)
@@ -116,16 +115,16 @@ def test_engine_and_thrust_models_agree_when_thrust_agrees(aerosonde, aerosonde_
 
 def test_untrimmable_condition_names_the_bound(aerosonde):
     with pytest.raises(TrimError) as exc:
-        trim(aerosonde, 16.0, 3000.0, mass=13.5, flap=-20 * DEG)
+        trim(aerosonde, 16.0, 3000.0, mass=13.5, flap=-20 * DEG_TO_RAD)
     assert "elevator" in str(exc.value) and "outside its bound" in str(exc.value)
     assert exc.value.result.status == "bound"
-    r = trim(aerosonde, 16.0, 3000.0, mass=13.5, flap=-20 * DEG, raise_on_failure=False)
+    r = trim(aerosonde, 16.0, 3000.0, mass=13.5, flap=-20 * DEG_TO_RAD, raise_on_failure=False)
     assert not r.ok and r.residual < 1e-9  # solved, but not admissible
 
 
 def test_thrust_bound_is_reported(aerosonde):
     with pytest.raises(TrimError, match="thrust = .* outside its bound"):
-        trim(aerosonde, 30.0, 0.0, gamma=25 * DEG)
+        trim(aerosonde, 30.0, 0.0, gamma=25 * DEG_TO_RAD)
 
 
 @pytest.mark.parametrize("kw,pattern", [
@@ -147,7 +146,7 @@ def test_free_flap_minimum_drag_is_no_worse_than_a_dense_scan(adaptive):
     """Ipopt with the flap free against trims on a 0.1 deg flap grid (adaptive model)."""
     opt = trim(adaptive, 22.0, 200.0, mass=11.0, flap=None, objective="drag")
     assert opt.ok and opt.solver == "ipopt"
-    flaps = np.arange(-20, 20.01, 0.1) * DEG
+    flaps = np.arange(-20, 20.01, 0.1) * DEG_TO_RAD
     drags = []
     for f in flaps:
         r = trim(adaptive, 22.0, 200.0, mass=11.0, flap=f, raise_on_failure=False)
@@ -181,7 +180,7 @@ def test_free_flap_trim_converges_across_the_kinks(request, fixture, V):
     model = request.getfixturevalue(fixture)
     opt = trim(model, V, 200.0, mass=11.0, flap=None, objective="drag")
     assert opt.ok and opt.residual < 1e-9
-    scan = [trim(model, V, 200.0, mass=11.0, flap=f * DEG, raise_on_failure=False)
+    scan = [trim(model, V, 200.0, mass=11.0, flap=f * DEG_TO_RAD, raise_on_failure=False)
             for f in np.arange(-20, 20.01, 0.5)]
     assert opt.outputs["drag"] <= min(r.outputs["drag"] for r in scan if r.ok) + 1e-9
     if fixture == "aerosonde":  # CDdf |flap| costs drag and the flap buys none
@@ -262,7 +261,7 @@ def test_trim_result_to_dict_keys_and_objective_names(adaptive):
     for k in ("alpha_deg", "elevator_rad", "elevator_deg", "thrust_N", "theta_deg", "CL", "CD",
               "residual", "status", "ok", "message"):
         assert k in d
-    assert d["alpha_deg"] == pytest.approx(d["alpha_rad"] / DEG, rel=1e-14)
+    assert d["alpha_deg"] == pytest.approx(d["alpha_rad"] * RAD_TO_DEG, rel=1e-14)
     assert d["ok"] is True and d["status"] == "converged"
     t = trim(adaptive, 30.0, 200.0, mass=11.0, flap=None, objective="thrust")
     dr = trim(adaptive, 30.0, 200.0, mass=11.0, flap=None, objective="drag")
