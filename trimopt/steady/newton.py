@@ -12,6 +12,9 @@ the others keep stepping until ``max_iter``. Two options cover what the callers 
 - ``stop_nonfinite``: a point whose next iterate is not finite stops at its last finite
   iterate (instead of carrying NaN on).
 
+:func:`newton_unrolled` writes a fixed number of the same steps into one symbolic
+expression, which trim tables compile (JIT) and map over all points in one call.
+
 Used by trim (:func:`solve_newton_batch`), trim tables, the cruise-flap-law trims of
 ``trimopt.optimal.schedule`` and the steady-state prediction of
 ``trimopt.linear.responses``.
@@ -27,7 +30,8 @@ import numpy as np
 
 from trimopt.errors import InputError
 
-__all__ = ["NewtonSolution", "newton_functions", "solve_newton", "solve_newton_batch"]
+__all__ = ["NewtonSolution", "newton_functions", "newton_unrolled", "solve_newton",
+           "solve_newton_batch"]
 
 
 class NewtonSolution(NamedTuple):
@@ -86,6 +90,43 @@ def newton_functions(F: ca.SX | ca.MX, z: ca.SX | ca.MX, c: ca.SX | ca.MX | None
                        ["z_next", "F"])
     residual = ca.Function(f"{name}_residual", [z, c], [F], ["z", "c"], ["F"])
     return step, residual
+
+
+def newton_unrolled(F: ca.SX, z: ca.SX, c: ca.SX, z0: ca.SX, c0: ca.SX,
+                    iterations: int) -> tuple[ca.SX, ca.SX, ca.SX]:
+    """``iterations`` Newton steps from ``z0`` written out as one symbolic expression.
+
+    Parameters
+    ----------
+    F : casadi.SX
+        Residual expression of ``z`` and ``c`` (square in ``z``).
+    z, c : casadi.SX
+        The symbols ``F`` is written in.
+    z0, c0 : casadi.SX
+        Start and conditions of the unrolled iteration (symbols or expressions).
+    iterations : int
+        Number of steps.
+
+    Returns
+    -------
+    z : casadi.SX
+        The iterate after ``iterations`` steps.
+    F : casadi.SX
+        The residual there.
+    norms : casadi.SX
+        ``(iterations + 1,)`` largest absolute residual before each step and at the end
+        (the caller counts iterations from it).
+    """
+    F_of = ca.Function("F", [z, c], [F])
+    J_of = ca.Function("J", [z, c], [ca.jacobian(F, z)])
+    zk, norms = z0, []
+    for _ in range(iterations):
+        Fk = F_of(zk, c0)
+        norms.append(ca.mmax(ca.fabs(Fk)))
+        zk = zk - ca.solve(J_of(zk, c0), Fk)
+    Fk = F_of(zk, c0)
+    norms.append(ca.mmax(ca.fabs(Fk)))
+    return zk, Fk, ca.vertcat(*norms)
 
 
 def _damping(z: np.ndarray, z_next: np.ndarray, max_step: Mapping[int, float]) -> np.ndarray:

@@ -25,7 +25,7 @@ from numpy.typing import ArrayLike
 from trimopt.errors import InputError
 from trimopt.model import Model
 from trimopt.results import RAD_TO_DEG
-from trimopt.steady.newton import newton_functions
+from trimopt.steady.newton import newton_functions, newton_unrolled
 
 __all__ = ["CONDITIONS", "TrimProblem", "check_aircraft", "jit_options", "validate_conditions"]
 
@@ -160,20 +160,10 @@ class TrimProblem:
         if self.step_fn is None:
             raise InputError("a batch Newton solve needs as many unknowns as equations")
         z0, c = self.z_sym, self.c_sym
-        F_of = ca.Function("F", [self.z_sym, self.c_sym], [self.F_sym])
-        J_of = ca.Function("J", [self.z_sym, self.c_sym],
-                           [ca.jacobian(self.F_sym, self.z_sym)])
-        z = z0
-        norms = []
-        for _ in range(iterations):
-            F = F_of(z, c)
-            norms.append(ca.mmax(ca.fabs(F)))
-            z = z - ca.solve(J_of(z, c), F)
-        F = F_of(z, c)
-        norms.append(ca.mmax(ca.fabs(F)))
+        z, F, norms = newton_unrolled(self.F_sym, self.z_sym, self.c_sym, z0, c, iterations)
         x, u, p = self.xup_fn(z, c)
         m = self.model
-        outs = [z, F, x, u, p, m.f(x, u, p), m.g(x, u, p), ca.vertcat(*norms)]
+        outs = [z, F, x, u, p, m.f(x, u, p), m.g(x, u, p), norms]
         names = ["z", "F", "x", "u", "p", "xdot", "y", "norms"]
         opts = {}
         if jit is None:
