@@ -164,3 +164,27 @@ def test_ranges_include_the_stop_and_lists_are_values(tmp_path):
     s = read_schedule_problem(_write(tmp_path, SCHED.replace(
         "{ start = 20.0, stop = 30.0, step = 5.0 }", "{ start = 0.1, stop = 0.3, step = 0.1 }")))
     assert len(s.speed) == 3  # 0.3 is reached despite rounding (1e-9 steps of slack)
+
+
+# cheap overrides: the point is that each file runs through its command, not the study
+_QUICK = {"step": ["--duration", "10", "--samples", "21"],
+          "schedule": ["--speed", "30", "--scan-points", "0"],
+          "ocp": ["--intervals", "10", "--flap", "free"]}
+
+
+@pytest.mark.parametrize("name", embedded_names("problems"))
+def test_every_embedded_problem_runs_through_its_command(name, tmp_path, capsys):
+    from trimopt.cli import main
+
+    kind = {n: k for n, k, _ in list_problems()}[name]
+    cmd = COMMAND[kind]
+    argv = {"trim_table": ["table", name, "--out", str(tmp_path), "--no-plot"],
+            "linearize": ["linearize", "--problem", name, "--json"],
+            "step": ["step", "--problem", name, "--out", str(tmp_path)],
+            "schedule": ["schedule", name, "--json"],
+            "ocp": ["ocp", name, "--json"],
+            "unsteady_loads": ["loads", name, "--out", str(tmp_path)]}[kind]
+    rc = main(argv + _QUICK.get(cmd, []))
+    out, err = capsys.readouterr()
+    assert rc == 0, err
+    assert "Traceback" not in err

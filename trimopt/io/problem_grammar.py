@@ -115,6 +115,16 @@ def migrate(table: dict, path: str | Path) -> tuple[dict, list[str]]:
     notes: list[str] = []
     meta = t.get("problem") if isinstance(t.get("problem"), dict) else {}
     kind = meta.get("kind")
+    _model_to_one_place(t, meta, notes)
+    _bare_numbers(t, path, notes)
+    _condition_keys(t, kind, notes)
+    if kind == "unsteady_loads":
+        _old_loads_sections(t, notes)
+    return t, notes
+
+
+def _model_to_one_place(t: dict, meta: dict, notes: list[str]) -> None:
+    """``[problem] model`` and ``[schedule]``/``[ocp]`` ``model, propulsion`` -> ``[model]``."""
     model = dict(t["model"]) if isinstance(t.get("model"), dict) else {}
     if "model" in meta:  # old load problems: [problem] model = "naca0012_flap"
         model.setdefault("name", meta.pop("model"))
@@ -128,7 +138,10 @@ def migrate(table: dict, path: str | Path) -> tuple[dict, list[str]]:
                     notes.append(f"{sec_name}.{old} -> model.{new}")
     if model:
         t["model"] = model
-    # { value, unit } tables -> bare numbers with the unit in the key
+
+
+def _bare_numbers(t: dict, path: Path, notes: list[str]) -> None:
+    """``{ value, unit }`` tables -> bare numbers with the unit in the key."""
     for sec_name, sec in list(t.items()):
         if not isinstance(sec, dict) or sec_name == "problem":
             continue
@@ -141,33 +154,40 @@ def migrate(table: dict, path: str | Path) -> tuple[dict, list[str]]:
                 del sec[key]
                 sec[new] = val
                 notes.append(f"{sec_name}.{key} {{value, unit}} -> {sec_name}.{new}")
-    # settings that describe the condition move to [condition]
-    for sec_name, keys in _TO_CONDITION.items():
-        sec = t.get(sec_name)
-        if kind == sec_name and isinstance(sec, dict):
-            cond = dict(t.get("condition", {}))
-            for key in keys:
-                if key in sec:
-                    cond[key] = sec.pop(key)
-                    notes.append(f"{sec_name}.{key} -> condition.{key}")
-            if cond:
-                t["condition"] = cond
-    # old load problems: [conditions] and [output] -> [condition] and [loads]
-    if kind == "unsteady_loads" and ("conditions" in t or "output" in t):
-        old_c = t.pop("conditions", {})
-        old_o = t.pop("output", {})
-        cond, loads = dict(t.get("condition", {})), dict(t.get("loads", {}))
-        if isinstance(old_c, dict):
-            for k, v in old_c.items():
-                (loads if k == "approximation" else cond)[k] = v
-        if isinstance(old_o, dict):
-            loads.update(old_o)
-        t["condition"], t["loads"] = cond, loads
-        scan = t.get("scan")
-        if isinstance(scan, dict) and isinstance(scan.get("phase_deg"), list):
-            scan["phase_deg"] = _as_range(scan["phase_deg"])
-        notes.append("[conditions], [output] -> [condition], [loads]")
-    return t, notes
+
+
+def _condition_keys(t: dict, kind: str | None, notes: list[str]) -> None:
+    """Settings that describe the flight condition move to ``[condition]``."""
+    keys = _TO_CONDITION.get(kind or "", ())
+    sec = t.get(kind or "")
+    if not keys or not isinstance(sec, dict):
+        return
+    cond = dict(t.get("condition", {}))
+    for key in keys:
+        if key in sec:
+            cond[key] = sec.pop(key)
+            notes.append(f"{kind}.{key} -> condition.{key}")
+    if cond:
+        t["condition"] = cond
+
+
+def _old_loads_sections(t: dict, notes: list[str]) -> None:
+    """Old load problems: ``[conditions]``, ``[output]`` -> ``[condition]``, ``[loads]``;
+    ``[scan] phase_deg = [start, stop, step]`` -> a range table."""
+    if "conditions" not in t and "output" not in t:
+        return
+    old_c, old_o = t.pop("conditions", {}), t.pop("output", {})
+    cond, loads = dict(t.get("condition", {})), dict(t.get("loads", {}))
+    if isinstance(old_c, dict):
+        for k, v in old_c.items():
+            (loads if k == "approximation" else cond)[k] = v
+    if isinstance(old_o, dict):
+        loads.update(old_o)
+    t["condition"], t["loads"] = cond, loads
+    scan = t.get("scan")
+    if isinstance(scan, dict) and isinstance(scan.get("phase_deg"), list):
+        scan["phase_deg"] = _as_range(scan["phase_deg"])
+    notes.append("[conditions], [output] -> [condition], [loads]")
 
 
 def read_problem_table(name_or_path: str | Path, kind: str | None = None
@@ -251,10 +271,12 @@ class ProblemSource:
         allowed : sequence of str
             Section names this kind reads.
         """
-        for name in self.table:
+        for name, v in self.table.items():
             if name not in allowed:
-                raise self.fail(f"[{name}]", "...", "unknown section; allowed sections: "
-                                + ", ".join(f"[{a}]" for a in allowed))
+                keys = ", ".join(v) if isinstance(v, dict) else repr(v)
+                raise ProblemFileError(
+                    f"{self.path}: unknown section [{name}] (keys {keys}); allowed sections: "
+                    + ", ".join(f"[{a}]" for a in allowed))
 
     def section(self, name: str, keys: Sequence[str], required: bool = False) -> dict:
         """Section ``name`` (``{}`` when absent and not required), refusing unknown keys.
