@@ -83,11 +83,6 @@ class OCPResult(TabularResult):
     problem: dict = field(default_factory=dict)
 
     @property
-    def success(self) -> bool:
-        """Alias of :attr:`ok` kept for the ``success`` key of ``trimopt ocp``'s summary."""
-        return self.ok
-
-    @property
     def time_per_iteration(self) -> float:
         """Solve time per Ipopt iteration, s."""
         return self.solve_seconds / max(self.iterations, 1)
@@ -110,7 +105,8 @@ class OCPResult(TabularResult):
                 "transcription": self.transcription, "intervals": self.intervals,
                 f"objective_{unit}": self.objective_value,
                 "nlp_objective": self.nlp_objective, "status": self.status,
-                "solver_status": self.solver_status, "ok": self.ok, "success": self.ok,
+                "solver_status": self.solver_status, "ok": self.ok,
+                "success": self.ok,  # the key of trimopt ocp's summary before issue 8
                 "iterations": self.iterations, "build_seconds": self.build_seconds,
                 "solve_seconds": self.solve_seconds,
                 "time_per_iteration_s": self.time_per_iteration,
