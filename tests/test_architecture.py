@@ -47,7 +47,8 @@ def _imports(path: Path) -> set[str]:
                 continue
             out.add(mod)
             for a in node.names:  # "from trimopt.x import submodule"
-                if (ROOT.parent / (mod + "." + a.name).replace(".", "/")).with_suffix(".py").exists():
+                sub = (ROOT.parent / f"{mod}.{a.name}".replace(".", "/")).with_suffix(".py")
+                if sub.exists():
                     out.add(f"{mod}.{a.name}")
     return out
 

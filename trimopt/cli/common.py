@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import json
 import math
-from pathlib import Path
 
 from trimopt.errors import InputError
 
@@ -91,7 +90,7 @@ def parse_range(text: str, name: str) -> list[float]:
     return [a + i * s for i in range(n)]
 
 
-def add_condition_options(p: "argparse.ArgumentParser", *, speed_help: str = "airspeed V in m/s",
+def add_condition_options(p: argparse.ArgumentParser, *, speed_help: str = "airspeed V in m/s",
                           speed_required: bool = True) -> None:
     """Add the options that set a flight condition (shared by trim, linearize, schedule).
 

@@ -21,7 +21,15 @@ from typing import Any
 import numpy as np
 
 from trimopt.errors import ModelFileError
-from trimopt.io.schema import Param, check_keys, in_range, nonnegative, positive, take_param, take_value
+from trimopt.io.schema import (
+    Param,
+    check_keys,
+    in_range,
+    nonnegative,
+    positive,
+    take_param,
+    take_value,
+)
 
 __all__ = ["AircraftData", "read_aircraft", "SCHEMA", "OPTIONS"]
 
