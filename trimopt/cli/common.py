@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import argparse
 import json
 import math
 
 from trimopt.errors import InputError
 
-__all__ = ["load_model_for", "add_condition_options", "finite_float", "positive_float", "dump_json",
+__all__ = ["load_model_for", "add_condition_options", "finite_float", "positive_float",
+           "dump_json",
            "parse_range"]
 
 
