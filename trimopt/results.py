@@ -27,6 +27,7 @@ import json
 import math
 from collections.abc import Mapping
 from pathlib import Path
+from typing import IO
 
 import numpy as np
 
@@ -41,6 +42,9 @@ RAD_TO_DEG = 180.0 / math.pi
 """Multiply radians by this to get degrees."""
 DEG_TO_RAD = math.pi / 180.0
 """Multiply degrees by this to get radians."""
+
+CSV_TEXT_ROWS = 100_000
+"""``to_csv(path)`` also returns the text for tables up to this many rows."""
 
 STATUSES = {
     "converged": "solved to the solver's full tolerance; the evidence (residuals) attached",
@@ -301,34 +305,62 @@ class TabularResult(Result):
         n = len(arrs[0]) if arrs else 0
         return [json_ready({k: a[i] for k, a in zip(keys, arrs)}) for i in range(n)]
 
-    def to_csv(self, path: str | Path | None = None) -> str:
+    def write_csv(self, stream: IO[str], header: bool = True, chunk: int = 4096) -> int:
+        """Write the table's rows to an open text stream, ``chunk`` rows at a time.
+
+        Parameters
+        ----------
+        stream : file-like
+            Where the CSV goes (text mode, ``newline=""``).
+        header : bool
+            Write the header row first (``False`` to append the rows of a further part
+            of a table split into chunks).
+        chunk : int
+            Rows formatted per write: memory stays bounded by ``chunk`` rows of text.
+
+        Returns
+        -------
+        int
+            Number of data rows written.
+        """
+        cols = self.table_columns()
+        keys = list(cols)
+        arrs = [np.asarray(cols[k]) for k in keys]
+        w = csv.writer(stream, lineterminator="\n")
+        if header:
+            w.writerow(keys)
+        n = len(arrs[0]) if arrs else 0
+        for i0 in range(0, n, chunk):
+            w.writerows([_cell(a[i]) for a in arrs] for i in range(i0, min(n, i0 + chunk)))
+        return n
+
+    def to_csv(self, path: str | Path | None = None) -> str | None:
         """The table as CSV (12 significant digits; empty cells for NaN).
 
         Parameters
         ----------
         path : str or Path, optional
-            Where to write it (atomically). Without it the text is only returned.
+            Where to write it: streamed in chunks of rows to a temporary file renamed
+            into place (atomic, the user's umask). Without it the text is returned.
 
         Returns
         -------
-        str
-            The CSV text.
+        str or None
+            The CSV text; with ``path``, the text only for tables of at most
+            :data:`CSV_TEXT_ROWS` rows (``None`` for larger ones, which are never held in
+            memory as one string).
         """
-        cols = self.table_columns()
-        keys = list(cols)
-        arrs = [np.asarray(cols[k]) for k in keys]
-        buf = io.StringIO()
-        w = csv.writer(buf, lineterminator="\n")
-        w.writerow(keys)
-        n = len(arrs[0]) if arrs else 0
-        for i in range(n):
-            w.writerow([_cell(a[i]) for a in arrs])
-        text = buf.getvalue()
-        if path is not None:
-            from trimopt.io.writers import write_atomic
+        if path is None:
+            buf = io.StringIO()
+            self.write_csv(buf)
+            return buf.getvalue()
+        from trimopt.io.writers import atomic_path
 
-            write_atomic(path, text)
-        return text
+        with atomic_path(path) as tmp, open(tmp, "w", newline="") as fh:
+            n = self.write_csv(fh)
+        if n <= CSV_TEXT_ROWS:
+            return Path(path).read_text()
+        return None
 
     def to_dataframe(self) -> "pandas.DataFrame":  # noqa: F821
         """A ``pandas.DataFrame`` with one row per point (needs pandas).

@@ -27,7 +27,57 @@ from trimopt.airfoil.state_space import APPROXIMATION_NAMES, UnsteadyAirfoil, bu
 from trimopt.errors import InputError
 from trimopt.results import DEG_TO_RAD, Result, TabularResult, combine_status
 
-__all__ = ["LoadsStudy", "PhaseScan", "phase_scan", "run_problem", "unsteady_loads"]
+__all__ = ["AttachedFlowWarning", "LoadsStudy", "PhaseScan", "attached_flow_check",
+           "phase_scan", "run_problem", "unsteady_loads"]
+
+
+class AttachedFlowWarning(UserWarning):
+    """A motion goes beyond the model file's attached-flow range (the loads are marked)."""
+
+
+def attached_flow_check(data: AirfoilFlapData, conditions: dict, k_alpha: float,
+                        k_delta: float) -> str:
+    """Check a harmonic motion against the model file's ``[validity]`` section.
+
+    Parameters
+    ----------
+    data : AirfoilFlapData
+        The airfoil (its ``extra["validity_*"]`` entries; none declared: nothing checked).
+    conditions : dict
+        ``alpha0_deg, dalpha_deg, delta0_deg, ddelta_deg`` of the motion.
+    k_alpha, k_delta : float
+        Reduced frequencies of pitch and flap.
+
+    Returns
+    -------
+    str
+        '' inside attached flow, else the reasons (angle-of-attack range, reduced
+        frequency) joined by "; ".
+
+    Raises
+    ------
+    InputError
+        When the flap angle goes beyond the declared deflection limits.
+    """
+    ex = data.extra
+    a0, da = conditions["alpha0_deg"], abs(conditions["dalpha_deg"])
+    d0, dd = conditions["delta0_deg"], abs(conditions["ddelta_deg"])
+    lim = ex.get("validity_flap_deg")
+    if lim is not None and not (lim[0] <= d0 - dd and d0 + dd <= lim[1]):
+        raise InputError(f"flap angle delta0 +- ddelta = {d0:g} +- {dd:g} deg goes beyond the "
+                         f"flap deflection limits [{lim[0]:g}, {lim[1]:g}] deg of model "
+                         f"{data.name!r}")
+    why = []
+    rng = ex.get("validity_alpha_deg")
+    if rng is not None and not (rng[0] <= a0 - da and a0 + da <= rng[1]):
+        why.append(f"alpha = {a0:g} +- {da:g} deg leaves the attached-flow range "
+                   f"[{rng[0]:g}, {rng[1]:g}] deg (stall is not modelled)")
+    kmax = ex.get("validity_reduced_frequency_max")
+    k = max(k_alpha, k_delta)
+    if kmax is not None and k > kmax:
+        why.append(f"reduced frequency k = {k:.3g} is above {kmax:g}, where the C(k) "
+                   "approximations hold")
+    return "; ".join(why)
 
 AirfoilModel = AirfoilFlapData | UnsteadyAirfoil
 
@@ -113,7 +163,15 @@ def unsteady_loads(model: AirfoilModel, *, mach: float, alpha0_deg: float, dalph
     ------
     InputError
         For a Mach number outside ``0 < M <= 0.7``, non-positive frequencies, fewer than one
-        period or two samples per period.
+        period or two samples per period, a flap angle beyond the model file's deflection
+        limits.
+
+    Warns
+    -----
+    AttachedFlowWarning
+        When the motion leaves the model file's attached-flow range (angle of attack,
+        reduced frequency): the result is computed and marked (``meta["attached_flow"]``
+        ``False``, the reason in ``meta["validity"]`` and ``message``).
     """
     periods = _count(periods, "periods", 1)
     samples_per_period = _count(samples_per_period, "samples per period", 2)
@@ -121,7 +179,14 @@ def unsteady_loads(model: AirfoilModel, *, mach: float, alpha0_deg: float, dalph
     conditions = {"mach": mach, "alpha0_deg": alpha0_deg, "dalpha_deg": dalpha_deg,
                   "f_alpha": f_alpha, "delta0_deg": delta0_deg, "ddelta_deg": ddelta_deg,
                   "f_delta": f_delta, "phase_deg": phase_deg}
+    for name, v in conditions.items():
+        ok = isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool)
+        if not ok or not math.isfinite(v):
+            raise InputError(f"{name} = {v!r}: must be one finite number")
     motion = paper_motion(m.data, **conditions)
+    b = m.data.b
+    why = attached_flow_check(m.data, conditions, 2 * math.pi * f_alpha * b / motion.U,
+                              2 * math.pi * f_delta * b / motion.U)
     conditions["prandtl_glauert"] = prandtl_glauert
     pg = prandtl_glauert_factor(mach) if prandtl_glauert else 1.0
     T = motion.period
@@ -132,7 +197,13 @@ def unsteady_loads(model: AirfoilModel, *, mach: float, alpha0_deg: float, dalph
     else:
         res = simulate(m, motion, t, pg=pg).last_period(T)
     res.meta.update(_case_meta(m, motion, conditions))
-    res.meta.update({"periods": periods, "samples_per_period": samples_per_period})
+    res.meta.update({"periods": periods, "samples_per_period": samples_per_period,
+                     "attached_flow": not why, "validity": why or None})
+    if why:
+        import warnings
+
+        res.message = f"outside attached flow: {why}"
+        warnings.warn(f"{m.data.name}: {res.message}", AttachedFlowWarning, stacklevel=2)
     return res
 
 
@@ -317,8 +388,11 @@ class LoadsStudy(Result):
 
     def _payload(self) -> dict:
         def extremes(r: LoadsResult) -> dict:
-            return {f"{n}_{e}": float(getattr(r[n], e)()) for n in ("CL", "CM_c4", "CH")
-                    for e in ("min", "max")}
+            d = {f"{n}_{e}": float(getattr(r[n], e)()) for n in ("CL", "CM_c4", "CH")
+                 for e in ("min", "max")}
+            d.update(attached_flow=r.meta.get("attached_flow", True),
+                     validity=r.meta.get("validity"))
+            return d
 
         p = self.problem
         loops = [{"phase_deg": ph, "label": lab, **extremes(r)}

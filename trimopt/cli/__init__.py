@@ -8,10 +8,15 @@ written to a temporary name, then renamed).
 Exit status, the same for every command:
 
 - 0: it ran and every result converged;
-- 1: it ran, but some results did not converge (their count is printed on stderr);
+- 1: it ran, but some results did not converge (their count is printed on stderr), a
+  single trim or solve did not converge, or a simulation left the model's validity;
 - 2: it could not run (bad input, unreadable file; a one-line message);
 - 130: interrupted by SIGINT (Ctrl-C); 143: terminated by SIGTERM (one line naming the
   files that were completed; no partial or temporary file is left).
+
+example:
+  trimopt trim --speed 30 --altitude 200
+  trimopt COMMAND --help     (units, defaults and an example for each command)
 """
 
 from __future__ import annotations
@@ -22,7 +27,7 @@ import re
 import sys
 import warnings
 
-from trimopt.errors import TrimoptError
+from trimopt.errors import SolverError, TrimError, TrimoptError
 
 __all__ = ["main", "build_parser", "COMMANDS"]
 
@@ -105,7 +110,8 @@ def main(argv: list[str] | None = None) -> int:
     Returns
     -------
     int
-        Exit status: 0 success, 2 bad input or a typed trimopt error, 130 interrupted.
+        Exit status: 0 every result converged, 1 some did not, 2 could not run (bad input,
+        a typed trimopt error), 130 interrupted (SIGINT), 143 terminated (SIGTERM).
     """
     import trimopt.interrupts as interrupts
     from trimopt.io.writers import written_files
@@ -118,12 +124,23 @@ def main(argv: list[str] | None = None) -> int:
         args = parser.parse_args(argv)
         command = f"trimopt {args.command}"
         return int(args.func(args) or 0)
+    except (TrimError, SolverError) as exc:  # it ran; the answer did not converge
+        msg = " ".join(str(exc).split())
+        print(f"{command}: not converged: {msg}", file=sys.stderr)
+        return EXIT_NOT_CONVERGED
     except TrimoptError as exc:
         msg = " ".join(str(exc).split())
         print(f"{command}: error: {msg}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    except BrokenPipeError:  # output piped into head & co.
-        return EXIT_OK
+    except MemoryError:
+        print(f"{command}: error: out of memory (lower the size of the run)", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except OSError as exc:  # a file could not be read or written (disk full, permissions)
+        if isinstance(exc, BrokenPipeError):
+            return EXIT_OK
+        where = f" {exc.filename!r}" if getattr(exc, "filename", None) else ""
+        print(f"{command}: error:{where} {exc.strerror or exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
     except KeyboardInterrupt as exc:
         signum = getattr(exc, "signum", None) or interrupts.interrupted() or 2
         name = "terminated (SIGTERM)" if signum == 15 else "interrupted (SIGINT)"

@@ -4,9 +4,19 @@ from __future__ import annotations
 
 import argparse
 
+from trimopt.errors import InputError
+from trimopt.cli.common import check_dir_files, prepare_outputs
 from trimopt.report import build_report
 
 __all__ = ["register", "run"]
+
+EPILOG = """\
+example:
+  trimopt demo --out report/
+
+Runs the trim table, stability, unsteady-load and flap-schedule sections (about a minute)
+and writes DIR/report.md with its figures in DIR/figures/. One line per finished section.
+Ctrl-C stops it (exit 130) naming the files already complete; report.md is written last."""
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -17,8 +27,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     sub : argparse._SubParsersAction
         The sub-parsers of ``trimopt``.
     """
-    p = sub.add_parser("demo", help="run the embedded default problems and write a report")
-    p.add_argument("--out", default="report", help="output folder (default ./report)")
+    p = sub.add_parser("demo", help="run the embedded default problems and write a report",
+                       description=__doc__.split(": ", 1)[1], epilog=EPILOG)
+    p.add_argument("--out", default="report", metavar="DIR", help="output folder")
     p.set_defaults(func=run)
 
 
@@ -35,7 +46,12 @@ def run(args: argparse.Namespace) -> int:
     int
         Exit status.
     """
-    print(f"trimopt demo: writing the report to {args.out}/")
+    out = prepare_outputs(args, dirs=("out",))["out"]
+    check_dir_files(out, ("report.md",))
+    if (out / "figures").exists() and not (out / "figures").is_dir():
+        raise InputError(f"--out {str(out)!r}: figures there is an existing file; a folder "
+                         "is needed")
+    print(f"trimopt demo: writing the report to {args.out}/", flush=True)
     path = build_report(args.out)
     print(f"trimopt demo: wrote {path}")
     return 0

@@ -13,7 +13,7 @@ import argparse
 
 import numpy as np
 
-from trimopt.cli.common import add_condition_options, dump_json
+from trimopt.cli.common import add_condition_options, dump_json, finish
 from trimopt.errors import InputError, ProblemFileError
 from trimopt.linear.analysis import analyse
 from trimopt.results import RAD_TO_DEG
@@ -28,6 +28,14 @@ CONDITION_KEYS = {"speed_m_s": "speed", "altitude_m": "altitude", "gamma_deg": "
 MODEL_KEYS = {"name": "model", "propulsion": "propulsion"}
 LINEARIZE_KEYS = ("states", "inputs", "outputs", "sensors", "axes", "category")
 
+EPILOG = """\
+example:
+  trimopt linearize --speed 30 --altitude 200 --propulsion thrust
+  trimopt linearize --problem linearize_thesis --json
+
+Units: speed m/s, altitude m, angles deg, mass kg; matrices in SI and rad. Exit 0 when
+the trim converged, 1 when not, 2 for bad input."""
+
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``linearize`` sub-command.
@@ -38,7 +46,8 @@ def register(sub: argparse._SubParsersAction) -> None:
         The sub-parsers of the ``trimopt`` parser.
     """
     p = sub.add_parser("linearize", help="linearise at a trimmed condition: A, B, C, D, modes, "
-                                         "handling qualities, controllability")
+                                         "handling qualities, controllability",
+                       description=__doc__.split("\n\n")[1], epilog=EPILOG)
     add_condition_options(p, speed_required=False)  # --speed may come from --problem
     p.add_argument("--states", default=None,
                    help="comma list of states (default V,alpha,q,theta; body axes u,w,q,theta)")
@@ -151,11 +160,13 @@ def run(args: argparse.Namespace) -> int:
     res = trim(model, kw.pop("speed"), kw.pop("altitude"), **kw)
     d = analyse(model, res, **opts).to_dict()
     d["trim"] = res.to_dict()
+    status = finish("trimopt linearize", 0 if res.ok else 1, 1, "trims",
+                    f"status {res.status}")
     if args.json:
         print(dump_json(d))
-        return 0
+        return status
     _print_text(model, res, d)
-    return 0
+    return status
 
 
 def _matrix(name, M, rows, cols) -> list[str]:

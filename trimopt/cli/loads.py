@@ -29,12 +29,27 @@ from typing import Any
 from trimopt.airfoil.responses import LoadsResult
 from trimopt.airfoil.state_space import UnsteadyAirfoil
 from trimopt.airfoil.study import LoadsStudy, run_problem, unsteady_loads
-from trimopt.cli.common import dump_json, finite_float
+from trimopt.cli.common import dump_json, finite_float, load_model_for
 from trimopt.errors import InputError
-from trimopt.io.catalog import load_model
-from trimopt.io.writers import check_output_dir, check_output_file, write_atomic
+from trimopt.io.writers import (
+    FIGURE_SUFFIXES,
+    check_output_dir,
+    check_output_file,
+    write_atomic,
+)
 
 __all__ = ["register", "run"]
+
+EPILOG = """\
+example:
+  trimopt loads loads_fig12_14 --out loads/
+  trimopt loads --mach 0.4 --alpha0-deg 4 --dalpha-deg 6 --f-alpha 5 --delta0-deg 0 \\
+      --ddelta-deg 5.4 --f-delta 10 --phase-deg 148 --csv loads.csv --plot loops.png
+
+The model file declares where attached flow holds ([validity]): motions beyond its angle-
+of-attack range or reduced frequency are computed and marked (a warning on stderr,
+'attached_flow': false and the reason in the JSON); flap angles beyond its deflection
+limits are refused (exit 2). --plot takes .png, .pdf or .svg."""
 
 #: options of one case that a problem file sets: (dest, flag)
 CASE_OPTIONS = (("model", "--model"), ("mach", "--mach"), ("alpha0_deg", "--alpha0-deg"),
@@ -58,7 +73,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     sub : argparse._SubParsersAction
         The sub-parsers of the ``trimopt`` parser.
     """
-    p = sub.add_parser("loads", help="unsteady airfoil and flap loads for harmonic pitch and flap")
+    p = sub.add_parser("loads", help="unsteady airfoil and flap loads for harmonic pitch and flap",
+                       description=__doc__.split("\n\n")[0].split(": ", 1)[1], epilog=EPILOG)
     p.add_argument("problem", nargs="?", default=None,
                    help="unsteady-load problem file (embedded name such as loads_fig12_14, "
                         "or a path); without it, give the case with --mach ... --phase-deg")
@@ -101,10 +117,9 @@ def _check_sampling(args: argparse.Namespace) -> None:
 
 
 def _load_airfoil(name: str, approximation: str) -> UnsteadyAirfoil:
-    model = load_model(name, approximation=approximation)
-    if not isinstance(model, UnsteadyAirfoil):
-        raise InputError(f"--model {name!r} is not an airfoil_flap model (trimopt models "
-                         "lists the kinds)")
+    model = load_model_for(name, "loads", kind="airfoil_flap", approximation=approximation)
+    if not isinstance(model, UnsteadyAirfoil):  # pragma: no cover - load_model_for refuses
+        raise InputError(f"--model {name!r} is not an airfoil_flap model")
     return model
 
 
@@ -146,12 +161,12 @@ def _case_options(args: argparse.Namespace) -> dict[str, Any]:
 def _case_paths(args: argparse.Namespace) -> tuple[Path, Path | None]:
     out = check_output_dir(args.out) if args.out is not None else None
     csv = Path(args.csv) if args.csv is not None else out / "loads.csv"
-    check_output_file(csv, "--csv")
+    check_output_file(csv, "--csv", (".csv",))
     plot = Path(args.plot) if args.plot is not None else None
     if plot is None and out is not None and not args.no_plot:
         plot = out / "loads.png"
     if plot is not None:
-        check_output_file(plot, "--plot")
+        check_output_file(plot, "--plot", FIGURE_SUFFIXES)
     return csv, plot
 
 
@@ -166,6 +181,7 @@ def _case_summary(res: LoadsResult, csv: Path, plot: Path | None) -> dict[str, A
         "CM_c4_max": float(res["CM_c4"].max()), "CM_c4_min": float(res["CM_c4"].min()),
         "CH_max": float(res["CH"].max()), "CH_min": float(res["CH"].min()),
         "samples": len(res.t), "status": res.status,
+        "attached_flow": m.get("attached_flow", True), "validity": m.get("validity"),
     }
 
 

@@ -17,7 +17,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     sub : argparse._SubParsersAction
         The sub-parsers of the ``trimopt`` parser.
     """
-    p = sub.add_parser("models", help="list the embedded models")
+    p = sub.add_parser("models", help="list the embedded models",
+                       description="List the embedded model files: name, kind, description.",
+                       epilog="example:\n  trimopt models\n\nA model is given to the other "
+                              "commands by name (--model aerosonde) or as a path to a "
+                              "model file.")
     p.set_defaults(func=run)
 
 

@@ -9,18 +9,40 @@ from __future__ import annotations
 
 import argparse
 from dataclasses import replace
-from pathlib import Path
 
-from trimopt.cli.common import dump_json
+import sys
+
+from trimopt.cli.common import (
+    check_dir_files,
+    count,
+    dump_json,
+    finish,
+    load_model_for,
+    prepare_outputs,
+)
+from trimopt.cli.limits import check_work
 from trimopt.errors import InputError
-from trimopt.io.catalog import load_model
 from trimopt.io.ocp_problem_file import read_ocp_problem
 from trimopt.io.writers import write_atomic
 from trimopt.optimal.ocp_problem import FLAP_MODES
 from trimopt.optimal.ocp_result import FlapModeComparison
 from trimopt.optimal.ocp_solver import compare_flap_modes
 
-__all__ = ["register", "run"]
+__all__ = ["register", "run", "MAX_INTERVALS"]
+
+MAX_INTERVALS = 2_000
+"""Default largest number of intervals N (``--max-intervals`` raises it): the problem file's
+N = 100 takes 5-30 s per solve; the NLP grows linearly in N."""
+
+EPILOG = """\
+example:
+  trimopt ocp ocp_speed_change --out ocp/
+  trimopt ocp ocp_speed_change --flap free --intervals 40 --json
+
+--flap: 'free' (the optimiser moves the flap), 'zero' (held at 0 deg), 'law' (the thesis
+Eq. 4.1 flap law of speed), 'compare' (all three). One line per solve on stderr (not with
+--json). Exit 0 when every solve converged (Ipopt Solve_Succeeded), 1 when some did not
+(Solved_To_Acceptable_Level counts as not converged), 2 for bad input."""
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -32,14 +54,19 @@ def register(sub: argparse._SubParsersAction) -> None:
         The sub-parsers of the ``trimopt`` parser.
     """
     p = sub.add_parser("ocp", help="optimal speed-change trajectories (direct collocation or "
-                                   "multiple shooting, Ipopt)")
+                                   "multiple shooting, Ipopt)",
+                       description=__doc__.split("\n\n")[1], epilog=EPILOG)
     p.add_argument("problem", help="problem file of kind 'ocp' (embedded name or path)")
-    p.add_argument("--out", default=None, help="folder for CSV histories, JSON summary, plot")
-    p.add_argument("--intervals", type=int, default=None, help="override the intervals N")
+    p.add_argument("--out", default=None, metavar="DIR",
+                   help="folder for CSV histories, JSON summary, plot")
+    p.add_argument("--intervals", type=count, default=None,
+                   help="override the number of intervals N of the problem file")
+    p.add_argument("--max-intervals", type=count, default=MAX_INTERVALS, metavar="N",
+                   help="refuse problems of more intervals than N")
     p.add_argument("--transcription", choices=["collocation", "multiple_shooting"],
                    default=None, help="override the transcription")
     p.add_argument("--flap", choices=["free", "zero", "law", "compare"], default=None,
-                   help="override the flap mode")
+                   help="override the flap mode: free, zero, law (Eq. 4.1) or compare")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.set_defaults(func=run)
 
@@ -58,8 +85,20 @@ def _solve(args: argparse.Namespace) -> FlapModeComparison:
     if args.flap:
         modes = FLAP_MODES if args.flap == "compare" else (args.flap,)
     prob = replace(pf.problem, flap=modes[0], **over).validate()
-    model = load_model(prob.model, propulsion=prob.propulsion)
-    return compare_flap_modes(prob, model, modes)
+    check_work("OCP intervals", prob.intervals, args.max_intervals, "--max-intervals")
+    model = load_model_for(prob.model, "ocp", propulsion=prob.propulsion)
+    log = None
+    if not args.json:
+        print(f"trimopt ocp: {len(modes)} solve(s) ({', '.join(modes)}), N = {prob.intervals},"
+              f" {prob.transcription}", file=sys.stderr, flush=True)
+        done = []
+
+        def log(mode, r):
+            done.append(mode)
+            print(f"trimopt ocp: [{len(done)}/{len(modes)}] flap {mode}: {r.status} "
+                  f"({r.iterations} it, {r.build_seconds + r.solve_seconds:.1f} s)",
+                  file=sys.stderr, flush=True)
+    return compare_flap_modes(prob, model, modes, progress=log)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -76,12 +115,15 @@ def run(args: argparse.Namespace) -> int:
     int
         0 when every run converged, 1 otherwise.
     """
+    out = prepare_outputs(args, dirs=("out",))["out"]
+    if out is not None:
+        check_dir_files(out, ("ocp_summary.json", "ocp_histories.png")
+                        + tuple(f"ocp_{m}.csv" for m in FLAP_MODES))
     runs = _solve(args)
     summary = runs.to_dict()
-    if args.out:
+    if out is not None:
         from trimopt.plots.optimal import plot_ocp
 
-        out = Path(args.out)
         for k, r in runs.items():
             write_atomic(out / f"ocp_{k}.csv", r.to_csv())
         write_atomic(out / "ocp_summary.json", dump_json(summary))
@@ -101,4 +143,5 @@ def run(args: argparse.Namespace) -> int:
             print(f"  free flap saves {v:.2f} % against flap {k}")
         if args.out:
             print(f"wrote {args.out}/ocp_*.csv, ocp_summary.json, ocp_histories.png")
-    return 0 if runs.ok else 1
+    bad = sum(not r.ok for r in runs.values())
+    return finish("trimopt ocp", bad, len(runs.runs), "solves")

@@ -10,17 +10,42 @@ from __future__ import annotations
 
 import argparse
 import math
-from pathlib import Path
 
-from trimopt.cli.common import add_condition_options, dump_json, parse_range
+from trimopt.cli.common import (
+    JSON_MAX_ROWS,
+    add_condition_options,
+    add_limit_options,
+    check_dir_files,
+    check_points,
+    dump_json,
+    finish,
+    load_model_for,
+    parse_range,
+    prepare_outputs,
+    progress_for,
+)
 from trimopt.errors import InputError
-from trimopt.io.catalog import load_model
 from trimopt.io.schedule_problem import read_schedule_problem
 from trimopt.io.writers import write_atomic
 from trimopt.optimal.schedule import FlapSchedule, flap_schedule
 from trimopt.results import DEG_TO_RAD
 
-__all__ = ["register", "run"]
+__all__ = ["register", "run", "MAX_SCHEDULE_POINTS"]
+
+MAX_SCHEDULE_POINTS = 2_000
+"""Default largest number of speeds of one schedule (one Ipopt solve per speed and flap
+branch, about 0.02-0.1 s each): ``--max-points`` raises it."""
+
+FILES = ("schedule.csv", "schedule.json", "schedule_flap.png")
+
+EPILOG = """\
+example:
+  trimopt schedule --model aerosonde-adaptive --speed 20:40:1 --altitude 200
+  trimopt schedule schedule_aerosonde_drag --out schedule/
+
+--speed takes start:stop:step (stop included), a comma list or one number, in m/s.
+Exit 0 when every speed converged, 1 when some did not (count on stderr), 2 for bad input.
+--json prints one object with 'points' (at most 20,000 speeds)."""
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -32,7 +57,8 @@ def register(sub: argparse._SubParsersAction) -> None:
         The sub-parsers of the ``trimopt`` parser.
     """
     p = sub.add_parser("schedule", help="minimum-drag flap schedule over a speed range "
-                                        "(Ipopt, one NLP built once)")
+                                        "(Ipopt, one NLP built once)",
+                       description=__doc__.split("\n\n")[0].split(": ", 1)[1], epilog=EPILOG)
     p.add_argument("problem", nargs="?", default=None,
                    help="problem file of kind 'schedule' (name or path) instead of flags")
     add_condition_options(p, speed_help="airspeeds in m/s: start:stop:step (stop included), "
@@ -47,7 +73,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--scan-points", type=int, default=None,
                    help="flap angles of the dense cross-check scan (default 81, 0 = none)")
     p.add_argument("--json", action="store_true", help="print one JSON object with 'points'")
-    p.add_argument("--out", default=None, help="folder for schedule.csv, .json and the plot")
+    p.add_argument("--out", default=None, metavar="DIR",
+                   help="folder for schedule.csv, .json and the plot")
+    add_limit_options(p)
+    p.set_defaults(max_points=MAX_SCHEDULE_POINTS)
     p.set_defaults(func=run)
 
 
@@ -94,8 +123,15 @@ def _solve(args: argparse.Namespace) -> FlapSchedule:
     propulsion = kw.pop("propulsion")
     if kw["objective"] == "fuel" and propulsion is None:
         propulsion = "engine"  # fuel flow exists only with the engine model
-    model = load_model(kw.pop("model"), propulsion=propulsion)
-    return flap_schedule(model, kw.pop("speed"), kw.pop("altitude"), **kw)
+    speeds = kw.pop("speed")
+    n = len(speeds) if hasattr(speeds, "__len__") else 1
+    check_points(args, n, "schedule speeds")
+    if args.json and n > JSON_MAX_ROWS:
+        raise InputError(f"--json: {n:,} speeds, more than {JSON_MAX_ROWS:,} in one JSON "
+                         "document; use --out DIR (CSV)")
+    model = load_model_for(kw.pop("model"), "schedule", propulsion=propulsion)
+    with progress_for(args, n, "schedule") as update:
+        return flap_schedule(model, speeds, kw.pop("altitude"), progress=update, **kw)
 
 
 def _print_table(sched: FlapSchedule, d: dict) -> None:
@@ -131,21 +167,24 @@ def run(args: argparse.Namespace) -> int:
     Returns
     -------
     int
-        0.
+        0 when every speed converged, 1 when some did not.
     """
+    out = prepare_outputs(args, dirs=("out",))["out"]
+    if out is not None:
+        check_dir_files(out, FILES)
     sched = _solve(args)
     d = sched.to_dict()
-    if args.out:
+    bad = int(len(sched) - sched.point_ok.sum())
+    if out is not None:
         from trimopt.plots.optimal import plot_schedule
 
-        out = Path(args.out)
         write_atomic(out / "schedule.json", dump_json(d))
         sched.to_csv(out / "schedule.csv")
         plot_schedule(sched, out / "schedule_flap.png")
     if args.json:
         print(dump_json(d))
-        return 0
-    _print_table(sched, d)
-    if args.out:
-        print(f"wrote {args.out}/schedule.csv, schedule.json, schedule_flap.png")
-    return 0
+    else:
+        _print_table(sched, d)
+        if out is not None:
+            print(f"wrote {args.out}/schedule.csv, schedule.json, schedule_flap.png")
+    return finish("trimopt schedule", bad, len(sched), "speeds")

@@ -10,15 +10,37 @@ or ``--amplitude`` (thrust in N, throttle 0..1) with the other inputs held, and 
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
-from trimopt.cli.common import add_condition_options, dump_json, finite_float
+from trimopt.cli.common import (
+    add_condition_options,
+    add_limit_options,
+    check_dir_files,
+    check_samples,
+    count,
+    dump_json,
+    finite_float,
+    prepare_outputs,
+)
 from trimopt.cli.linearize import _given, _merge_problem
 from trimopt.errors import InputError, ProblemFileError
 from trimopt.io.writers import write_atomic
 from trimopt.results import DEG_TO_RAD, RAD_TO_DEG
 
 __all__ = ["register", "run", "STEP_KEYS"]
+
+EPILOG = """\
+example:
+  trimopt step --speed 30 --altitude 200 --amplitude-deg 5 --out step/
+  trimopt step --problem step_flap_thesis --out step/
+
+The run stops when the aircraft leaves the model's validity (speed or angle of attack
+outside the model file's bounds, altitude outside the ISA range -500..20000 m): status
+'diverged', the quantity named on stderr, exit 1; --continue-outside keeps the whole run
+(a warning, exit 0)."""
+
+BYTES_PER_SAMPLE = 1200.0
+"""Memory per output time of a run (CVODES output, three histories, CSV row), measured
+order of magnitude."""
 
 STEP_KEYS = ("input", "amplitude_deg", "amplitude", "duration_s", "samples")
 
@@ -31,7 +53,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     sub : argparse._SubParsersAction
         The sub-parsers of the ``trimopt`` parser.
     """
-    p = sub.add_parser("step", help="open-loop step response: nonlinear, linear and static")
+    p = sub.add_parser("step", help="open-loop step response: nonlinear, linear and static",
+                       description=__doc__.split("\n\n")[1], epilog=EPILOG)
     add_condition_options(p, speed_required=False)  # --speed may come from --problem
     p.add_argument("--input", default="flap",
                    help="input to step: flap (default), elevator, thrust or throttle")
@@ -40,9 +63,13 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--amplitude", type=finite_float, default=None,
                    help="step of thrust (N) or throttle (0..1)")
     p.add_argument("--duration", type=finite_float, default=300.0,
-                   help="simulated time in s (default 300)")
-    p.add_argument("--samples", type=int, default=601, help="output samples (default 601)")
-    p.add_argument("--out", default=None, help="output folder (required)")
+                   help="simulated time in s")
+    p.add_argument("--samples", type=count, default=601,
+                   help="output times, evenly spaced over the duration")
+    p.add_argument("--continue-outside", action="store_true",
+                   help="keep integrating after the state leaves the model's validity")
+    add_limit_options(p, points=False, samples=True)
+    p.add_argument("--out", default=None, metavar="DIR", help="output folder (required)")
     p.add_argument("--problem", default=None, metavar="FILE",
                    help="problem file of kind 'step' (embedded name or path)")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
@@ -81,6 +108,11 @@ def run(args: argparse.Namespace) -> int:
     if args.out is None:
         raise InputError("--out DIR is required (the folder for step.csv, step.json, "
                          "step.png)")
+    out = prepare_outputs(args, dirs=("out",))["out"]
+    check_dir_files(out, ("step.csv", "step.json", "step.png"))
+    if isinstance(args.samples, bool) or not isinstance(args.samples, int):
+        raise InputError(f"samples = {args.samples!r}: must be an integer")
+    check_samples(args, args.samples, bytes_each=BYTES_PER_SAMPLE)
     model, kw = condition_from_args(args)
     if args.input not in model.inputs:
         raise InputError(f"--input {args.input!r} is not an input of model {model.name!r}; "
@@ -98,8 +130,7 @@ def run(args: argparse.Namespace) -> int:
         amp = float(args.amplitude)
     res = trim(model, kw.pop("speed"), kw.pop("altitude"), **kw)
     s = step_response(model, res, input=args.input, amplitude=amp, duration=args.duration,
-                      samples=args.samples)
-    out = Path(args.out)
+                      samples=args.samples, stop_outside=not args.continue_outside)
     from trimopt.plots.linear import plot_step
 
     write_atomic(out / "step.csv", s.to_csv())
@@ -107,14 +138,24 @@ def run(args: argparse.Namespace) -> int:
     summary["trim"] = res.to_dict()
     write_atomic(out / "step.json", dump_json(summary))
     plot_step(s, out / "step.png")
+    status = 0
+    if s.outside:
+        import sys
+
+        if args.continue_outside:
+            print(f"trimopt step: warning: {s.outside}", file=sys.stderr)
+        else:
+            print(f"trimopt step: diverged: {s.outside}; stopped there (--continue-outside "
+                  "runs on)", file=sys.stderr)
+            status = 1
     if args.json:
         print(dump_json(summary))
-        return 0
+        return status
     k = RAD_TO_DEG
     print(f"{model.name}: {args.input} step of "
           + (f"{amp * k:g} deg" if unit == "rad" else f"{amp:g} {unit}")
           + f" at V = {res.conditions['speed']:g} m/s, h = {res.conditions['altitude']:g} m,"
-          f" {args.duration:g} s")
+          f" {float(s.t[-1]):g} s" + (" (stopped)" if s.stopped else ""))
     print(f"  {'':<10}{'initial':>12}{'nonlinear':>12}{'linear':>12}{'static':>12}")
     for n, lab, f in (("V", "V [m/s]", 1.0), ("alpha", "alpha [deg]", k),
                       ("gamma", "gamma [deg]", k), ("h", "h [m]", 1.0)):
@@ -123,4 +164,4 @@ def run(args: argparse.Namespace) -> int:
     print(f"  largest |nonlinear - linear|: V {s.difference('V'):.3g} m/s, alpha "
           f"{s.difference('alpha') * k:.3g} deg")
     print(f"  wrote {out / 'step.csv'}, {out / 'step.json'}, {out / 'step.png'}")
-    return 0
+    return status

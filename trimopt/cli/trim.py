@@ -6,13 +6,22 @@ import math
 
 import argparse
 
-from trimopt.cli.common import add_condition_options, dump_json
+from trimopt.cli.common import add_condition_options, dump_json, finish, load_model_for
 from trimopt.errors import InputError
 from trimopt.io.catalog import load_model
 from trimopt.model import Model
 from trimopt.results import DEG_TO_RAD
 
 __all__ = ["condition_from_args", "engine_equivalent", "register", "run"]
+
+EPILOG = """\
+example:
+  trimopt trim --speed 30 --altitude 200
+  trimopt trim --model aerosonde-adaptive --speed 25 --flap-deg free --json
+
+Units: speed m/s, altitude m, angles deg, mass kg. Exit 0 when the trim converged, 1 when
+it did not (or Ipopt stopped at its acceptable level with --flap-deg free), 2 for bad
+input."""
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -23,7 +32,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     sub : argparse._SubParsersAction
         The sub-parsers of the ``trimopt`` parser.
     """
-    p = sub.add_parser("trim", help="trim one flight condition")
+    p = sub.add_parser("trim", help="trim one flight condition",
+                       description="Trim one flight condition: alpha, elevator, thrust or "
+                                   "throttle (and the flap with --flap-deg free).",
+                       epilog=EPILOG)
     add_condition_options(p)
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=run)
@@ -54,7 +66,10 @@ def condition_from_args(args: argparse.Namespace) -> tuple[Model, dict]:
         speed = float(args.speed)
     except ValueError:
         raise InputError(f"--speed {args.speed!r} must be a number (m/s)") from None
-    model = load_model(args.model, propulsion=args.propulsion)
+    if not math.isfinite(speed):
+        raise InputError(f"--speed {args.speed!r} must be a finite number (m/s)")
+    model = load_model_for(args.model, getattr(args, "command", None) or "trim",
+                           propulsion=args.propulsion)
     if args.flap_deg.strip().lower() == "free":
         flap = None
     else:
@@ -121,7 +136,7 @@ def run(args: argparse.Namespace) -> int:
     Returns
     -------
     int
-        Exit status 0 (errors are raised as typed errors).
+        0 when the trim converged, 1 when not (typed errors are raised).
     """
     from trimopt.steady.trimming import trim
 
@@ -131,9 +146,10 @@ def run(args: argparse.Namespace) -> int:
     d = res.to_dict()
     if "throttle" not in d:
         d.update(engine_equivalent(args, kw))
+    status = finish("trimopt trim", 0 if res.ok else 1, 1, "trims", f"status {res.status}")
     if args.json:
         print(dump_json(d))
-        return 0
+        return status
     print(f"{model.name}: trimmed at V = {d['speed_m_s']:g} m/s, h = {d['altitude_m']:g} m, "
           f"gamma = {d['gamma_deg']:g} deg, mass = {d['mass_kg']:g} kg "
           f"({res.solver}, {res.iterations} iterations, residual {res.residual:.1e})")
@@ -151,4 +167,4 @@ def run(args: argparse.Namespace) -> int:
             print(f"  {label:<13} {d[key]:>12.6g} {unit}")
     if "throttle_note" in d:
         print(f"  (throttle: {d['throttle_note']})")
-    return 0
+    return status

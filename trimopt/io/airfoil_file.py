@@ -29,6 +29,7 @@ from trimopt.io.schema import (
 
 __all__ = [
     "SCHEMA",
+    "VALIDITY",
     "build_model",
     "read_airfoil",
 ]
@@ -39,6 +40,23 @@ def _open_interval(v: float) -> str | None:
 
 def _finite(v: float) -> str | None:
     return None if math.isfinite(v) else "must be finite"
+
+
+def _range(v) -> str | None:
+    ok = (len(v) == 2 and all(math.isfinite(x) for x in v) and v[0] < v[1])
+    return None if ok else "must be [low, high] with low < high, finite"
+
+
+VALIDITY: dict[str, Param] = {
+    "alpha_deg": Param("deg", shape="vector", check=_range, required=False,
+                       doc="angle-of-attack range of attached flow (beyond it: marked)"),
+    "flap_deg": Param("deg", shape="vector", check=_range, required=False,
+                      doc="flap deflection limits (beyond them: refused)"),
+    "reduced_frequency_max": Param("-", check=positive, required=False,
+                                   doc="largest reduced frequency k = omega b / U of the "
+                                       "lift-deficiency approximations (beyond it: marked)"),
+}
+"""The optional ``[validity]`` section: where the attached-flow theory holds."""
 
 
 SCHEMA: dict[str, dict[str, Param]] = {
@@ -81,7 +99,7 @@ def read_airfoil(table: dict, path: str | Path, **_options: object) -> AirfoilFl
         Naming the file, the key, the value and the rule for any missing, misspelt,
         mis-united or out-of-range entry.
     """
-    check_keys(table, ("model", "geometry", "flow"), file=path, where="")
+    check_keys(table, ("model", "geometry", "flow", "validity"), file=path, where="")
     meta = table["model"]
     check_keys(meta, ("name", "kind", "description", "sources"), file=path, where="model")
     name = take_value(meta, "name", file=path, where="model")
@@ -102,8 +120,26 @@ def read_airfoil(table: dict, path: str | Path, **_options: object) -> AirfoilFl
         speed_of_sound=values["speed_of_sound"],
         description=desc,
         source=str(path),
-        extra={k: values[k] for k in ("flap_length", "span") if values.get(k) is not None},
+        extra={**{k: values[k] for k in ("flap_length", "span") if values.get(k) is not None},
+               **_validity(table, path)},
     )
+
+
+def _validity(table: dict, path: str | Path) -> dict:
+    """``validity_<key>`` entries of ``extra`` from the optional ``[validity]`` section."""
+    tab = table.get("validity")
+    if tab is None:
+        return {}
+    if not isinstance(tab, dict):
+        raise ModelFileError(f"{path}: [validity] must be a section ({', '.join(VALIDITY)})")
+    check_keys(tab, tuple(VALIDITY), file=path, where="validity")
+    out = {}
+    for key, spec in VALIDITY.items():
+        v = take_param(tab, key, spec, file=path, where="validity")
+        if v is not None:
+            out[f"validity_{key}"] = tuple(float(x) for x in v) if spec.shape == "vector" \
+                else float(v)
+    return out
 
 
 def build_model(table: dict, path: str | Path, approximation: str = "table1",

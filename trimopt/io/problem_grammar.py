@@ -44,6 +44,9 @@ __all__ = [
     "read_problem_table",
 ]
 
+MAX_RANGE_VALUES = 10_000_000
+"""Most values one ``{ start, stop, step }`` range may expand to (checked before expanding)."""
+
 KINDS = ("trim_table", "linearize", "step", "schedule", "ocp", "unsteady_loads")
 """The kinds of problem file, each read by its command (``trimopt table``, ...)."""
 
@@ -580,8 +583,11 @@ class ProblemSource:
         a, b, s = float(v["start"]), float(v["stop"]), float(v["step"])
         if s <= 0 or b < a:
             raise self.fail(dotted, v, rule)
-        n = int(math.floor((b - a) / s + 1e-9)) + 1
-        return a + s * np.arange(n)
+        n = math.floor((b - a) / s + 1e-9) + 1
+        if n > MAX_RANGE_VALUES:  # refused before anything is allocated
+            raise self.fail(dotted, v, f"{n:,.0f} values, more than {MAX_RANGE_VALUES:,} in "
+                                       "one range; use a larger step")
+        return a + s * np.arange(int(n))
 
 
 def _is_number(x: Any) -> bool:

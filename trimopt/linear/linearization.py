@@ -803,6 +803,9 @@ class LinearizationBatch(TabularResult):
 # ---------------------------------------------------------------------------------------
 def _operating_point(model: Model, point, x, u, p, allow_untrimmed: bool):
     status = "not trimmed"
+    if point is not None and not all(hasattr(point, k) for k in ("x", "u", "p")):
+        raise InputError(f"point = {point!r}: give a TrimResult (from trim), or x and u "
+                         "as arrays")
     if point is not None:
         st = getattr(point, "status", None)
         ok = getattr(point, "ok", True)
@@ -816,9 +819,12 @@ def _operating_point(model: Model, point, x, u, p, allow_untrimmed: bool):
         status = "trimmed" if ok else str(st)
     if x is None or u is None:
         raise InputError("linearize needs an operating point: a TrimResult, or x and u")
-    x = np.asarray(x, float).ravel()
-    u = np.asarray(u, float).ravel()
-    p = np.zeros(0) if p is None else np.asarray(p, float).ravel()
+    try:
+        x = np.asarray(x, float).ravel()
+        u = np.asarray(u, float).ravel()
+        p = np.zeros(0) if p is None else np.asarray(p, float).ravel()
+    except (TypeError, ValueError):
+        raise InputError("operating point x, u, p must be arrays of numbers") from None
     for kind, v, n in (("x", x, model.nx), ("u", u, model.nu), ("p", p, model.np)):
         if v.size != n:
             names = model.names({"x": "states", "u": "inputs", "p": "params"}[kind])

@@ -37,7 +37,7 @@ from trimopt.model import Model
 from trimopt.results import RAD_TO_DEG, TabularResult, unit_keys
 from trimopt.steady.newton import newton_functions, solve_newton
 
-__all__ = ["StepResponse", "step_response", "static_prediction", "OUTPUTS"]
+__all__ = ["StepResponse", "step_response", "static_prediction", "validity_exit", "OUTPUTS"]
 
 OUTPUTS = ("V", "alpha", "q", "theta", "h", "gamma")
 
@@ -76,6 +76,12 @@ class StepResponse(TabularResult):
         Unit of every output and input.
     static_message : str
         Why the static prediction did not converge ('' when it did).
+    outside : str
+        Where the nonlinear run left the model's validity (speed or angle-of-attack
+        bounds of the model file, the atmosphere's altitude range): '' when it stayed
+        inside. Then ``status`` is ``"diverged"``.
+    stopped : bool
+        Whether the histories were cut at the first sample outside the validity.
     """
 
     model: str
@@ -91,16 +97,20 @@ class StepResponse(TabularResult):
     linear_states: tuple
     units: dict = field(default_factory=dict)
     static_message: str = ""
+    outside: str = ""
+    stopped: bool = False
 
     @property
     def status(self) -> str:
-        """The static prediction's status (the time histories always complete)."""
-        return self.static_status
+        """``"diverged"`` when the run left the model's validity, else the static
+        prediction's status."""
+        return "diverged" if self.outside else self.static_status
 
     @property
     def message(self) -> str:
-        """Why the static prediction did not converge ('' when it did)."""
-        return self.static_message
+        """Where the run left the model's validity, or why the static prediction did not
+        converge ('' when neither)."""
+        return "; ".join(m for m in (self.outside, self.static_message) if m)
 
     def difference(self, name: str) -> float:
         """Largest |nonlinear - linear| of one output over the run.
@@ -143,6 +153,7 @@ class StepResponse(TabularResult):
                 "outputs": list(self.outputs), "linear_states": list(self.linear_states),
                 "initial": dict(self.initial), "static": dict(self.static),
                 "static_status": self.static_status,
+                "outside_validity": self.outside or None, "stopped": self.stopped,
                 "final_nonlinear": {n: self.nonlinear[n][-1] for n in self.outputs},
                 "final_linear": {n: self.linear[n][-1] for n in self.outputs},
                 "max_difference_linear_nonlinear": {n: self.difference(n)
@@ -299,7 +310,7 @@ def _static_response(model: Model, x0, u1, p) -> tuple[dict, str, str]:
 def step_response(model: Model, point: Any, *, input: str = "flap", amplitude: float,
                   duration: float = 300.0, samples: int = 601,
                   linear_states: Sequence[str] | None = None,
-                  burn_fuel: bool = False) -> StepResponse:
+                  burn_fuel: bool = False, stop_outside: bool = True) -> StepResponse:
     """Response of a trimmed aircraft to a step of one input, three ways.
 
     Parameters
@@ -320,6 +331,12 @@ def step_response(model: Model, point: Any, *, input: str = "flap", amplitude: f
         States of the linear model (default ``V, alpha, q, theta, h`` (+ ``omega``)).
     burn_fuel : bool
         Let the fuel mass decrease in the nonlinear run (engine model only).
+    stop_outside : bool
+        Cut the histories at the first sample where the nonlinear run leaves the model's
+        validity (``V`` or ``alpha`` outside the model file's bounds, ``h`` outside
+        :data:`~trimopt.physics.atmosphere.ALTITUDE_RANGE`); ``False`` keeps the whole
+        run. Either way ``status`` is then ``"diverged"`` and ``message`` names the
+        quantity, its value, the range and the time.
 
     Returns
     -------
@@ -341,7 +358,59 @@ def step_response(model: Model, point: Any, *, input: str = "flap", amplitude: f
     st, status, message = _static_response(model, x0, u1, p)
     units = {n: model.units.get(n, "-") for n in (*OUTPUTS, *model.inputs)}
     units["gamma"] = "rad"
+    outside, k = validity_exit(model, t, nl)
+    if outside and stop_outside:
+        t = t[:k + 1]
+        nl = {n: v[:k + 1] for n, v in nl.items()}
+        li = {n: v[:k + 1] for n, v in li.items()}
     return StepResponse(model=model.name, input=input, amplitude=float(amplitude), t=t,
                         outputs=OUTPUTS, nonlinear=nl, linear=li, static=st, initial=y0,
                         static_status=status, linear_states=lin_states, units=units,
-                        static_message=message)
+                        static_message=message, outside=outside,
+                        stopped=bool(outside and stop_outside))
+
+
+def validity_exit(model: Model, t: np.ndarray, histories: dict) -> tuple[str, int]:
+    """Where a time history first leaves the model's range of validity.
+
+    The ranges: the model file's bounds of ``V`` (below the lowest speed it declares,
+    near stall, or above its highest) and of ``alpha`` (the aerodynamic model's linear
+    range), and the altitude range of the ISA atmosphere model.
+
+    Parameters
+    ----------
+    model : Model
+        The aircraft model (its ``bounds``).
+    t : ndarray (N,)
+        Time, s.
+    histories : dict
+        ``name -> (N,)`` of at least ``V``, ``alpha`` and ``h`` (SI, rad).
+
+    Returns
+    -------
+    message : str
+        '' when every sample is inside; else the quantity, its value, the range and the
+        time, e.g. ``"left the model's validity at t = 812 s: h = -3.1 m outside
+        [-500, 20000] m (the ISA atmosphere's range)"``.
+    index : int
+        The first sample outside (``len(t) - 1`` when none).
+    """
+    from trimopt.physics.atmosphere import ALTITUDE_RANGE
+
+    checks = [("V", model.bounds.get("V"), 1.0, "m/s", "the model's speed range"),
+              ("alpha", model.bounds.get("alpha"), RAD_TO_DEG, "deg",
+               "the aerodynamic model's angle-of-attack range"),
+              ("h", ALTITUDE_RANGE, 1.0, "m", "the ISA atmosphere's range")]
+    first, msg = len(t), ""
+    for name, rng, k, unit, what in checks:
+        if rng is None or name not in histories:
+            continue
+        v = np.asarray(histories[name], float)
+        bad = np.flatnonzero(~((v >= rng[0]) & (v <= rng[1])))
+        if bad.size and bad[0] < first:
+            first = int(bad[0])
+            label = f"{name}_deg" if unit == "deg" else name
+            msg = (f"left the model's validity at t = {t[first]:.4g} s: {label} = "
+                   f"{v[first] * k:.4g} {unit} outside [{rng[0] * k:.4g}, {rng[1] * k:.4g}] "
+                   f"{unit} ({what})")
+    return msg, min(first, len(t) - 1)

@@ -8,9 +8,10 @@ and the result (:mod:`trimopt.optimal.ocp_result`). The model comes from the pro
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import replace
 
+import trimopt.interrupts as interrupts
 from trimopt.errors import InputError
 from trimopt.io.catalog import load_model
 from trimopt.model import Model
@@ -42,7 +43,9 @@ def solve_ocp(problem: SpeedChange, model: Model | None = None) -> OCPResult:
 
 
 def compare_flap_modes(problem: SpeedChange, model: Model | None = None,
-                       modes: Sequence[str] = FLAP_MODES) -> FlapModeComparison:
+                       modes: Sequence[str] = FLAP_MODES, *,
+                       progress: Callable[[str, OCPResult], object] | None = None
+                       ) -> FlapModeComparison:
     """Solve the same manoeuvre with the flap free, fixed at zero and following Eq. 4.1.
 
     Parameters
@@ -53,6 +56,9 @@ def compare_flap_modes(problem: SpeedChange, model: Model | None = None,
         The model (loaded once from the problem when not given).
     modes : sequence of str
         Flap modes to solve, in order (default ``free``, ``zero``, ``law``).
+    progress : callable, optional
+        Called as ``progress(mode, result)`` after each solve (the command line prints
+        one line per solve; the library itself prints nothing).
 
     Returns
     -------
@@ -64,5 +70,10 @@ def compare_flap_modes(problem: SpeedChange, model: Model | None = None,
     if bad or not modes:
         raise InputError(f"modes = {list(modes)!r}: choose from " + ", ".join(FLAP_MODES))
     model = model or load_model(problem.model, propulsion=problem.propulsion)
-    runs = {mode: solve_ocp(replace(problem, flap=mode), model) for mode in modes}
+    runs = {}
+    for mode in modes:
+        runs[mode] = solve_ocp(replace(problem, flap=mode), model)
+        interrupts.check()  # a Ctrl-C absorbed by the solver stops every other mode too
+        if progress is not None:
+            progress(mode, runs[mode])
     return FlapModeComparison(runs=runs, description=problem.describe())

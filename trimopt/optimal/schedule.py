@@ -34,12 +34,13 @@ from __future__ import annotations
 import itertools
 import math
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import casadi as ca
 import numpy as np
 
+import trimopt.interrupts as interrupts
 from trimopt.errors import InputError
 from trimopt.model import Model
 from trimopt.optimal import hq_constraints as sc
@@ -265,6 +266,7 @@ class ScheduleNLP:
             args["lam_g0"] = lam_g0
         sol = self.solver(**args)
         st = self.solver.stats()
+        interrupts.check(st.get("return_status"))  # Ctrl-C inside Ipopt stops the sweep
         it = st.get("iterations", {})
         ws = np.array(sol["x"]).ravel()
         return {"w": ws * self.scale, "f": float(sol["f"]) * _OBJ_SCALE[self.objective],
@@ -621,7 +623,8 @@ def flap_schedule(model: Model, speed: Sequence[float] | float, altitude: float 
                   mass: float | Sequence[float] | None = None, gamma: float = 0.0,
                   objective: str = "drag", stability: dict | str | None = None,
                   flap_bounds: tuple[float, float] | None = None, scan: int = 81,
-                  tol: float = 1e-10, nlp: ScheduleNLP | None = None) -> FlapSchedule:
+                  tol: float = 1e-10, nlp: ScheduleNLP | None = None,
+                  progress: Callable[[int], object] | None = None) -> FlapSchedule:
     """Optimal flap schedule over a range of conditions, one NLP built once.
 
     Parameters
@@ -650,6 +653,8 @@ def flap_schedule(model: Model, speed: Sequence[float] | float, altitude: float 
         Ipopt tolerance.
     nlp : ScheduleNLP, optional
         A compiled NLP to reuse (must match model, objective, stability and flap bounds).
+    progress : callable, optional
+        Called with 1 after each speed is solved (the command line's progress bar).
 
     Returns
     -------
@@ -675,7 +680,7 @@ def flap_schedule(model: Model, speed: Sequence[float] | float, altitude: float 
     flap_law, value_law = _law_references(model, tp, C, zero, altitude, gamma, M, V, output,
                                           frange)
     t0 = time.perf_counter()
-    sweep = _solve_sweep(nlp, C, zero)
+    sweep = _solve_sweep(nlp, C, zero, progress)
     solve_seconds = time.perf_counter() - t0
     Z = sweep["W"][:nlp.nz]
     residual = _recheck(nlp, tp, Z, C, sweep, zero["value"], frange)
@@ -688,7 +693,19 @@ def flap_schedule(model: Model, speed: Sequence[float] | float, altitude: float 
 
 def _checked_conditions(model, speed, altitude, mass, gamma, stability, flap_bounds):
     """Validate the conditions; returns ``(V, M, stability dict or None)``."""
-    V = np.atleast_1d(np.asarray(speed, float))
+    from trimopt.steady.problem import check_number
+
+    if isinstance(speed, (str, bytes)) or (isinstance(speed, (list, tuple)) and any(
+            isinstance(v, (str, bytes, bool)) for v in speed)):
+        raise InputError(f"speed = {speed!r}: give airspeeds in m/s as numbers")
+    for name, v, unit in (("altitude", altitude, "m"), ("gamma", gamma, "rad")):
+        check_number(name, v, unit)
+    try:
+        V = np.atleast_1d(np.asarray(speed, float))
+    except (TypeError, ValueError):
+        raise InputError(f"speed = {speed!r}: give airspeeds in m/s as numbers") from None
+    if V.ndim != 1:
+        raise InputError(f"speed: give a number or a 1-D list of airspeeds, not shape {V.shape}")
     if V.size == 0:
         raise InputError("speed: give at least one airspeed")
     vlo, vhi = model.bounds.get("V", (0.0, np.inf))
@@ -779,7 +796,7 @@ def _cold_start(nlp, C, zero, warm, branches, i):
     return cold
 
 
-def _solve_sweep(nlp, C, zero) -> dict:
+def _solve_sweep(nlp, C, zero, progress=None) -> dict:
     """The NLP at every condition, warm-started branch by branch; keeps the best branch."""
     N = C.shape[1]
     W = np.full((len(nlp.names), N), np.nan)
@@ -809,6 +826,8 @@ def _solve_sweep(nlp, C, zero) -> dict:
             out[k][i] = best[key]
         raw.append(best["status"])
         active.append(nlp.active_bounds(best))
+        if progress is not None:
+            progress(1)
     return {"W": W, **out, "solver_status": raw, "active": active, "iterations": iters}
 
 

@@ -24,6 +24,7 @@ import time
 import casadi as ca
 import numpy as np
 
+import trimopt.interrupts as interrupts
 from trimopt.optimal.ocp_problem import OCP
 from trimopt.optimal.ocp_result import OCPResult
 from trimopt.results import ipopt_status
@@ -172,6 +173,7 @@ class Transcription:
         sol = self.solver(x0=x0, lbx=lbx, ubx=ubx, lbg=self.lbg, ubg=self.ubg)
         solve_s = time.perf_counter() - t0
         st = self.solver.stats()
+        interrupts.check(st.get("return_status"))  # Ctrl-C inside Ipopt stops every solve
         w = np.array(sol["x"]).ravel()
         self.w_opt = w
         N = self.N

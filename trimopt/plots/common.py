@@ -25,7 +25,10 @@ def pyplot() -> Any:
 
 
 def save_figure(fig: Any, path: str | Path, dpi: int = 110) -> Path:
-    """Save ``fig`` as PNG through a temporary file and a rename, then close it.
+    """Save ``fig`` through a temporary file and a rename, then close it.
+
+    The format follows the suffix (``.png``, ``.pdf`` or ``.svg``); the file gets the
+    user's umask permissions and is whole or absent (an error or Ctrl-C leaves nothing).
 
     Parameters
     ----------
@@ -40,11 +43,23 @@ def save_figure(fig: Any, path: str | Path, dpi: int = 110) -> Path:
     -------
     Path
         The path written.
+
+    Raises
+    ------
+    InputError
+        If the suffix is not a supported figure format.
     """
+    from trimopt.errors import InputError
+    from trimopt.io.writers import FIGURE_SUFFIXES, atomic_path
+
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")
-    fig.savefig(tmp, dpi=dpi, bbox_inches="tight")
-    tmp.replace(path)
-    pyplot().close(fig)
+    fmt = path.suffix.lower()
+    try:
+        if fmt not in FIGURE_SUFFIXES:
+            raise InputError(f"figure {str(path)!r}: unsupported format {fmt or '(none)'!r}; "
+                             f"use {', '.join(FIGURE_SUFFIXES)}")
+        with atomic_path(path) as tmp:
+            fig.savefig(tmp, dpi=dpi, bbox_inches="tight", format=fmt[1:])
+    finally:
+        pyplot().close(fig)
     return path

@@ -15,6 +15,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
+import trimopt.interrupts as interrupts
 from trimopt.errors import InputError
 from trimopt.results import ipopt_status
 from trimopt.steady.evidence import check_point
@@ -117,6 +118,7 @@ def solve_trim_ipopt(problem: Any, c: np.ndarray, z0: np.ndarray, objective: str
             if x0[i] == 0.0:
                 x0[i] = sgn * min(1e-3, 0.5 * (hi[i] - lo[i]))
         sol = solver(x0=x0 / scale, p=c, lbx=lo / scale, ubx=hi / scale, lbg=0, ubg=0)
+        interrupts.check(solver.stats().get("return_status"))  # Ctrl-C inside Ipopt
         candidates.append((float(sol["f"]), np.array(sol["x"]).ravel() * scale,
                            solver.stats()))
     solved = [cand for cand in candidates if cand[2].get("success", False)]

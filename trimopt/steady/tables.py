@@ -170,7 +170,16 @@ class TrimTable(TabularResult):
 
 
 def _as_axis(name, value):
-    arr = np.atleast_1d(np.asarray(value, float))
+    if isinstance(value, (str, bytes, bool)) or (
+            isinstance(value, (list, tuple)) and any(isinstance(v, (str, bytes, bool))
+                                                     for v in value)):
+        raise InputError(f"{name} = {value!r}: give a number or a 1-D list of numbers "
+                         "(SI units, rad), not strings")
+    try:
+        arr = np.atleast_1d(np.asarray(value, float))
+    except (TypeError, ValueError):
+        raise InputError(f"{name} = {value!r}: give a number or a 1-D list of numbers") \
+            from None
     if arr.ndim != 1 or arr.size == 0:
         raise InputError(f"{name}: give a number or a 1-D list of numbers")
     if not np.all(np.isfinite(arr)):

@@ -27,7 +27,7 @@ from trimopt.steady.evidence import check_point
 from trimopt.steady.newton import solve_newton_batch
 from trimopt.steady.optimum import solve_trim_ipopt
 from trimopt.steady.point import TrimResult, trim_point
-from trimopt.steady.problem import TrimProblem, check_aircraft, validate_conditions
+from trimopt.steady.problem import TrimProblem, check_aircraft, check_number, validate_conditions
 
 __all__ = ["trim"]
 
@@ -117,6 +117,10 @@ def trim(model: Model, speed: float | None, altitude: float = 0.0, *,
     1.29
     """
     check_aircraft(model)
+    for name, v, unit in (("speed", speed, "m/s"), ("altitude", altitude, "m"),
+                          ("gamma", gamma, "rad"), ("flap", flap, "rad"), ("mass", mass, "kg"),
+                          ("load_factor", load_factor, "-")):
+        check_number(name, v, unit)
     mass = model.nominal["mass"] if mass is None else float(mass)
     problem, c, z0 = _problem_and_start(model, speed, altitude, gamma, load_factor, flap,
                                         mass, fix, guess)
