@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import signal
 
-__all__ = ["Interrupted", "install", "interrupted", "check", "reset"]
+__all__ = ["Interrupted", "install", "restore", "interrupted", "check", "reset"]
 
 
 class Interrupted(KeyboardInterrupt):
@@ -31,10 +31,33 @@ def _handler(signum, frame):  # noqa: ARG001 - signal handler signature
     raise Interrupted(signum)
 
 
-def install() -> None:
-    """Install the SIGINT and SIGTERM handlers (the command line does this at start)."""
+def install() -> dict:
+    """Install the SIGINT and SIGTERM handlers (the command line does this at start).
+
+    Signals recorded before are forgotten (:func:`reset`).
+
+    Returns
+    -------
+    dict
+        The previous handlers, ``signum -> handler``, for :func:`restore`.
+    """
+    reset()
+    old = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
     signal.signal(signal.SIGINT, _handler)
     signal.signal(signal.SIGTERM, _handler)
+    return old
+
+
+def restore(handlers: dict) -> None:
+    """Put back the handlers :func:`install` replaced.
+
+    Parameters
+    ----------
+    handlers : dict
+        What :func:`install` returned.
+    """
+    for s, h in handlers.items():
+        signal.signal(s, h if h is not None else signal.SIG_DFL)
 
 
 def interrupted() -> int | None:

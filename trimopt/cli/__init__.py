@@ -69,6 +69,46 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
+class _QuietCasadiInterrupt:
+    """sys.stderr without CasADi's warning line about the interrupt it caught inside Ipopt.
+
+    CasADi writes through ``sys.stderr`` in pieces; a line is held back only while it
+    reads like that warning (``CasADi - ... KeyboardInterruptException``), everything
+    else (progress bars' carriage returns included) passes at once.
+    """
+
+    _HEAD = "CasADi - "
+
+    def __init__(self, stream):
+        self._stream = stream
+        self._held = ""
+
+    def write(self, text: str) -> int:
+        out = []
+        for piece in text.splitlines(keepends=True):
+            line = self._held + piece
+            self._held = ""
+            if line.startswith(self._HEAD) or self._HEAD.startswith(line):
+                if not line.endswith("\n"):
+                    self._held = line
+                elif "KeyboardInterrupt" not in line:
+                    out.append(line)
+            else:
+                out.append(line)
+        if out:
+            self._stream.write("".join(out))
+        return len(text)
+
+    def flush(self) -> None:
+        if self._held and "KeyboardInterrupt" not in self._held:
+            self._stream.write(self._held)
+        self._held = ""
+        self._stream.flush()
+
+    def __getattr__(self, name):
+        return getattr(self._stream, name)
+
+
 def _one_line_warning(message, category, filename, lineno, file=None, line=None):
     print(f"trimopt: warning: {' '.join(str(message).split())}", file=sys.stderr)
 
@@ -114,10 +154,28 @@ def main(argv: list[str] | None = None) -> int:
         a typed trimopt error), 130 interrupted (SIGINT), 143 terminated (SIGTERM).
     """
     import trimopt.interrupts as interrupts
-    from trimopt.io.writers import written_files
+    from trimopt.io.writers import reset_written, written_files
 
-    interrupts.install()
+    reset_written()
+
+    import threading
+
+    main_thread = threading.current_thread() is threading.main_thread()
+    handlers = interrupts.install() if main_thread else {}
+    shown = warnings.showwarning
     warnings.showwarning = _one_line_warning
+    stderr = sys.stderr
+    sys.stderr = _QuietCasadiInterrupt(stderr)
+    try:
+        return _run(argv, interrupts, written_files)
+    finally:
+        sys.stderr.flush()
+        sys.stderr = stderr
+        warnings.showwarning = shown
+        interrupts.restore(handlers)
+
+
+def _run(argv, interrupts, written_files) -> int:
     command = "trimopt"
     try:
         parser = build_parser()
@@ -142,6 +200,10 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{command}: error:{where} {exc.strerror or exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt as exc:
+        import signal
+
+        for s in (signal.SIGINT, signal.SIGTERM):  # a second Ctrl-C must not break the line
+            signal.signal(s, signal.SIG_IGN)
         signum = getattr(exc, "signum", None) or interrupts.interrupted() or 2
         name = "terminated (SIGTERM)" if signum == 15 else "interrupted (SIGINT)"
         files = written_files()

@@ -22,7 +22,7 @@ from pathlib import Path
 from trimopt.errors import InputError
 
 __all__ = ["write_atomic", "atomic_path", "check_output_dir", "check_output_file",
-           "written_files", "FIGURE_SUFFIXES"]
+           "written_files", "reset_written", "FIGURE_SUFFIXES"]
 
 FIGURE_SUFFIXES = (".png", ".pdf", ".svg")
 """File formats the figure functions write (by suffix)."""
@@ -39,6 +39,11 @@ def written_files() -> list[Path]:
         Every path :func:`atomic_path` completed.
     """
     return list(_WRITTEN)
+
+
+def reset_written() -> None:
+    """Forget the files written so far (the command line does this at each start)."""
+    _WRITTEN.clear()
 
 
 def _umask_mode() -> int:
