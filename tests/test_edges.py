@@ -613,3 +613,38 @@ def test_numbers_in_messages_are_finite():
         assert code == 2 and "finite" in one_line(err)
     code, out, err = run_cli(["trim", "--speed", "nan"])
     assert code == 2 and "finite" in one_line(err)
+
+
+class _Terminal(io.StringIO):
+    def isatty(self) -> bool:
+        return True
+
+
+def _run_on_terminal(argv: list[str]) -> tuple[int, str, str]:
+    out, err = _Terminal(), _Terminal()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        code = main(argv)
+    return code, out.getvalue(), err.getvalue()
+
+
+def test_table_shows_progress_with_rate_on_a_terminal(tmp_path, monkeypatch):
+    import trimopt.cli.table as table
+
+    monkeypatch.setattr(table, "CHUNK_POINTS", 100)
+    code, out, err = _run_on_terminal(["table", "aerosonde_table", "--out", str(tmp_path),
+                                       "--no-plot"])
+    assert code == 1
+    assert "aerosonde_table:" in err and "pt/s" in err and "100/460" in err
+    # not a terminal: no bar
+    code, out, err = run_cli(["table", "aerosonde_table", "--out", str(tmp_path), "--no-plot"])
+    assert "pt/s" not in err
+
+
+def test_schedule_progress_on_a_terminal_but_not_with_json():
+    argv = ["schedule", "--model", "aerosonde-adaptive", "--speed", "24:30:2", "--altitude",
+            "200", "--scan-points", "0"]
+    code, out, err = _run_on_terminal(argv)
+    assert code == 0 and "schedule:" in err and "pt/s" in err
+    code, out, err = _run_on_terminal(argv + ["--json"])
+    assert code == 0 and err == ""
+    json.loads(out)
