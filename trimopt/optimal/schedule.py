@@ -47,7 +47,7 @@ from trimopt.optimal import hq_constraints as sc
 from trimopt.physics.atmosphere import ALTITUDE_RANGE
 from trimopt.physics.thin_airfoil import cruise_flap_law, hinge_angle
 from trimopt.results import RAD_TO_DEG, TabularResult, ipopt_status
-from trimopt.steady.newton import solve_newton_batch
+from trimopt.steady.newton import newton_functions, solve_newton, solve_newton_batch
 from trimopt.steady.optimum import OBJECTIVES
 from trimopt.steady.problem import TrimProblem
 
@@ -331,25 +331,6 @@ class ScheduleNLP:
 # ---------------------------------------------------------------------------------------
 # Reference trims: zero flap, the Eq. 4.1 law, the dense scan
 # ---------------------------------------------------------------------------------------
-def _newton(step_fn, res_fn, z0, c, tol=1e-10, max_iter=40):
-    N = c.shape[1]
-    step = step_fn.map(N) if N > 1 else step_fn
-    z = np.array(z0, float)
-    done = np.zeros(N, bool)
-    iters = np.full(N, max_iter + 1)
-    for k in range(max_iter + 1):
-        z_next, F = step(z, c)
-        F = np.array(F)
-        ok = np.all(np.abs(F) < tol, axis=0) & np.all(np.isfinite(F), axis=0)
-        iters[ok & ~done] = k
-        done |= ok
-        if done.all():
-            break
-        z = np.where(done[None, :], z, np.array(z_next))
-    F = np.array((res_fn.map(N) if N > 1 else res_fn)(z, c))
-    return z, F, iters
-
-
 def law_trim(model: Model, c: np.ndarray, z0: np.ndarray | None = None,
              tol: float = 1e-10) -> tuple[np.ndarray, np.ndarray, np.ndarray, TrimProblem]:
     """Trims that follow the cruise-flap law (thesis Eq. 4.1) at conditions ``c``.
@@ -391,12 +372,11 @@ def law_trim(model: Model, c: np.ndarray, z0: np.ndarray | None = None,
     CL = model.g(x, u, p)[model.outputs.index("CL")]
     flap = u[model.inputs.index("flap")]
     F = ca.vertcat(tp.F_sym, flap - cruise_flap_law(CL, lc[0], lc[1]))
-    res_fn = ca.Function("law_residual", [z, cs], [F])
-    step_fn = ca.Function("law_step", [z, cs], [z - ca.solve(ca.jacobian(F, z), F), F])
+    step_fn, res_fn = newton_functions(F, z, cs, name="law")
     if z0 is None:
         z0 = tp.guess(c)
-    z, Fv, iters = _newton(step_fn, res_fn, z0, c, tol=tol)
-    return z, Fv, iters, tp
+    sol = solve_newton(step_fn, res_fn, z0, c, tol=tol, max_iter=40)
+    return sol.z, sol.F, sol.iterations, tp
 
 
 def _objective_values(model, problem, z, c, output):
