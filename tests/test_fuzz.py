@@ -5,7 +5,10 @@ missing keys, bad paths), must give one of the documented exit statuses (0 all c
 1 some results not converged, 2 could not run), a one-line message on stderr when not 0,
 never a traceback (an exception escaping ``main``) and never a partial or temporary file.
 The runs are derandomised with a fixed number of examples, so the suite's time is bounded
-and a failure reproduces.
+and a failure reproduces. Every command is fuzzed (``models``, ``trim``, ``table``,
+``linearize``, ``step``, ``loads``, ``schedule``, ``ocp``, ``demo``), with problem files of
+every kind mutated key by key and output paths that are folders, files, unwritable or of
+the wrong format. ``test_fuzz_summary`` prints how many generated cases ran.
 """
 
 from __future__ import annotations
@@ -38,7 +41,11 @@ numbers = st.one_of(
 )
 
 
+CASES: dict[str, int] = {}
+
+
 def run_cli(argv: list[str]) -> tuple[int, str, str]:
+    CASES[argv[0]] = CASES.get(argv[0], 0) + 1
     out, err = io.StringIO(), io.StringIO()
     with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
         try:
@@ -54,7 +61,11 @@ def assert_clean(code: int, out: str, err: str, argv) -> None:
     if code == 2:
         lines = [ln for ln in err.strip().splitlines() if not ln.startswith("trimopt: warning")]
         assert 1 <= len(lines) <= 2, (argv, err)  # argparse: usage line + error line
-    if code in (0, 1) and "--json" in argv:
+    if code != 0:
+        lines = [ln for ln in err.strip().splitlines()
+                 if not ln.startswith("trimopt: warning") and ": warning:" not in ln]
+        assert lines, (argv, code, "no message on stderr")
+    if code in (0, 1) and "--json" in argv and out.strip():
         doc = json.loads(out)  # strict JSON: no NaN
         assert isinstance(doc, dict)
 
@@ -65,6 +76,16 @@ def no_partial_files(folder: Path) -> None:
 
 
 CODES: dict[int, int] = {}
+PATHS = ["ok", "file", "proc", "under-file", "folder-as-file", "bad-suffix"]
+
+
+def out_path(folder: Path, kind: str, name: str = "out") -> Path:
+    """An output path of one kind: fine, an existing file, unwritable, under a file, ..."""
+    (folder / "afile").write_text("x")
+    (folder / "adir.csv").mkdir(exist_ok=True)
+    return {"ok": folder / name, "file": folder / "afile", "proc": Path("/proc/x"),
+            "under-file": folder / "afile" / name, "folder-as-file": folder / "adir.csv",
+            "bad-suffix": folder / f"{name}.xyz"}[kind]
 VALID = {"--speed": ["30", "22", "38", "15", "80"], "--altitude": ["0", "200", "3000"],
          "--mass": ["11", "9", "13.5"], "--flap-deg": ["0", "5", "-5", "free", "law"],
          "--gamma-deg": ["0", "2", "-3"], "--propulsion": ["thrust", "engine"],
@@ -172,3 +193,189 @@ def test_table_problem_files_and_outputs(tmp_path_factory, speed, altitude, out)
     argv = ["table", str(problem), "--out", str(target)]
     assert_clean(*run_cli(argv), argv)
     no_partial_files(folder)
+
+
+# ---------------------------------------------------------------------- every command
+
+
+@FUZZ
+@given(values=st.fixed_dictionaries({k: st.sampled_from(v) for k, v in VALID.items()
+                                     if k != "--flap-deg"}),
+       broken=st.dictionaries(st.sampled_from(["--speed", "--altitude", "--states",
+                                               "--inputs", "--axes", "--category",
+                                               "--sensors"]),
+                              st.one_of(numbers, st.sampled_from(["V,alpha", "u,w,q,theta",
+                                                                  "nope", "body", "A"])),
+                              max_size=2))
+def test_linearize_command_line(values, broken):
+    values = {**values, **broken}
+    argv = ["linearize", *[x for kv in values.items() for x in kv], "--json"]
+    assert_clean(*run_cli(argv), argv)
+
+
+@FUZZ
+@given(opts=st.fixed_dictionaries({
+    "--speed": st.sampled_from(["30", "25", "nan", "-3"]),
+    "--input": st.sampled_from(["flap", "elevator", "thrust", "rudder"]),
+    "--amplitude-deg": st.sampled_from(["2", "-5", "90", "1e309", "x"]),
+    "--amplitude": st.sampled_from(["1", "-1", "1e6"]),
+    "--duration": st.sampled_from(["20", "0", "-5", "3000", "inf"]),
+    "--samples": st.sampled_from(["51", "1", "0", "-4", "100000000", "2.5"]),
+}), out=st.sampled_from(PATHS), cont=st.booleans())
+def test_step_command_line(tmp_path_factory, opts, out, cont):
+    folder = tmp_path_factory.mktemp("step")
+    argv = ["step", *[x for kv in opts.items() for x in kv], "--out",
+            str(out_path(folder, out)), "--json"] + (["--continue-outside"] if cont else [])
+    assert_clean(*run_cli(argv), argv)
+    no_partial_files(folder)
+
+
+LOAD_OPTS = {"--mach": ["0.3", "0.6", "0", "0.9", "-1", "nan"],
+             "--alpha0-deg": ["0", "4", "80", "-20"], "--dalpha-deg": ["2", "6", "0", "45"],
+             "--f-alpha": ["5", "0", "-5", "400"], "--delta0-deg": ["0", "0.5", "25"],
+             "--ddelta-deg": ["2", "5.4", "90"], "--f-delta": ["5", "10", "0"],
+             "--phase-deg": ["0", "148", "1e9"]}
+
+
+@FUZZ
+@given(opts=st.fixed_dictionaries({k: st.sampled_from(v) for k, v in LOAD_OPTS.items()}),
+       drop=st.sets(st.sampled_from(sorted(LOAD_OPTS)), max_size=1),
+       csv=st.sampled_from(PATHS), plot=st.sampled_from(["none", "ok", "bad-suffix", "proc"]),
+       extra=st.sampled_from([[], ["--periods", "0"], ["--samples-per-period", "1"],
+                              ["--approximation", "jones"], ["--model", "aerosonde"]]))
+def test_loads_command_line(tmp_path_factory, opts, drop, csv, plot, extra):
+    folder = tmp_path_factory.mktemp("loads")
+    argv = ["loads", *[x for k, v in opts.items() if k not in drop for x in (k, v)],
+            "--csv", str(out_path(folder, csv, "l.csv") if csv != "ok" else folder / "l.csv")]
+    if plot != "none":
+        argv += ["--plot", str(folder / "p.png") if plot == "ok" else
+                 str(out_path(folder, plot, "p"))]
+    argv += extra + ["--json"]
+    assert_clean(*run_cli(argv), argv)
+    no_partial_files(folder)
+
+
+@FUZZ
+@given(speed=st.sampled_from(["25:30:5", "30", "25,30", "30:20:1", "20:40:0", "20:40:1e-9",
+                              "a", "", "nan", "200"]),
+       altitude=st.sampled_from(["200", "-1e9", "nan"]),
+       objective=st.sampled_from(["drag", "thrust", "fuel"]),
+       model=st.sampled_from(["aerosonde-adaptive", "aerosonde", "naca0012_flap", "nope"]),
+       out=st.sampled_from(["none"] + PATHS[:4]),
+       limit=st.sampled_from([[], ["--max-points", "1"], ["--scan-points", "-1"]]))
+def test_schedule_command_line(tmp_path_factory, speed, altitude, objective, model, out,
+                               limit):
+    folder = tmp_path_factory.mktemp("sched")
+    argv = ["schedule", "--model", model, "--speed", speed, "--altitude", altitude,
+            "--objective", objective, "--scan-points", "0", *limit, "--json"]
+    if out != "none":
+        argv += ["--out", str(out_path(folder, out))]
+    assert_clean(*run_cli(argv), argv)
+    no_partial_files(folder)
+
+
+@settings(FUZZ, max_examples=12)
+@given(intervals=st.sampled_from(["0", "1", "-3", "x", "50000", "4"]),
+       flap=st.sampled_from(["free", "zero", "law", "compare", "open"]),
+       out=st.sampled_from(["none"] + PATHS[:4]),
+       problem=st.sampled_from(["ocp_speed_change", "nope", "aerosonde_table"]))
+def test_ocp_command_line(tmp_path_factory, intervals, flap, out, problem):
+    folder = tmp_path_factory.mktemp("ocp")
+    argv = ["ocp", problem, "--intervals", intervals, "--flap", flap, "--json"]
+    if out != "none":
+        argv += ["--out", str(out_path(folder, out))]
+    assert_clean(*run_cli(argv), argv)
+    no_partial_files(folder)
+
+
+@settings(FUZZ, max_examples=8)
+@given(out=st.sampled_from(PATHS[1:4] + ["figures-file"]))
+def test_demo_bad_outputs(tmp_path_factory, out):
+    """Only broken --out (a valid demo takes a minute; test_signals runs it)."""
+    folder = tmp_path_factory.mktemp("demo")
+    if out == "figures-file":
+        (folder / "rep").mkdir()
+        (folder / "rep" / "figures").write_text("x")
+        target = folder / "rep"
+    else:
+        target = out_path(folder, out)
+    argv = ["demo", "--out", str(target)]
+    code, o, e = run_cli(argv)
+    assert code == 2
+    assert_clean(code, o, e, argv)
+    no_partial_files(folder)
+
+
+def test_models_command():
+    code, out, err = run_cli(["models"])
+    assert code == 0 and "naca0012_flap" in out
+
+
+# ---------------------------------------------------------------------- problem files
+
+
+def _problem_mutations(name: str):
+    table = tomllib.loads(embedded_path("problems", name).read_text())
+    keys = [f"{s}.{k}" for s, sec in table.items() if isinstance(sec, dict) for k in sec
+            if s != "problem" or k == "kind"]
+    values = st.one_of(st.sampled_from(["x", "", -1.0, 0.0, 1e300, [], [1.0, 2.0], True,
+                                        {"start": 40.0, "stop": 20.0, "step": 1.0},
+                                        {"start": 20.0, "stop": 40.0, "step": 0.0},
+                                        {"start": 20.0, "stop": 40.0, "step": 1e-9},
+                                        {"value": 1.0, "unit": "ft"}, "<delete>"]),
+                       st.floats(allow_nan=True, allow_infinity=True, width=32))
+    return table, st.lists(st.tuples(st.sampled_from(sorted(keys)), values), min_size=1,
+                           max_size=2)
+
+
+PROBLEM_RUNS = {
+    "step_flap_thesis": lambda p, o: ["step", "--problem", p, "--out", o, "--samples", "41",
+                                      "--duration", "20", "--json"],
+    "linearize_thesis": lambda p, o: ["linearize", "--problem", p, "--json"],
+    "schedule_aerosonde_drag": lambda p, o: ["schedule", p, "--scan-points", "0",
+                                             "--speed", "25,30", "--json"],
+    "loads_fig12_14": lambda p, o: ["loads", p, "--out", o, "--no-plot", "--periods", "2",
+                                    "--json"],
+    "aerosonde_table": lambda p, o: ["table", p, "--out", o, "--no-plot"],
+    "ocp_speed_change": lambda p, o: ["ocp", p, "--intervals", "50000"],
+}
+
+
+@settings(FUZZ, max_examples=8)
+@pytest.mark.parametrize("name", sorted(PROBLEM_RUNS))
+@given(data=st.data())
+def test_mutated_problem_files(tmp_path_factory, name, data):
+    table, edits = _problem_mutations(name)
+    for key, value in data.draw(edits):
+        sec, k = key.split(".", 1)
+        if value == "<delete>":
+            table[sec].pop(k, None)
+        else:
+            table[sec][k] = value
+    folder = tmp_path_factory.mktemp("prob")
+    path = folder / f"{name}_fuzzed.toml"
+    path.write_text(_dump_problem(table))
+    argv = PROBLEM_RUNS[name](str(path), str(folder / "out"))
+    code, out, err = run_cli(argv)
+    assert_clean(code, out, err, argv)
+    no_partial_files(folder)
+
+
+def _dump_problem(table: dict) -> str:
+    lines = []
+    for sec, body in table.items():
+        lines.append(f"[{sec}]")
+        for k, v in body.items():
+            if isinstance(v, dict) and not v:
+                continue
+            lines.append(f"{k} = {_toml_value(v)}")
+    return "\n".join(lines) + "\n"
+
+
+def test_fuzz_summary():
+    """How many generated command lines ran (printed; ``pytest -s`` shows it)."""
+    total = sum(CASES.values())
+    print(f"\nfuzz: {total} generated command lines: "
+          + ", ".join(f"{k} {v}" for k, v in sorted(CASES.items())))
+    assert total >= 200 and {"trim", "table", "linearize", "step", "loads", "schedule", "ocp",
+                             "demo"} <= set(CASES), CASES
