@@ -29,7 +29,14 @@ from typing import Any
 from trimopt.airfoil.responses import LoadsResult
 from trimopt.airfoil.state_space import UnsteadyAirfoil
 from trimopt.airfoil.study import LoadsStudy, run_problem, unsteady_loads
-from trimopt.cli.common import dump_json, finite_float, load_model_for
+from trimopt.cli.common import (
+    add_limit_options,
+    check_dir_files,
+    check_samples,
+    dump_json,
+    finite_float,
+    load_model_for,
+)
 from trimopt.errors import InputError
 from trimopt.io.writers import (
     FIGURE_SUFFIXES,
@@ -39,6 +46,9 @@ from trimopt.io.writers import (
 )
 
 __all__ = ["register", "run"]
+
+BYTES_PER_SAMPLE = 400.0
+"""Memory per simulated sample (states, outputs, CSV row): an order of magnitude."""
 
 EPILOG = """\
 example:
@@ -106,6 +116,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="output folder (problem: default ./NAME; one case: loads.csv, loads.png)")
     p.add_argument("--no-plot", action="store_true", help="skip the figures in --out")
     p.add_argument("--json", action="store_true", help="print a JSON summary")
+    add_limit_options(p, points=False, samples=True)
     p.set_defaults(func=run)
 
 
@@ -188,6 +199,8 @@ def _case_summary(res: LoadsResult, csv: Path, plot: Path | None) -> dict[str, A
 def _run_case(args: argparse.Namespace) -> int:
     case = _case_options(args)
     csv, plot = _case_paths(args)
+    check_samples(args, (args.periods or 6) * (args.samples_per_period or 72) + 1,
+                  bytes_each=BYTES_PER_SAMPLE)
     approximation = args.approximation or "table1"
     model = _load_airfoil(args.model or "naca0012_flap", approximation)
     res = unsteady_loads(model, periods=args.periods or 6,
@@ -281,6 +294,17 @@ def _study_lines(study: LoadsStudy, files: list[Path]) -> list[str]:
 def _run_problem(args: argparse.Namespace) -> int:
     prob = _problem_with_overrides(args)
     out = check_output_dir(args.out if args.out is not None else prob.name)
+    name = prob.name
+    check_dir_files(out, [f"{name}_{_phase_tag(ph)}.csv" for ph in prob.phases_deg]
+                    + [f"{name}_pitch_only.csv", f"{name}_scan.csv", f"{name}.json",
+                       f"{name}.png", f"{name}_scan.png"])
+    n_scan = 0
+    if prob.scan_phase_deg is not None:
+        a, b, st = prob.scan_phase_deg
+        n_scan = int((b - a) // st) + 1
+    check_samples(args, prob.periods * prob.samples_per_period * (len(prob.phases_deg) + 1
+                                                                 + n_scan),
+                  bytes_each=BYTES_PER_SAMPLE)
     model = _load_airfoil(prob.model, prob.approximation)
     study = run_problem(model, prob)
     files = _write_study(study, out, plots=not args.no_plot)

@@ -69,18 +69,20 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.",
-                               suffix=f".tmp{path.suffix}")
-    os.close(fd)
-    tmp = Path(tmp)
+    holder: list[Path] = []
     try:
-        yield tmp
-        os.chmod(tmp, _umask_mode())
-        os.replace(tmp, path)
+        fd, name = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.",
+                                    suffix=f".tmp{path.suffix}")
+        holder.append(Path(name))
+        os.close(fd)
+        yield holder[0]
+        os.chmod(holder[0], _umask_mode())
+        os.replace(holder[0], path)
         _WRITTEN.append(path)
     finally:
-        if tmp.exists():
-            tmp.unlink()
+        for tmp in holder:
+            if tmp.exists():
+                tmp.unlink()
 
 
 def write_atomic(path: str | Path, text: str | bytes) -> None:
