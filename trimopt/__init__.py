@@ -12,7 +12,9 @@ stability), ``linear`` (linearisation, modes, handling qualities, controllabilit
 ``docs/architecture.md``.
 """
 
-from trimopt.airfoil.study import unsteady_loads
+import importlib
+from typing import Any
+
 from trimopt.errors import (
     InputError,
     ModelFileError,
@@ -21,16 +23,25 @@ from trimopt.errors import (
     TrimError,
     TrimoptError,
 )
-from trimopt.io.catalog import list_models, load_model, load_model_data
-from trimopt.linear.analysis import analyse
-from trimopt.linear.linearization import linearize, linearize_table
-from trimopt.model import Model
-from trimopt.optimal.ocp_solver import solve_ocp
-from trimopt.optimal.schedule import flap_schedule
-from trimopt.steady.statics import static_stability
-from trimopt.steady.tables import trim_table
-from trimopt.steady.trimming import trim
 from trimopt.version import __version__
+
+# The verbs are imported when first used (PEP 562), so ``import trimopt`` and every
+# command that does not linearise stay free of python-control's ~2 s import.
+_LAZY = {
+    "Model": "trimopt.model",
+    "load_model": "trimopt.io.catalog",
+    "load_model_data": "trimopt.io.catalog",
+    "list_models": "trimopt.io.catalog",
+    "trim": "trimopt.steady.trimming",
+    "trim_table": "trimopt.steady.tables",
+    "static_stability": "trimopt.steady.statics",
+    "linearize": "trimopt.linear.linearization",
+    "linearize_table": "trimopt.linear.linearization",
+    "analyse": "trimopt.linear.analysis",
+    "flap_schedule": "trimopt.optimal.schedule",
+    "solve_ocp": "trimopt.optimal.ocp_solver",
+    "unsteady_loads": "trimopt.airfoil.study",
+}
 
 __all__ = [
     "Model", "load_model", "load_model_data", "list_models",
@@ -40,3 +51,34 @@ __all__ = [
     "TrimoptError", "ModelFileError", "ProblemFileError", "InputError", "TrimError",
     "SolverError", "__version__",
 ]
+
+
+def __getattr__(name: str) -> Any:
+    """Import a re-exported verb on first use (PEP 562).
+
+    Parameters
+    ----------
+    name : str
+        Attribute asked for.
+
+    Returns
+    -------
+    object
+        The verb (cached in the module namespace afterwards).
+    """
+    if name not in _LAZY:
+        raise AttributeError(f"module 'trimopt' has no attribute {name!r}")
+    value = getattr(importlib.import_module(_LAZY[name]), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    """Names of the package, the lazily imported verbs included.
+
+    Returns
+    -------
+    list of str
+        Sorted names.
+    """
+    return sorted(set(globals()) | set(_LAZY))

@@ -15,7 +15,6 @@ import numpy as np
 
 from trimopt.cli.common import add_condition_options, dump_json, finish
 from trimopt.errors import InputError, ProblemFileError
-from trimopt.linear.analysis import analyse
 from trimopt.results import RAD_TO_DEG
 
 __all__ = ["register", "run", "read_condition_problem", "CONDITION_KEYS",
@@ -158,6 +157,8 @@ def run(args: argparse.Namespace) -> int:
     opts["category"] = args.category or sec.get("category", "B")
     model, kw = condition_from_args(args)
     res = trim(model, kw.pop("speed"), kw.pop("altitude"), **kw)
+    from trimopt.linear.analysis import analyse  # python-control: imported when used
+
     d = analyse(model, res, **opts).to_dict()
     d["trim"] = res.to_dict()
     status = finish("trimopt linearize", 0 if res.ok else 1, 1, "trims",
