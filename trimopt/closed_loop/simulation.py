@@ -1,0 +1,726 @@
+"""Closed-loop simulation: plant and controllers as one CasADi Function for the whole run.
+
+The loop (thesis Figs. 4.4-4.7), at every tick of the base clock ``dt`` (the controller
+rate, 100 Hz by default)::
+
+    CL_meas  = CL of the previous tick (a one-tick sensor delay)
+    CL_avg   = moving_average(CL_meas)              window 30 s, sampled every cl_ts
+    target   = Eq. 4.1 law(CL_avg) | schedule(CL_avg or V) | flap0
+    held     = sample_hold(target)                  every flap_period from flap_on_at
+    flap     = saturation(rate_limiter(enable_switch(flap0, held, t)))
+    elevator = pid_V(V_cmd, V, ff = elevator0 + k_c (flap - flap0))    (k_c = 0 decoupled)
+    throttle = pid_h(h_cmd, h, ff = throttle0)      (ki = kd = 0: the thesis's P hold)
+
+then the plant (:func:`trimopt.physics.longitudinal.longitudinal_model` with the engine:
+throttle in, fuel flow out, the mass falling with the fuel burned) is integrated over
+``dt`` by ``substeps`` fixed steps of RK4 with the inputs held (zero-order hold). With
+turbulence the Dryden gusts (:mod:`trimopt.closed_loop.turbulence`) are held over a tick:
+the wind is piecewise constant, so at each tick the air-relative velocity jumps by the
+change of wind (the inertial velocity is continuous) and altitude and distance move with
+the wind; between ticks the still-air equations are exact.
+
+The tick is one SX Function; ``mapaccum`` unrolls it over the run (``record_every``
+ticks per recorded row, the inner steps folded), so a whole run is *one* Function call
+(optionally JIT-compiled), and batches map that Function over columns of seeds or gains.
+
+Validity: the run stops (the state freezes) the first tick the speed, angle of attack
+or shaft speed leaves the model's bounds, the altitude leaves the atmosphere, or a value
+is not finite; the result's status is then ``"diverged"`` with the reason and time.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field, replace
+from typing import Sequence
+
+import casadi as ca
+import numpy as np
+
+from trimopt.closed_loop import blocks as bk
+from trimopt.errors import InputError
+from trimopt.results import TabularResult, unit_keys
+
+__all__ = ["LoopSettings", "ClosedLoop", "Simulation", "simulate", "FLAP_LAWS",
+           "DEFAULT_GAINS"]
+
+DEG = math.pi / 180
+FLAP_LAWS = ("eq41", "schedule", "off")
+#: airspeed PID on the elevator (rad per m/s, rad per m s, rad s per m) and altitude PI on
+#: the throttle (per m, per m s); see trimopt.closed_loop.gains and docs/closed_loop.md
+DEFAULT_GAINS = {"speed": (0.01, 0.002, 0.05), "altitude": (0.005, 0.0002, 0.0)}
+_REASONS = {1: "the airspeed left the model's range", 2: "the angle of attack left the "
+            "model's range", 3: "the altitude left the atmosphere model's range",
+            4: "the engine speed left the engine tables", 5: "a value became NaN or inf"}
+
+
+@dataclass
+class LoopSettings:
+    """Structure and settings of the closed loop.
+
+    Attributes
+    ----------
+    dt : float
+        Base (controller) sample time (s).
+    substeps : int
+        RK4 steps of the plant per controller tick.
+    method : {"rk4", "euler"}
+        Fixed-step scheme of the plant.
+    flap_law : {"eq41", "schedule", "off"}
+        Flap controller.
+    flap_on_at : float
+        Switch-on time of the flap controller (s).
+    flap_period : float
+        Flap actuation period (s).
+    coupling : bool
+        Flap-to-elevator coupling on.
+    coupling_gain : float or None
+        Elevator per flap (rad/rad); None derives it from trim
+        (:func:`trimopt.closed_loop.blocks.coupling_gain`).
+    cl_window, cl_ts : float
+        Window (s) and sample time (s) of the CL moving average.
+    flap_rate : float
+        Flap rate limit (rad/s).
+    speed_gains : (kp, ki, kd)
+        Airspeed PID on the elevator.
+    altitude_gains : (kp, ki, kd)
+        Altitude loop on the throttle (``ki = kd = 0``: proportional hold).
+    speed_loop, altitude_loop : bool
+        Off holds the elevator (throttle) at its trim value (the flap-only case).
+    schedule : (xs, ys) or None
+        Flap schedule knots (CL or speed) and flap values (rad) for ``flap_law="schedule"``.
+    schedule_variable : {"CL", "V"}
+        What the schedule is interpolated in (averaged CL, or the measured airspeed).
+    turbulence : str or None
+        ``light``, ``moderate``, ``severe`` or None.
+    record_every : int
+        Ticks per recorded row.
+    jit : bool
+        JIT-compile the run Function with the system C compiler.
+    """
+
+    dt: float = 0.01
+    substeps: int = 1
+    method: str = "rk4"
+    flap_law: str = "eq41"
+    flap_on_at: float = 0.0
+    flap_period: float = 1.0
+    coupling: bool = True
+    coupling_gain: float | None = None
+    cl_window: float = 30.0
+    cl_ts: float = 0.5
+    flap_rate: float = 5 * DEG
+    speed_gains: tuple = DEFAULT_GAINS["speed"]
+    altitude_gains: tuple = DEFAULT_GAINS["altitude"]
+    speed_loop: bool = True
+    altitude_loop: bool = True
+    schedule: tuple | None = None
+    schedule_variable: str = "CL"
+    turbulence: str | None = None
+    record_every: int = 10
+    jit: bool = False
+
+
+def _check_settings(s: LoopSettings) -> None:
+    if s.flap_law not in FLAP_LAWS:
+        raise InputError(f"flap law {s.flap_law!r} is not allowed; choose one of "
+                         + ", ".join(FLAP_LAWS))
+    if not (s.dt > 0 and math.isfinite(s.dt)):
+        raise InputError(f"dt = {s.dt} s must be > 0")
+    if not (isinstance(s.substeps, int) and s.substeps >= 1):
+        raise InputError(f"substeps = {s.substeps!r} must be an integer >= 1")
+    if s.method not in ("rk4", "euler"):
+        raise InputError(f"method {s.method!r}: use rk4 or euler")
+    if not s.flap_period > 0:
+        raise InputError(f"flap period = {s.flap_period} s must be > 0")
+    if s.flap_period < s.dt * (1 - 1e-9):
+        raise InputError(f"flap period = {s.flap_period} s is shorter than the controller "
+                         f"step {s.dt} s")
+    if s.flap_on_at < 0:
+        raise InputError(f"flap-on time = {s.flap_on_at} s must be >= 0")
+    if s.flap_law == "schedule" and s.schedule is None:
+        raise InputError("flap law 'schedule' needs a schedule (knots and flap values)")
+    if s.schedule_variable not in ("CL", "V"):
+        raise InputError(f"schedule variable {s.schedule_variable!r}: use CL or V")
+    if not (isinstance(s.record_every, int) and s.record_every >= 1):
+        raise InputError(f"record_every = {s.record_every!r} must be an integer >= 1")
+
+
+# Rows recorded per tick (units for the result's columns).
+ROWS = (("t", "s"), ("V", "m/s"), ("alpha", "rad"), ("q", "rad/s"), ("theta", "rad"),
+        ("h", "m"), ("omega", "rad/s"), ("mass", "kg"), ("elevator", "rad"), ("flap", "rad"),
+        ("throttle", "-"), ("CL", "-"), ("CL_avg", "-"), ("CD", "-"), ("drag", "N"),
+        ("thrust", "N"), ("fuel_flow", "kg/s"), ("flap_target", "rad"), ("V_cmd", "m/s"),
+        ("h_cmd", "m"), ("u_gust", "m/s"), ("w_gust", "m/s"), ("diverged", "-"))
+EXO = ("t", "V_cmd", "h_cmd", "hit_cl", "hit_flap", "noise_u", "noise_w")
+
+
+class ClosedLoop:
+    """The closed loop of a model for one :class:`LoopSettings` structure, built once.
+
+    ``run_fn(S0, exo, P)`` is one CasADi Function for a run of ``n_ticks`` ticks: the
+    initial loop state ``S0``, the exogenous sequences ``exo`` (``len(EXO)`` rows:
+    time, commands, sample-instant flags, white noise; one column per tick) and the
+    parameter vector ``P`` (gains, trim feed-forward, limits, schedule) ->
+    ``S_final`` and the recorded rows.
+
+    Parameters
+    ----------
+    model : Model
+        Aircraft model with the engine (states ``... omega, m_fuel``, input ``throttle``).
+    settings : LoopSettings
+        Loop structure.
+    speed, altitude : float
+        Design airspeed (m/s; the turbulence filters' speed) and altitude (m).
+    """
+
+    def __init__(self, model, settings: LoopSettings, speed: float, altitude: float):
+        _check_settings(settings)
+        if "throttle" not in model.inputs or "m_fuel" not in model.states:
+            raise InputError(f"model {model.name!r} has no engine: load it with "
+                             "propulsion='engine' (throttle input, fuel state)")
+        self.model, self.s = model, settings
+        self.speed, self.altitude = float(speed), float(altitude)
+        s = settings
+        self.blocks = {
+            "cl_avg": bk.moving_average(s.cl_window, s.cl_ts, name="cl_average"),
+            "law": bk.flap_law(0.0, 1.0),
+            "hold": bk.sample_hold(s.flap_period, s.flap_on_at, name="flap_hold"),
+            "enable": bk.enable_switch(s.flap_on_at),
+            "rate": bk.rate_limiter(s.flap_rate, s.dt, name="flap_rate"),
+            "flap_sat": bk.saturation(*model.bounds["flap"], name="flap_limits"),
+            "couple": bk.coupling(0.0),
+            "pid_V": bk.pid(*s.speed_gains, s.dt, u_min=model.bounds["elevator"][0],
+                            u_max=model.bounds["elevator"][1], name="airspeed_pid"),
+            "pid_h": bk.pid(*s.altitude_gains, s.dt, u_min=0.0, u_max=1.0,
+                            name="altitude_pid"),
+        }
+        if s.schedule is not None:
+            self.blocks["sched"] = bk.schedule_law(*s.schedule)
+        self.gust = None
+        if s.turbulence:
+            from trimopt.closed_loop.turbulence import discrete_gust
+
+            self.gust = discrete_gust(s.turbulence, altitude, speed, s.dt)
+        self._layout()
+        self.tick = self._tick_function()
+        self._cache: dict = {}
+
+    # -- layout of the loop state S and the parameters P --------------------------------
+    def _layout(self):
+        m = self.model
+        parts = [("plant", m.nx)] + [(k, b.nx) for k, b in self.blocks.items()
+                                     if b.nx] + [("gust", 3), ("wind", 2), ("CL_meas", 1),
+                                                 ("flags", 3), ("peak", 1)]
+        self.slices, i = {}, 0
+        for name, n in parts:
+            self.slices[name] = slice(i, i + n)
+            i += n
+        self.nS = i
+        pnames = ["pid_V:" + n for n in self.blocks["pid_V"].params]
+        pnames += ["pid_h:" + n for n in self.blocks["pid_h"].params]
+        pnames += ["elevator0", "throttle0", "flap0", "k_couple", "CL_ideal0", "theta_f",
+                   "flap_rate", "law_sel", "speed_loop", "altitude_loop", "t_on"]
+        if "sched" in self.blocks:
+            pnames += ["sched:" + n for n in self.blocks["sched"].params]
+        self.param_names = pnames
+
+    def _p(self, P, name):
+        return P[self.param_names.index(name)]
+
+    def _tick_function(self) -> ca.Function:
+        m, s, B = self.model, self.s, self.blocks
+        S = ca.SX.sym("S", self.nS)
+        e = ca.SX.sym("exo", len(EXO))
+        P = ca.SX.sym("P", len(self.param_names))
+        sl = self.slices
+        t, V_cmd, h_cmd, hit_cl, hit_flap, n_u, n_w = (e[i] for i in range(len(EXO)))
+        x = S[sl["plant"]]
+        ix = {n: i for i, n in enumerate(m.states)}
+        V, h = x[ix["V"]], x[ix["h"]]
+        new = {}
+
+        def run(key, u, p, hit):
+            xn, y = B[key].fn(S[sl[key]] if B[key].nx else ca.SX(0, 1), ca.vertcat(*u),
+                              ca.vertcat(*p) if p else ca.SX(0, 1), hit)
+            if B[key].nx:
+                new[key] = xn
+            return y[0]
+
+        pv = lambda k: self._p(P, k)  # noqa: E731
+        CL_avg = run("cl_avg", [S[sl["CL_meas"]][0]], [], hit_cl)
+        eq41 = run("law", [CL_avg], [pv("CL_ideal0"), pv("theta_f")], 1)
+        target = ca.if_else(pv("law_sel") > 0.5, eq41, pv("flap0"))
+        if "sched" in B:
+            sv = CL_avg if s.schedule_variable == "CL" else V
+            sch = run("sched", [sv], [pv("sched:" + n) for n in B["sched"].params], 1)
+            target = ca.if_else(pv("law_sel") > 1.5, sch, target)
+        held = run("hold", [target], [], hit_flap)
+        on = run("enable", [pv("flap0"), held, t], [pv("t_on")], 1)
+        rl = run("rate", [on], [pv("flap_rate")], 1)
+        flap = run("flap_sat", [rl], list(m.bounds["flap"]), 1)
+        dcouple = run("couple", [flap, pv("flap0")], [pv("k_couple")], 1)
+        ff_e = pv("elevator0") + dcouple
+        elev_pid = run("pid_V", [V_cmd, V, ff_e],
+                       [pv("pid_V:" + n) for n in B["pid_V"].params], 1)
+        thr_pid = run("pid_h", [h_cmd, h, pv("throttle0")],
+                      [pv("pid_h:" + n) for n in B["pid_h"].params], 1)
+        lo_e, hi_e = m.bounds["elevator"]
+        elev = ca.if_else(pv("speed_loop") > 0.5, elev_pid,
+                          ca.fmin(ca.fmax(ff_e, lo_e), hi_e))
+        thr = ca.if_else(pv("altitude_loop") > 0.5, thr_pid, pv("throttle0"))
+        u = ca.vertcat(elev, flap, thr)
+        p = ca.DM(0, 1) if m.np == 0 else ca.DM(m.nominal.get("mass", 0.0))
+        y = m.g(x, u, p)
+        yi = {n: i for i, n in enumerate(m.outputs)}
+
+        # turbulence: held wind over the tick; air-relative velocity jumps by -delta wind
+        g = S[sl["gust"]]
+        w_prev = S[sl["wind"]]
+        if self.gust is not None:
+            g_next = ca.DM(self.gust.A) @ g + ca.DM(self.gust.B) @ ca.vertcat(n_u, n_w)
+            gw = ca.DM(self.gust.C) @ g  # u_g (forward), w_g (down)
+            wind = ca.vertcat(gw[0], -gw[1])  # horizontal along track, vertical up
+            gam = x[ix["theta"]] - x[ix["alpha"]]
+            vx = V * ca.cos(gam) + w_prev[0] - wind[0]
+            vh = V * ca.sin(gam) + w_prev[1] - wind[1]
+            gam_new = ca.atan2(vh, vx)
+            xj = ca.vertcat(*[ca.sqrt(vx**2 + vh**2) if n == "V" else
+                              x[ix["theta"]] - gam_new if n == "alpha" else x[i]
+                              for i, n in enumerate(m.states)])
+        else:
+            g_next, wind, xj, gw = g, w_prev, x, ca.DM.zeros(2)
+        hstep = s.dt / s.substeps
+        xn = xj
+        for _ in range(s.substeps):
+            if s.method == "rk4":
+                k1 = m.f(xn, u, p)
+                k2 = m.f(xn + hstep / 2 * k1, u, p)
+                k3 = m.f(xn + hstep / 2 * k2, u, p)
+                k4 = m.f(xn + hstep * k3, u, p)
+                xn = xn + hstep / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+            else:
+                xn = xn + hstep * m.f(xn, u, p)
+        if self.gust is not None:
+            shift = ca.DM.zeros(m.nx)
+            xn = xn + ca.vertcat(*[s.dt * wind[1] if n == "h" else s.dt * wind[0]
+                                   if n == "x" else 0 for n in m.states]) + shift
+
+        # validity
+        from trimopt.physics.atmosphere import ALTITUDE_RANGE
+
+        flags = S[sl["flags"]]  # diverged, time, reason
+        checks = [(1, xn[ix["V"]], m.bounds["V"]), (2, xn[ix["alpha"]], m.bounds["alpha"]),
+                  (3, xn[ix["h"]], ALTITUDE_RANGE), (4, xn[ix["omega"]], m.bounds["omega"])]
+        reason = ca.SX(0)
+        for code, v, (lo, hi) in reversed(checks):
+            reason = ca.if_else((v < lo) + (v > hi), code, reason)
+        finite = ca.SX(1)
+        for i in range(m.nx):
+            finite = finite * (ca.fabs(xn[i]) < 1e12)  # NaN compares false
+        reason = ca.if_else(finite, reason, 5)
+        already = flags[0] > 0.5
+        bad = reason > 0
+        stop = already + bad > 0
+        flags_next = ca.vertcat(ca.if_else(stop, 1, 0),
+                                ca.if_else(already, flags[1], ca.if_else(bad, t + s.dt, 0)),
+                                ca.if_else(already, flags[2], reason))
+        dev = ca.fabs(V - V_cmd)
+        peak = S[sl["peak"]][0]
+        peak_next = ca.if_else(t >= pv("t_on"), ca.fmax(peak, dev), peak)
+
+        def keep(key, val):  # a diverged run freezes everything
+            return ca.if_else(stop, S[sl[key]], val)
+
+        parts = []
+        for key, sli in self.slices.items():
+            if key == "plant":
+                parts.append(keep(key, xn))
+            elif key in new:
+                parts.append(keep(key, new[key]))
+            elif key == "gust":
+                parts.append(keep(key, g_next))
+            elif key == "wind":
+                parts.append(keep(key, wind))
+            elif key == "CL_meas":
+                parts.append(keep(key, y[yi["CL"]]))
+            elif key == "flags":
+                parts.append(flags_next)
+            elif key == "peak":
+                parts.append(keep(key, peak_next))
+        S_next = ca.vertcat(*parts)
+        row = {"t": t, "V": V, "alpha": x[ix["alpha"]], "q": x[ix["q"]],
+               "theta": x[ix["theta"]], "h": h, "omega": x[ix["omega"]],
+               "mass": y[yi["mass"]], "elevator": elev, "flap": flap, "throttle": thr,
+               "CL": y[yi["CL"]], "CL_avg": CL_avg, "CD": y[yi["CD"]],
+               "drag": y[yi["drag"]], "thrust": y[yi["thrust"]],
+               "fuel_flow": y[yi["fuel_flow"]], "flap_target": target, "V_cmd": V_cmd,
+               "h_cmd": h_cmd, "u_gust": gw[0], "w_gust": gw[1], "diverged": flags[0]}
+        R = ca.vertcat(*[row[n] for n, _ in ROWS])
+        return ca.Function("closed_loop_tick", [S, e, P], [S_next, R],
+                           ["S", "exo", "P"], ["S_next", "row"])
+
+    # -- the run Function -----------------------------------------------------------------
+    def run_fn(self, n_ticks: int) -> ca.Function:
+        """One Function for a run of ``n_ticks`` ticks (a multiple of ``record_every``):
+        ``(S0, exo, P) -> (S_final, rows, S_recorded)``, cached per length.
+
+        Parameters
+        ----------
+        n_ticks : int
+            Number of controller ticks.
+
+        Returns
+        -------
+        casadi.Function
+        """
+        if n_ticks in self._cache:
+            return self._cache[n_ticks]
+        d = self.s.record_every
+        if n_ticks % d:
+            raise InputError(f"{n_ticks} ticks is not a multiple of record_every = {d}")
+        S0 = ca.MX.sym("S0", self.nS)
+        E = ca.MX.sym("exo", len(EXO), d)
+        P = ca.MX.sym("P", len(self.param_names))
+        if d > 1:
+            inner_acc = self.tick.mapaccum("chunk_acc", d)
+            Sh, R = inner_acc(S0, E, P)
+            inner = ca.Function("chunk", [S0, E, P], [Sh[:, -1], R[:, 0]])
+        else:
+            inner = ca.Function("chunk", [S0, E, P], list(self.tick(S0, E, P)))
+        outer = inner.mapaccum("run_acc", n_ticks // d)
+        E_all = ca.MX.sym("exo_all", len(EXO), n_ticks)
+        Sh, R = outer(S0, E_all, P)
+        opts = {}
+        if self.s.jit:
+            from trimopt.steady.trimming import jit_options
+
+            opts = jit_options("trimopt_closed_loop")
+        fn = ca.Function("closed_loop_run", [S0, E_all, P], [Sh[:, -1], R],
+                         ["S0", "exo", "P"], ["S_final", "rows"], opts)
+        self._cache[n_ticks] = fn
+        return fn
+
+    # -- initial state, parameters and exogenous inputs ----------------------------------
+    def initial_state(self, trim_point) -> np.ndarray:
+        """The loop state at a trim point: plant at the trim, the CL buffer prefilled with
+        the trim CL, held outputs at the trim inputs, integrators at zero.
+
+        Parameters
+        ----------
+        trim_point : TrimResult
+            Converged trim (engine model).
+
+        Returns
+        -------
+        ndarray
+        """
+        S = np.zeros(self.nS)
+        sl, B = self.slices, self.blocks
+        S[sl["plant"]] = trim_point.x
+        CL = trim_point.outputs["CL"]
+        flap0 = trim_point.inputs["flap"]
+        n = B["cl_avg"].nx - 1
+        S[sl["cl_avg"]] = B["cl_avg"].initial(CL, [CL] * n)
+        S[sl["hold"]] = B["hold"].initial(flap0)
+        S[sl["rate"]] = B["rate"].initial(flap0, [flap0])
+        S[sl["pid_V"]] = B["pid_V"].initial(trim_point.inputs["elevator"],
+                                            [0.0, trim_point.states["V"], 0.0])
+        S[sl["pid_h"]] = B["pid_h"].initial(trim_point.inputs["throttle"],
+                                            [0.0, trim_point.states["h"], 0.0])
+        S[sl["CL_meas"]] = CL
+        return S
+
+    def parameters(self, trim_point, *, coupling_gain: float, law_constants) -> np.ndarray:
+        """The parameter vector ``P`` for a run from ``trim_point``.
+
+        Parameters
+        ----------
+        trim_point : TrimResult
+            Initial trim (its elevator and throttle are the feed-forward).
+        coupling_gain : float
+            Elevator per flap (rad/rad); used only when coupling is on.
+        law_constants : (float, float)
+            ``CL_ideal0, theta_f`` of Eq. 4.1.
+
+        Returns
+        -------
+        ndarray
+        """
+        s, B = self.s, self.blocks
+        vals = dict(zip(("pid_V:" + n for n in B["pid_V"].params), B["pid_V"].p0))
+        vals.update(zip(("pid_h:" + n for n in B["pid_h"].params), B["pid_h"].p0))
+        vals.update({"elevator0": trim_point.inputs["elevator"],
+                     "throttle0": trim_point.inputs["throttle"],
+                     "flap0": trim_point.inputs["flap"],
+                     "k_couple": coupling_gain if s.coupling else 0.0,
+                     "CL_ideal0": law_constants[0], "theta_f": law_constants[1],
+                     "flap_rate": s.flap_rate,
+                     "law_sel": {"off": 0.0, "eq41": 1.0, "schedule": 2.0}[s.flap_law],
+                     "speed_loop": float(s.speed_loop),
+                     "altitude_loop": float(s.altitude_loop), "t_on": s.flap_on_at})
+        if "sched" in B:
+            vals.update(zip(("sched:" + n for n in B["sched"].params), B["sched"].p0))
+        return np.array([vals[n] for n in self.param_names], float)
+
+    def exogenous(self, duration: float, speed: float, altitude: float,
+                  speed_commands: Sequence = (), altitude_commands: Sequence = (),
+                  seed: int | None = None) -> np.ndarray:
+        """The exogenous rows (:data:`EXO`) for a run: time, piecewise-constant commands
+        (``(t, value)`` pairs, applied from ``t`` on), the CL-average and flap sample
+        instants and the white noise of the turbulence (zero without).
+
+        Parameters
+        ----------
+        duration : float
+            Run length (s).
+        speed, altitude : float
+            Initial commands (the trim).
+        speed_commands, altitude_commands : sequence of (float, float)
+            ``(time s, value)`` steps.
+        seed : int, optional
+            Turbulence seed (default 0).
+
+        Returns
+        -------
+        ndarray (len(EXO), n_ticks)
+        """
+        s = self.s
+        n = self.n_ticks(duration)
+        t = np.arange(n) * s.dt
+        E = np.zeros((len(EXO), n))
+        E[0] = t
+        for row, init, cmds in ((1, speed, speed_commands), (2, altitude, altitude_commands)):
+            E[row] = init
+            for tc, v in sorted(cmds):
+                E[row, t >= tc - 1e-9] = v
+        E[3] = bk.sample_hits(t, s.cl_ts, 0.0)
+        E[4] = bk.sample_hits(t, s.flap_period, s.flap_on_at)
+        if self.gust is not None:
+            from trimopt.closed_loop.turbulence import white_noise
+
+            E[5:7] = white_noise(0 if seed is None else seed, n)
+        return E
+
+    def n_ticks(self, duration: float) -> int:
+        """Controller ticks of a run of ``duration`` s, rounded up to whole records.
+
+        Parameters
+        ----------
+        duration : float
+            Run length (s).
+
+        Returns
+        -------
+        int
+        """
+        d = self.s.record_every
+        n = int(math.ceil(duration / self.s.dt - 1e-9))
+        return int(math.ceil(n / d) * d)
+
+
+@dataclass
+class Simulation(TabularResult):
+    """Time histories of a closed-loop run (one row per recorded tick) and its summary.
+
+    Attributes
+    ----------
+    model : str
+        Model name.
+    columns : dict
+        ``name -> (N,)`` arrays in SI units (names of :data:`ROWS`).
+    final : dict
+        The state at the end of the run (SI; see :meth:`final_dict`).
+    status : str
+        ``"converged"`` (the run ended inside the model's range) or ``"diverged"``.
+    message : str
+        Why it diverged, and when.
+    peak_speed_deviation : float
+        Largest ``|V - V_cmd|`` (m/s) from the flap switch-on on.
+    fuel_burned : float
+        Fuel burned over the run (kg).
+    wall_seconds : float
+        Time of the run Function call (s).
+    duration : float
+        Simulated time (s).
+    settings : LoopSettings
+        The loop.
+    coupling_gain : float
+        Elevator per flap used (rad/rad; 0 when decoupled).
+    build_seconds : float
+        Time to build (and compile) the run Function.
+    """
+
+    model: str
+    columns: dict
+    final: dict
+    peak_speed_deviation: float
+    fuel_burned: float
+    wall_seconds: float
+    duration: float
+    settings: LoopSettings
+    coupling_gain: float
+    build_seconds: float = 0.0
+    status: str = "converged"
+    message: str = ""
+    units: dict = field(default_factory=lambda: dict(ROWS))
+
+    @property
+    def realtime_factor(self) -> float:
+        """Simulated seconds per wall-clock second of the run call."""
+        return self.duration / max(self.wall_seconds, 1e-12)
+
+    def table_columns(self) -> dict:
+        """Columns with units in the keys (angles in rad and deg).
+
+        Returns
+        -------
+        dict
+        """
+        out = {}
+        for n, unit in ROWS:
+            if n == "t":
+                out["t_s"] = self.columns[n]
+                continue
+            out.update(unit_keys(n, self.columns[n], unit))
+        return out
+
+    def final_dict(self) -> dict:
+        """The final state with units in the keys.
+
+        Returns
+        -------
+        dict
+        """
+        f = self.final
+        return {"speed_m_s": f["V"], "altitude_m": f["h"], "alpha_deg": f["alpha"] / DEG,
+                "elevator_rad": f["elevator"], "elevator_deg": f["elevator"] / DEG,
+                "flap_rad": f["flap"], "flap_deg": f["flap"] / DEG,
+                "throttle": f["throttle"], "mass_kg": f["mass"], "CL": f["CL"],
+                "CD": f["CD"], "drag_N": f["drag"], "fuel_flow_kg_s": f["fuel_flow"],
+                "time_s": f["t"]}
+
+    def _payload(self) -> dict:
+        return {"model": self.model, "status": self.status, "message": self.message,
+                "final": self.final_dict(),
+                "peak_speed_deviation_m_s": self.peak_speed_deviation,
+                "fuel_burned_kg": self.fuel_burned, "realtime_factor": self.realtime_factor,
+                "duration_s": self.duration, "flap_law": self.settings.flap_law,
+                "coupling_gain": self.coupling_gain,
+                "dt_s": self.settings.dt, "substeps": self.settings.substeps}
+
+    def at(self, t: float) -> dict:
+        """The recorded row nearest to time ``t``.
+
+        Parameters
+        ----------
+        t : float
+            Time (s).
+
+        Returns
+        -------
+        dict
+        """
+        i = int(np.argmin(np.abs(self.columns["t"] - t)))
+        return {k: float(v[i]) for k, v in self.columns.items()}
+
+
+def simulate(model, speed: float, altitude: float, *, mass: float | None = None,
+             duration: float = 300.0, flap0: float = 0.0, settings: LoopSettings | None = None,
+             speed_commands: Sequence = (), altitude_commands: Sequence = (),
+             seed: int | None = None, loop: ClosedLoop | None = None, **overrides) -> Simulation:
+    """Fly the closed loop from a trim point.
+
+    Parameters
+    ----------
+    model : Model
+        Aircraft model with the engine (``load_model(name, propulsion="engine")``).
+    speed, altitude : float
+        Initial trim and commands (m/s, m).
+    mass : float, optional
+        Initial mass (kg), default the model's.
+    duration : float
+        Simulated time (s).
+    flap0 : float
+        Initial (trim) flap (rad).
+    settings : LoopSettings, optional
+        Loop structure (defaults of :class:`LoopSettings`).
+    speed_commands, altitude_commands : sequence of (float, float)
+        ``(time s, value)`` command steps.
+    seed : int, optional
+        Turbulence seed.
+    loop : ClosedLoop, optional
+        A loop already built for these settings (reuses its compiled run Function).
+    **overrides
+        Fields of :class:`LoopSettings` to override.
+
+    Returns
+    -------
+    Simulation
+    """
+    from trimopt.optimal.schedule import law_constants
+    from trimopt.steady.trimming import trim
+
+    s = replace(settings or LoopSettings(), **overrides)
+    if not (duration > 0 and math.isfinite(duration)):
+        raise InputError(f"duration = {duration} s must be > 0")
+    for name, cmds, (lo, hi) in (("speed", speed_commands, model.bounds["V"]),
+                                 ("altitude", altitude_commands, (0.0, 11000.0))):
+        for tc, v in cmds:
+            if not (math.isfinite(tc) and math.isfinite(v) and lo <= v <= hi):
+                raise InputError(f"{name} command {v:g}@{tc:g}: the value must lie in "
+                                 f"[{lo:g}, {hi:g}] and the time be finite")
+    t0 = time.perf_counter()
+    if loop is None:
+        loop = ClosedLoop(model, s, speed, altitude)
+    tp = trim(model, speed, altitude, mass=mass, flap=flap0)
+    lc = law_constants(model)
+    if lc is None:
+        if s.flap_law == "eq41":
+            raise InputError(f"model {model.name!r} has no [flap_polar] data: the Eq. 4.1 "
+                             "law is not defined for it (use --flap-law off or schedule)")
+        lc = (0.0, 1.0)
+    k = s.coupling_gain
+    if k is None:
+        k = bk.coupling_gain(model, speed, altitude, tp.conditions["mass"], flap0) \
+            if s.coupling else 0.0
+    S0 = loop.initial_state(tp)
+    P = loop.parameters(tp, coupling_gain=k, law_constants=lc)
+    E = loop.exogenous(duration, speed, altitude, speed_commands, altitude_commands, seed)
+    fn = loop.run_fn(E.shape[1])
+    build = time.perf_counter() - t0
+    t1 = time.perf_counter()
+    S_end, R = fn(S0, E, P)
+    wall = time.perf_counter() - t1
+    return _result(model, loop, np.array(S_end).ravel(), np.array(R), E, wall,
+                   build, k if s.coupling else 0.0)
+
+
+def _result(model, loop: ClosedLoop, S_end, R, E, wall, build, k) -> Simulation:
+    s = loop.s
+    cols = {n: R[i] for i, (n, _) in enumerate(ROWS)}
+    flags = S_end[loop.slices["flags"]]
+    m_fuel0 = None
+    x_end = S_end[loop.slices["plant"]]
+    ix = {n: i for i, n in enumerate(model.states)}
+    # final row: the state at the end with the inputs of the last recorded tick
+    final = {n: float(v[-1]) for n, v in cols.items()}
+    final.update({"t": float(E[0, -1] + s.dt), "V": float(x_end[ix["V"]]),
+                  "alpha": float(x_end[ix["alpha"]]), "h": float(x_end[ix["h"]]),
+                  "mass": float(model.data.sections["mass"]["mass_empty"]
+                                + x_end[ix["m_fuel"]])})
+    m_fuel0 = cols["mass"][0]
+    fuel = float(m_fuel0 - final["mass"])
+    if flags[0] > 0.5:
+        status = "diverged"
+        message = f"{_REASONS.get(int(round(flags[2])), 'diverged')} at t = {flags[1]:.2f} s"
+        keep = cols["diverged"] < 0.5
+        cols = {n: v[keep] for n, v in cols.items()}
+    else:
+        status, message = "converged", ""
+    peak = float(S_end[loop.slices["peak"]][0])
+    return Simulation(model=model.name, columns=cols, final=final, status=status,
+                      message=message, peak_speed_deviation=peak, fuel_burned=fuel,
+                      wall_seconds=wall, duration=float(E.shape[1] * s.dt), settings=s,
+                      coupling_gain=k, build_seconds=build)

@@ -1,0 +1,214 @@
+"""Dryden longitudinal turbulence (MIL-F-8785C), discretised exactly, seeded.
+
+Low-altitude model (h below 1000 ft = 304.8 m, MIL-F-8785C Sec. 3.7.2.1 and 3.7.3), the
+altitude in feet ``h_ft``::
+
+    L_w = h_ft,          L_u = h_ft / (0.177 + 0.000823 h_ft)^1.2       (ft)
+    sigma_w = 0.1 W20,   sigma_u = sigma_w / (0.177 + 0.000823 h_ft)^0.4
+    W20 = 15, 30, 45 kt  (light, moderate, severe: wind speed at 20 ft)
+
+Forming filters (gust velocities from unit white noise, V the airspeed)::
+
+    H_u(s) = sigma_u sqrt(2 L_u/(pi V)) / (1 + L_u s/V)
+    H_w(s) = sigma_w sqrt(L_w/(pi V)) (1 + sqrt(3) L_w s/V) / (1 + L_w s/V)^2
+
+Each filter is realised in state space and discretised *exactly* for white noise
+(Van Loan's matrix exponential: ``A_d = e^{A dt}``, noise covariance
+``Q_d = int_0^dt e^{A t} B B' e^{A' t} dt``), then scaled so the stationary variance of the
+output is exactly ``sigma^2`` (the spectra's shape is Dryden's; their normalisation
+conventions differ between sources, the variance does not). The filters use the
+airspeed of the initial trim (frozen turbulence on a nearly constant speed). The
+pitch-rate gust ``q_g`` is left out (its effect on a small UAV's longitudinal loop is
+second order; documented in ``docs/closed_loop.md``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from trimopt.errors import InputError
+
+__all__ = ["INTENSITIES", "DrydenParameters", "dryden_parameters", "DiscreteGust",
+           "discrete_gust", "white_noise"]
+
+FT = 0.3048
+KT = 0.514444
+#: wind speed at 20 ft (kt) of each intensity (MIL-F-8785C, low altitude)
+INTENSITIES = {"light": 15.0, "moderate": 30.0, "severe": 45.0}
+
+
+@dataclass(frozen=True)
+class DrydenParameters:
+    """Scale lengths (m) and intensities (m/s) of the Dryden longitudinal gusts.
+
+    Attributes
+    ----------
+    intensity : str
+        ``light``, ``moderate`` or ``severe``.
+    L_u, L_w : float
+        Scale lengths (m).
+    sigma_u, sigma_w : float
+        Standard deviations (m/s).
+    """
+
+    intensity: str
+    L_u: float
+    L_w: float
+    sigma_u: float
+    sigma_w: float
+
+
+def dryden_parameters(intensity: str, altitude: float) -> DrydenParameters:
+    """MIL-F-8785C low-altitude Dryden parameters.
+
+    Parameters
+    ----------
+    intensity : {"light", "moderate", "severe"}
+        Turbulence intensity.
+    altitude : float
+        Altitude above ground (m), up to 304.8 m (1000 ft); below 10 ft it is taken as
+        10 ft.
+
+    Returns
+    -------
+    DrydenParameters
+
+    Raises
+    ------
+    InputError
+        Unknown intensity, or an altitude above the low-altitude model's range.
+    """
+    if intensity not in INTENSITIES:
+        raise InputError(f"turbulence {intensity!r} is not allowed; choose one of "
+                         + ", ".join(INTENSITIES))
+    if not (0.0 <= altitude <= 1000 * FT):
+        raise InputError(f"altitude = {altitude:g} m: the Dryden low-altitude model covers "
+                         "0 to 304.8 m (1000 ft); higher altitudes are not implemented")
+    h = max(altitude / FT, 10.0)
+    s = 0.177 + 0.000823 * h
+    sigma_w = 0.1 * INTENSITIES[intensity] * KT
+    return DrydenParameters(intensity, L_u=h / s**1.2 * FT, L_w=h * FT,
+                            sigma_u=sigma_w / s**0.4, sigma_w=sigma_w)
+
+
+@dataclass(frozen=True)
+class DiscreteGust:
+    """Exact discrete forming filter ``g_{k+1} = A g_k + B n_k``, gusts ``C g_k``.
+
+    Attributes
+    ----------
+    A : ndarray (3, 3)
+        Block diagonal: the u filter (1 state), the w filter (2 states).
+    B : ndarray (3, 2)
+        Noise input (columns: the u noise, the w noise; unit-variance samples).
+    C : ndarray (2, 3)
+        Outputs ``u_g, w_g`` (m/s; ``w_g`` positive down, body-axis convention).
+    params : DrydenParameters
+        What it was built from.
+    dt : float
+        Sample time (s).
+    speed : float
+        Airspeed the filters were built for (m/s).
+    """
+
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    params: DrydenParameters
+    dt: float
+    speed: float
+
+    def stationary_std(self) -> np.ndarray:
+        """Stationary standard deviation of ``u_g, w_g`` (m/s) of the discrete filter.
+
+        Returns
+        -------
+        ndarray (2,)
+            Equal to ``sigma_u, sigma_w`` by construction.
+        """
+        from scipy.linalg import solve_discrete_lyapunov
+
+        P = solve_discrete_lyapunov(self.A, self.B @ self.B.T)
+        return np.sqrt(np.diag(self.C @ P @ self.C.T))
+
+
+def _filter(num: list[float], den: list[float], sigma: float, dt: float):
+    """Controllable realisation of num/den, discretised for white noise, output variance
+    scaled to sigma^2."""
+    from scipy.linalg import expm, solve_discrete_lyapunov
+
+    den = np.asarray(den, float)
+    num = np.asarray(num, float)
+    n = den.size - 1
+    a = den / den[0]
+    b = np.r_[np.zeros(n + 1 - num.size), num] / den[0]
+    A = np.zeros((n, n))
+    A[0, :] = -a[1:]
+    A[1:, :-1] = np.eye(n - 1)
+    B = np.zeros((n, 1))
+    B[0, 0] = 1.0
+    C = (b[1:] - b[0] * a[1:])[None, :]  # strictly proper: b[0] = 0 here
+    # Van Loan: exp([[-A, BB'], [0, A']] dt) = [[., Ad^-1 Qd], [0, Ad']]
+    M = np.block([[-A, B @ B.T], [np.zeros((n, n)), A.T]]) * dt
+    E = expm(M)
+    Ad = E[n:, n:].T
+    Qd = Ad @ E[:n, n:]
+    Qd = 0.5 * (Qd + Qd.T)
+    L = np.linalg.cholesky(Qd + 1e-300 * np.eye(n)) if n > 1 else np.sqrt(Qd)
+    P = solve_discrete_lyapunov(Ad, L @ L.T)
+    var = float(C @ P @ C.T)
+    return Ad, L * (sigma / math.sqrt(var)), C
+
+
+def discrete_gust(intensity: str, altitude: float, speed: float, dt: float) -> DiscreteGust:
+    """The Dryden u and w filters at sample time ``dt`` for airspeed ``speed``.
+
+    Parameters
+    ----------
+    intensity : {"light", "moderate", "severe"}
+        Turbulence intensity.
+    altitude : float
+        Altitude (m).
+    speed : float
+        Airspeed (m/s), > 0.
+    dt : float
+        Sample time (s), > 0.
+
+    Returns
+    -------
+    DiscreteGust
+    """
+    if not (speed > 0 and dt > 0):
+        raise InputError(f"speed = {speed} m/s and dt = {dt} s must be > 0")
+    p = dryden_parameters(intensity, altitude)
+    tu, tw = p.L_u / speed, p.L_w / speed
+    Au, Bu, Cu = _filter([1.0], [tu, 1.0], p.sigma_u, dt)
+    Aw, Bw, Cw = _filter([math.sqrt(3) * tw, 1.0], [tw * tw, 2 * tw, 1.0], p.sigma_w, dt)
+    A = np.zeros((3, 3))
+    A[:1, :1], A[1:, 1:] = Au, Aw
+    B = np.zeros((3, 2))
+    B[:1, :1], B[1:, 1:] = Bu, Bw
+    C = np.zeros((2, 3))
+    C[:1, :1], C[1:, 1:] = Cu, Cw
+    return DiscreteGust(A, B, C, p, float(dt), float(speed))
+
+
+def white_noise(seed: int, n: int) -> np.ndarray:
+    """Unit-variance Gaussian samples (2, n) for the u and w filters, from ``seed``
+    (numpy's PCG64: the same seed gives the same turbulence on every machine).
+
+    Parameters
+    ----------
+    seed : int
+        Seed.
+    n : int
+        Number of samples.
+
+    Returns
+    -------
+    ndarray (2, n)
+    """
+    return np.random.default_rng(int(seed)).standard_normal((2, int(n)))
