@@ -17,7 +17,8 @@ from trimopt.errors import TrimoptError
 __all__ = ["main", "COMMANDS"]
 
 # Sub-command modules, in the order ``trimopt --help`` lists them.
-COMMANDS = ["models", "trim", "table", "linearize", "step", "loads", "schedule", "ocp", "demo"]
+COMMANDS = ["models", "trim", "table", "linearize", "step", "loads", "schedule", "ocp", "simulate",
+            "demo"]
 
 
 class _Parser(argparse.ArgumentParser):

@@ -64,7 +64,7 @@ def add_condition_options(p, *, speed_help="airspeed V in m/s", speed_required=T
     p.add_argument("--load-factor", type=finite_float, default=1.0,
                    help="load factor of a steady symmetric pull-up (1 = straight flight)")
     p.add_argument("--flap-deg", type=str, default="0",
-                   help="flap angle in deg, trailing edge down positive, or 'free'")
+                   help="flap angle in deg, trailing edge down positive, 'free' or 'law' (Eq. 4.1)")
     p.add_argument("--mass", type=finite_float, default=None,
                    help="mass in kg (default: the model's)")
     p.add_argument("--propulsion", choices=["thrust", "engine"], default=None,

@@ -27,12 +27,14 @@ def condition_from_args(args):
     model = load_model(args.model, propulsion=args.propulsion)
     if args.flap_deg.strip().lower() == "free":
         flap = None
+    elif args.flap_deg.strip().lower() == "law":
+        flap = "law"  # the Eq. 4.1 flap, solved as a trim equation (see law_trim_result)
     else:
         try:
             flap = float(args.flap_deg) * DEG
         except ValueError:
-            raise InputError(f"--flap-deg {args.flap_deg!r} must be a number or 'free'") \
-                from None
+            raise InputError(f"--flap-deg {args.flap_deg!r} must be a number, 'free' or "
+                             "'law'") from None
         if not math.isfinite(flap):
             raise InputError(f"--flap-deg {args.flap_deg!r} must be finite")
     lf = None if args.load_factor == 1.0 else args.load_factor
@@ -69,8 +71,15 @@ def run(args) -> int:
     from trimopt.steady.trimming import trim
 
     model, kw = condition_from_args(args)
-    res = trim(model, kw["speed"], kw["altitude"],
-               **{k: v for k, v in kw.items() if k not in ("speed", "altitude")})
+    if kw["flap"] == "law":
+        from trimopt.closed_loop.flap_law_trim import trim_law
+
+        res = trim_law(model, kw["speed"], kw["altitude"], gamma=kw["gamma"], mass=kw["mass"],
+                       load_factor=kw["load_factor"])
+        kw["flap"] = res.inputs["flap"]  # the engine equivalent at the same flap
+    else:
+        res = trim(model, kw["speed"], kw["altitude"],
+                   **{k: v for k, v in kw.items() if k not in ("speed", "altitude")})
     d = res.to_dict()
     if "throttle" not in d:
         d.update(engine_equivalent(args, kw))

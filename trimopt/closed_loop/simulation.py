@@ -42,7 +42,7 @@ from trimopt.closed_loop import blocks as bk
 from trimopt.errors import InputError
 from trimopt.results import TabularResult, unit_keys
 
-__all__ = ["LoopSettings", "ClosedLoop", "Simulation", "simulate", "FLAP_LAWS",
+__all__ = ["LoopSettings", "ClosedLoop", "Simulation", "simulate", "optimal_schedule", "FLAP_LAWS",
            "DEFAULT_GAINS"]
 
 DEG = math.pi / 180
@@ -724,3 +724,42 @@ def _result(model, loop: ClosedLoop, S_end, R, E, wall, build, k) -> Simulation:
                       message=message, peak_speed_deviation=peak, fuel_burned=fuel,
                       wall_seconds=wall, duration=float(E.shape[1] * s.dt), settings=s,
                       coupling_gain=k, build_seconds=build)
+
+
+def optimal_schedule(model, altitude: float, mass: float, *, objective: str = "fuel",
+                     variable: str = "CL",
+                     speeds: Sequence[float] = tuple(np.arange(22.0, 36.1, 1.0))) -> tuple:
+    """Knots of the minimum-``objective`` flap schedule (:func:`trimopt.flap_schedule`)
+    for the ``schedule`` flap law: flap against the trim CL (or speed), converged points
+    only, sorted increasing.
+
+    Parameters
+    ----------
+    model : Model
+        Engine model.
+    altitude, mass : float
+        Condition of the schedule (m, kg).
+    objective : {"fuel", "drag", "thrust"}
+        What the schedule minimises.
+    variable : {"CL", "V"}
+        Interpolation variable.
+    speeds : sequence of float
+        Speeds (m/s) at which the schedule is solved.
+
+    Returns
+    -------
+    (ndarray, ndarray)
+        Knots and flap values (rad).
+    """
+    from trimopt.optimal.schedule import flap_schedule
+
+    sch = flap_schedule(model, np.asarray(speeds, float), altitude, mass=mass,
+                        objective=objective)
+    ok = np.asarray(sch.ok, bool) & np.isfinite(sch.flap)
+    if ok.sum() < 2:
+        raise InputError("the flap schedule converged at fewer than two speeds: "
+                         "no schedule to fly")
+    xs = (sch.CL if variable == "CL" else sch.speed)[ok]
+    ys = sch.flap[ok]
+    order = np.argsort(xs)
+    return np.asarray(xs)[order], np.asarray(ys)[order]
