@@ -131,7 +131,7 @@ class GainReport(Result):
         float
         """
         p = self.poles[np.abs(self.poles) > 1e-9]
-        return float(np.min(-p.real / np.abs(p))) if p.size else 1.0
+        return float(np.min(-p.real / np.abs(p))) if p.size else float("nan")
 
     @property
     def slowest(self) -> float:
@@ -142,7 +142,7 @@ class GainReport(Result):
         float
         """
         p = self.poles[np.abs(self.poles) > 1e-9]
-        return float(np.max(p.real))
+        return float(np.max(p.real)) if p.size else float("nan")
 
     def _payload(self) -> dict:
         return {"speed_m_s": self.speed, "speed_gains": list(self.speed_gains),
@@ -321,8 +321,19 @@ def check_gains(model, speed_gains: Sequence[float], altitude_gains: Sequence[fl
     -------
     GainCheck
     """
-    reps = [loop_analysis(loop_plant(model, float(V), altitude, mass), speed_gains,
-                          altitude_gains, float(V)) for V in speeds]
+    from trimopt.errors import TrimError
+
+    reps = []
+    for V in speeds:
+        try:
+            plant = loop_plant(model, float(V), altitude, mass)
+        except TrimError as exc:  # no level trim there (e.g. beyond the engine's power)
+            nan = float("nan")
+            reps.append(GainReport(float(V), tuple(speed_gains), tuple(altitude_gains), nan,
+                                   nan, nan, nan, nan, nan, np.array([]), status="bound",
+                                   message=exc.reason if hasattr(exc, "reason") else str(exc)))
+            continue
+        reps.append(loop_analysis(plant, speed_gains, altitude_gains, float(V)))
     st = np.array([r.status for r in reps], dtype=object)
     bad = [f"{r.speed:g} m/s: {r.message}" for r in reps if not r.ok]
     return GainCheck(reports=reps, status=st, message="; ".join(bad))

@@ -65,8 +65,9 @@ class LoopSettings:
         Base (controller) sample time (s).
     substeps : int
         RK4 steps of the plant per controller tick.
-    method : {"rk4", "euler"}
-        Fixed-step scheme of the plant.
+    method : {"rk4", "euler", "cvodes"}
+        Fixed-step scheme of the plant (``cvodes``: the reference, BDF with relative and
+        absolute tolerance 1e-10 over each tick, same controllers).
     flap_law : {"eq41", "schedule", "off"}
         Flap controller.
     flap_on_at : float
@@ -130,8 +131,8 @@ def _check_settings(s: LoopSettings) -> None:
         raise InputError(f"dt = {s.dt} s must be > 0")
     if not (isinstance(s.substeps, int) and s.substeps >= 1):
         raise InputError(f"substeps = {s.substeps!r} must be an integer >= 1")
-    if s.method not in ("rk4", "euler"):
-        raise InputError(f"method {s.method!r}: use rk4 or euler")
+    if s.method not in ("rk4", "euler", "cvodes"):
+        raise InputError(f"method {s.method!r}: use rk4, euler or cvodes")
     if not s.flap_period > 0:
         raise InputError(f"flap period = {s.flap_period} s must be > 0")
     if s.flap_period < s.dt * (1 - 1e-9):
@@ -231,9 +232,10 @@ class ClosedLoop:
 
     def _tick_function(self) -> ca.Function:
         m, s, B = self.model, self.s, self.blocks
-        S = ca.SX.sym("S", self.nS)
-        e = ca.SX.sym("exo", len(EXO))
-        P = ca.SX.sym("P", len(self.param_names))
+        sym = ca.MX if s.method == "cvodes" else ca.SX  # CVODES is an MX-only Function
+        S = sym.sym("S", self.nS)
+        e = sym.sym("exo", len(EXO))
+        P = sym.sym("P", len(self.param_names))
         sl = self.slices
         t, V_cmd, h_cmd, hit_cl, hit_flap, n_u, n_w = (e[i] for i in range(len(EXO)))
         x = S[sl["plant"]]
@@ -242,8 +244,8 @@ class ClosedLoop:
         new = {}
 
         def run(key, u, p, hit):
-            xn, y = B[key].fn(S[sl[key]] if B[key].nx else ca.SX(0, 1), ca.vertcat(*u),
-                              ca.vertcat(*p) if p else ca.SX(0, 1), hit)
+            xn, y = B[key].fn(S[sl[key]] if B[key].nx else ca.DM(0, 1), ca.vertcat(*u),
+                              ca.vertcat(*p) if p else ca.DM(0, 1), hit)
             if B[key].nx:
                 new[key] = xn
             return y[0]
@@ -293,7 +295,12 @@ class ClosedLoop:
             g_next, wind, xj, gw = g, w_prev, x, ca.DM.zeros(2)
         hstep = s.dt / s.substeps
         xn = xj
-        for _ in range(s.substeps):
+        if s.method == "cvodes":
+            X, U = ca.MX.sym("X", m.nx), ca.MX.sym("U", m.nu)
+            integ = ca.integrator("plant", "cvodes", {"x": X, "p": U, "ode": m.f(X, U, p)},
+                                  0.0, s.dt, {"abstol": 1e-10, "reltol": 1e-10})
+            xn = integ(x0=xj, p=u)["xf"]
+        for _ in range(s.substeps if s.method != "cvodes" else 0):
             if s.method == "rk4":
                 k1 = m.f(xn, u, p)
                 k2 = m.f(xn + hstep / 2 * k1, u, p)
@@ -313,10 +320,10 @@ class ClosedLoop:
         flags = S[sl["flags"]]  # diverged, time, reason
         checks = [(1, xn[ix["V"]], m.bounds["V"]), (2, xn[ix["alpha"]], m.bounds["alpha"]),
                   (3, xn[ix["h"]], ALTITUDE_RANGE), (4, xn[ix["omega"]], m.bounds["omega"])]
-        reason = ca.SX(0)
+        reason = 0 * t
         for code, v, (lo, hi) in reversed(checks):
             reason = ca.if_else((v < lo) + (v > hi), code, reason)
-        finite = ca.SX(1)
+        finite = 0 * t + 1
         for i in range(m.nx):
             finite = finite * (ca.fabs(xn[i]) < 1e12)  # NaN compares false
         reason = ca.if_else(finite, reason, 5)
