@@ -42,8 +42,8 @@ from trimopt.closed_loop import blocks as bk
 from trimopt.errors import InputError
 from trimopt.results import TabularResult, unit_keys
 
-__all__ = ["LoopSettings", "ClosedLoop", "Simulation", "simulate", "optimal_schedule", "FLAP_LAWS",
-           "DEFAULT_GAINS"]
+__all__ = ["LoopSettings", "ClosedLoop", "Simulation", "BatchSummary", "simulate",
+           "simulate_batch", "optimal_schedule", "FLAP_LAWS", "DEFAULT_GAINS"]
 
 DEG = math.pi / 180
 FLAP_LAWS = ("eq41", "schedule", "off")
@@ -65,7 +65,7 @@ class LoopSettings:
         Base (controller) sample time (s).
     substeps : int
         RK4 steps of the plant per controller tick.
-    method : {"rk4", "euler", "cvodes"}
+    method : {"rk4", "rk2", "euler", "cvodes"}
         Fixed-step scheme of the plant (``cvodes``: the reference, BDF with relative and
         absolute tolerance 1e-10 over each tick, same controllers).
     flap_law : {"eq41", "schedule", "off"}
@@ -131,8 +131,8 @@ def _check_settings(s: LoopSettings) -> None:
         raise InputError(f"dt = {s.dt} s must be > 0")
     if not (isinstance(s.substeps, int) and s.substeps >= 1):
         raise InputError(f"substeps = {s.substeps!r} must be an integer >= 1")
-    if s.method not in ("rk4", "euler", "cvodes"):
-        raise InputError(f"method {s.method!r}: use rk4, euler or cvodes")
+    if s.method not in ("rk4", "rk2", "euler", "cvodes"):
+        raise InputError(f"method {s.method!r}: use rk4, rk2, euler or cvodes")
     if not s.flap_period > 0:
         raise InputError(f"flap period = {s.flap_period} s must be > 0")
     if s.flap_period < s.dt * (1 - 1e-9):
@@ -154,7 +154,7 @@ ROWS = (("t", "s"), ("V", "m/s"), ("alpha", "rad"), ("q", "rad/s"), ("theta", "r
         ("throttle", "-"), ("CL", "-"), ("CL_avg", "-"), ("CD", "-"), ("drag", "N"),
         ("thrust", "N"), ("fuel_flow", "kg/s"), ("flap_target", "rad"), ("V_cmd", "m/s"),
         ("h_cmd", "m"), ("u_gust", "m/s"), ("w_gust", "m/s"), ("diverged", "-"))
-EXO = ("t", "V_cmd", "h_cmd", "hit_cl", "hit_flap", "noise_u", "noise_w")
+EXO = ("t", "V_cmd", "h_cmd", "hit_cl", "hit_flap", "noise_u", "noise_w1", "noise_w2")
 
 
 class ClosedLoop:
@@ -237,7 +237,7 @@ class ClosedLoop:
         e = sym.sym("exo", len(EXO))
         P = sym.sym("P", len(self.param_names))
         sl = self.slices
-        t, V_cmd, h_cmd, hit_cl, hit_flap, n_u, n_w = (e[i] for i in range(len(EXO)))
+        t, V_cmd, h_cmd, hit_cl, hit_flap, n_u, n_w1, n_w2 = (e[i] for i in range(len(EXO)))
         x = S[sl["plant"]]
         ix = {n: i for i, n in enumerate(m.states)}
         V, h = x[ix["V"]], x[ix["h"]]
@@ -281,7 +281,7 @@ class ClosedLoop:
         g = S[sl["gust"]]
         w_prev = S[sl["wind"]]
         if self.gust is not None:
-            g_next = ca.DM(self.gust.A) @ g + ca.DM(self.gust.B) @ ca.vertcat(n_u, n_w)
+            g_next = ca.DM(self.gust.A) @ g + ca.DM(self.gust.B) @ ca.vertcat(n_u, n_w1, n_w2)
             gw = ca.DM(self.gust.C) @ g  # u_g (forward), w_g (down)
             wind = ca.vertcat(gw[0], -gw[1])  # horizontal along track, vertical up
             gam = x[ix["theta"]] - x[ix["alpha"]]
@@ -307,6 +307,9 @@ class ClosedLoop:
                 k3 = m.f(xn + hstep / 2 * k2, u, p)
                 k4 = m.f(xn + hstep * k3, u, p)
                 xn = xn + hstep / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+            elif s.method == "rk2":  # explicit midpoint
+                k1 = m.f(xn, u, p)
+                xn = xn + hstep * m.f(xn + hstep / 2 * k1, u, p)
             else:
                 xn = xn + hstep * m.f(xn, u, p)
         if self.gust is not None:
@@ -507,7 +510,7 @@ class ClosedLoop:
         if self.gust is not None:
             from trimopt.closed_loop.turbulence import white_noise
 
-            E[5:7] = white_noise(0 if seed is None else seed, n)
+            E[5:8] = white_noise(0 if seed is None else seed, n)
         return E
 
     def n_ticks(self, duration: float) -> int:
@@ -557,6 +560,8 @@ class Simulation(TabularResult):
         Elevator per flap used (rad/rad; 0 when decoupled).
     build_seconds : float
         Time to build (and compile) the run Function.
+    flap_limit_time : float or None
+        First recorded time the flap sat at one of its limits (None: never).
     """
 
     model: str
@@ -569,6 +574,7 @@ class Simulation(TabularResult):
     settings: LoopSettings
     coupling_gain: float
     build_seconds: float = 0.0
+    flap_limit_time: float | None = None
     status: str = "converged"
     message: str = ""
     units: dict = field(default_factory=lambda: dict(ROWS))
@@ -615,6 +621,7 @@ class Simulation(TabularResult):
                 "fuel_burned_kg": self.fuel_burned, "realtime_factor": self.realtime_factor,
                 "duration_s": self.duration, "flap_law": self.settings.flap_law,
                 "coupling_gain": self.coupling_gain,
+                "flap_limit_time_s": self.flap_limit_time,
                 "dt_s": self.settings.dt, "substeps": self.settings.substeps}
 
     def at(self, t: float) -> dict:
@@ -727,7 +734,10 @@ def _result(model, loop: ClosedLoop, S_end, R, E, wall, build, k) -> Simulation:
     else:
         status, message = "converged", ""
     peak = float(S_end[loop.slices["peak"]][0])
-    return Simulation(model=model.name, columns=cols, final=final, status=status,
+    lo, hi = model.bounds["flap"]
+    at_lim = np.flatnonzero((cols["flap"] <= lo + 1e-9) | (cols["flap"] >= hi - 1e-9))
+    return Simulation(flap_limit_time=float(cols["t"][at_lim[0]]) if at_lim.size else None,
+                      model=model.name, columns=cols, final=final, status=status,
                       message=message, peak_speed_deviation=peak, fuel_burned=fuel,
                       wall_seconds=wall, duration=float(E.shape[1] * s.dt), settings=s,
                       coupling_gain=k, build_seconds=build)
@@ -770,3 +780,133 @@ def optimal_schedule(model, altitude: float, mass: float, *, objective: str = "f
     ys = sch.flap[ok]
     order = np.argsort(xs)
     return np.asarray(xs)[order], np.asarray(ys)[order]
+
+
+@dataclass
+class BatchSummary(TabularResult):
+    """One row per run of a batch (Monte Carlo over turbulence seeds).
+
+    Attributes
+    ----------
+    seeds : ndarray
+        Seed of each run.
+    peak_speed_deviation : ndarray
+        Largest ``|V - V_cmd|`` after the flap switch-on (m/s).
+    fuel_burned : ndarray
+        Fuel burned (kg).
+    speed_std, altitude_std : ndarray
+        Standard deviation of the recorded airspeed (m/s) and altitude (m).
+    final_speed, final_altitude : ndarray
+        End state (m/s, m).
+    status : ndarray
+        ``converged`` or ``diverged`` per run.
+    wall_seconds : float
+        Time of the one mapped call (s).
+    duration : float
+        Simulated time of each run (s).
+    message : str
+        Summary.
+    """
+
+    seeds: np.ndarray
+    peak_speed_deviation: np.ndarray
+    fuel_burned: np.ndarray
+    speed_std: np.ndarray
+    altitude_std: np.ndarray
+    final_speed: np.ndarray
+    final_altitude: np.ndarray
+    wall_seconds: float
+    duration: float
+    status: np.ndarray = field(default_factory=lambda: np.array([], dtype=object))
+    message: str = ""
+
+    def table_columns(self) -> dict:
+        """Columns with units in the keys.
+
+        Returns
+        -------
+        dict
+        """
+        return {"seed": self.seeds, "peak_speed_deviation_m_s": self.peak_speed_deviation,
+                "fuel_burned_kg": self.fuel_burned, "speed_std_m_s": self.speed_std,
+                "altitude_std_m": self.altitude_std, "final_speed_m_s": self.final_speed,
+                "final_altitude_m": self.final_altitude, "status": self.status}
+
+    def _payload(self) -> dict:
+        return {"runs": len(self.seeds), "wall_seconds": self.wall_seconds,
+                "median_peak_speed_deviation_m_s": float(np.median(self.peak_speed_deviation)),
+                "median_fuel_burned_kg": float(np.median(self.fuel_burned)),
+                "median_speed_std_m_s": float(np.median(self.speed_std)),
+                "diverged": int(np.sum(self.status == "diverged"))}
+
+
+def simulate_batch(model, speed: float, altitude: float, seeds: Sequence[int], *,
+                   mass: float | None = None, duration: float = 300.0,
+                   settings: LoopSettings | None = None, speed_commands: Sequence = (),
+                   altitude_commands: Sequence = (), parallel: str = "serial",
+                   workers: int = 1, **overrides) -> BatchSummary:
+    """Many runs of the same loop (one per turbulence seed) through *one* mapped Function.
+
+    Parameters
+    ----------
+    model : Model
+        Engine model.
+    speed, altitude : float
+        Trim and commands (m/s, m).
+    seeds : sequence of int
+        One run per seed.
+    mass : float, optional
+        Initial mass (kg).
+    duration : float
+        Simulated time per run (s).
+    settings : LoopSettings, optional
+        Loop structure (``turbulence`` should be set).
+    speed_commands, altitude_commands : sequence of (float, float)
+        Command steps.
+    parallel : {"serial", "thread", "openmp"}
+        CasADi map parallelisation.
+    workers : int
+        Threads for ``parallel="thread"``.
+    **overrides
+        Fields of :class:`LoopSettings`.
+
+    Returns
+    -------
+    BatchSummary
+    """
+    from trimopt.optimal.schedule import law_constants
+    from trimopt.steady.trimming import trim
+
+    s = replace(settings or LoopSettings(), **overrides)
+    loop = ClosedLoop(model, s, speed, altitude)
+    tp = trim(model, speed, altitude, mass=mass)
+    k = bk.coupling_gain(model, speed, altitude, tp.conditions["mass"]) if s.coupling else 0.0
+    if s.coupling_gain is not None:
+        k = s.coupling_gain
+    S0 = loop.initial_state(tp)
+    P = loop.parameters(tp, coupling_gain=k, law_constants=law_constants(model) or (0, 1))
+    Es = [loop.exogenous(duration, speed, altitude, speed_commands, altitude_commands, sd)
+          for sd in seeds]
+    n = Es[0].shape[1]
+    fn = loop.run_fn(n)
+    N = len(seeds)
+    mapped = fn.map(N, parallel, workers) if parallel == "thread" else fn.map(N, parallel)
+    t1 = time.perf_counter()
+    S_end, R = mapped(S0, np.hstack(Es), P)
+    wall = time.perf_counter() - t1
+    S_end, R = np.array(S_end), np.array(R)
+    nrec = R.shape[1] // N
+    Rr = R.reshape(R.shape[0], N, nrec)  # column-major blocks: run j is columns j*nrec..
+    Rr = np.stack([R[:, j * nrec:(j + 1) * nrec] for j in range(N)], axis=1)
+    ri = {n_: i for i, (n_, _) in enumerate(ROWS)}
+    ix = {n_: i for i, n_ in enumerate(model.states)}
+    pl = S_end[loop.slices["plant"], :]
+    me = model.data.sections["mass"]["mass_empty"]
+    flags = S_end[loop.slices["flags"], :]
+    return BatchSummary(
+        seeds=np.asarray(seeds), peak_speed_deviation=S_end[loop.slices["peak"], :][0],
+        fuel_burned=Rr[ri["mass"], :, 0] - (me + pl[ix["m_fuel"]]),
+        speed_std=Rr[ri["V"]].std(axis=1), altitude_std=Rr[ri["h"]].std(axis=1),
+        final_speed=pl[ix["V"]], final_altitude=pl[ix["h"]], wall_seconds=wall,
+        duration=n * s.dt,
+        status=np.where(flags[0] > 0.5, "diverged", "converged").astype(object))

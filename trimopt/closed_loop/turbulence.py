@@ -102,8 +102,9 @@ class DiscreteGust:
     ----------
     A : ndarray (3, 3)
         Block diagonal: the u filter (1 state), the w filter (2 states).
-    B : ndarray (3, 2)
-        Noise input (columns: the u noise, the w noise; unit-variance samples).
+    B : ndarray (3, 3)
+        Noise input (columns: the u noise, two w noises: the exact discretisation of a
+        two-state filter needs two independent unit-variance samples per step).
     C : ndarray (2, 3)
         Outputs ``u_g, w_g`` (m/s; ``w_g`` positive down, body-axis convention).
     params : DrydenParameters
@@ -157,9 +158,9 @@ def _filter(num: list[float], den: list[float], sigma: float, dt: float):
     Ad = E[n:, n:].T
     Qd = Ad @ E[:n, n:]
     Qd = 0.5 * (Qd + Qd.T)
-    L = np.linalg.cholesky(Qd + 1e-300 * np.eye(n)) if n > 1 else np.sqrt(Qd)
+    L = np.linalg.cholesky(Qd) if n > 1 else np.sqrt(Qd)
     P = solve_discrete_lyapunov(Ad, L @ L.T)
-    var = float(C @ P @ C.T)
+    var = float((C @ P @ C.T)[0, 0])
     return Ad, L * (sigma / math.sqrt(var)), C
 
 
@@ -189,7 +190,7 @@ def discrete_gust(intensity: str, altitude: float, speed: float, dt: float) -> D
     Aw, Bw, Cw = _filter([math.sqrt(3) * tw, 1.0], [tw * tw, 2 * tw, 1.0], p.sigma_w, dt)
     A = np.zeros((3, 3))
     A[:1, :1], A[1:, 1:] = Au, Aw
-    B = np.zeros((3, 2))
+    B = np.zeros((3, 3))
     B[:1, :1], B[1:, 1:] = Bu, Bw
     C = np.zeros((2, 3))
     C[:1, :1], C[1:, 1:] = Cu, Cw
@@ -197,7 +198,7 @@ def discrete_gust(intensity: str, altitude: float, speed: float, dt: float) -> D
 
 
 def white_noise(seed: int, n: int) -> np.ndarray:
-    """Unit-variance Gaussian samples (2, n) for the u and w filters, from ``seed``
+    """Unit-variance Gaussian samples (3, n) for the u and w filters, from ``seed``
     (numpy's PCG64: the same seed gives the same turbulence on every machine).
 
     Parameters
@@ -209,6 +210,6 @@ def white_noise(seed: int, n: int) -> np.ndarray:
 
     Returns
     -------
-    ndarray (2, n)
+    ndarray (3, n)
     """
-    return np.random.default_rng(int(seed)).standard_normal((2, int(n)))
+    return np.random.default_rng(int(seed)).standard_normal((3, int(n)))
