@@ -87,58 +87,6 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def _cases(args) -> tuple[dict, list[dict]]:
-    base = {"model": "aerosonde-adaptive", "speed": 30.0, "altitude": 200.0, "mass": None,
-            "flap_deg": 0.0}
-    cases = [{}]
-    if args.problem:
-        from trimopt.io.closed_loop_problem import read_closed_loop_problem
-
-        pr = read_closed_loop_problem(args.problem)
-        base["model"] = pr["model"].get("name", base["model"])
-        c = pr["condition"]
-        base.update({k2: c[k1] for k1, k2 in (("speed_m_s", "speed"),
-                                               ("altitude_m", "altitude"),
-                                               ("mass_kg", "mass"), ("flap_deg", "flap_deg"))
-                     if k1 in c})
-        cases = pr["cases"]
-        if args.case is not None:
-            cases = [c for c in cases if c.get("label") == args.case]
-            if not cases:
-                raise InputError(f"--case {args.case!r}: the problem file's cases are "
-                                 + ", ".join(repr(c.get("label")) for c in pr["cases"]))
-    elif args.case is not None:
-        raise InputError("--case needs a problem file")
-    for k in ("model", "speed", "altitude", "mass"):
-        if getattr(args, k) is not None:
-            base[k] = getattr(args, k)
-    return base, cases
-
-
-def _settings(args, case: dict) -> dict:
-    opt = {"duration_s": 300.0, "flap_law": "eq41", "flap_on_at_s": 0.0,
-           "flap_period_s": 1.0, "coupling": True, "speed_commands": [],
-           "altitude_commands": [], "turbulence": None, "seed": 0, "speed_loop": True,
-           "altitude_loop": True, "schedule_objective": "fuel", "schedule_variable": "CL",
-           "dt_s": 0.01, "substeps": 1}
-    opt.update({k: v for k, v in case.items() if k != "label"})
-    cli = {"duration_s": args.duration, "flap_law": args.flap_law,
-           "flap_on_at_s": args.flap_on_at, "flap_period_s": args.flap_period,
-           "coupling": None if args.coupling is None else args.coupling == "on",
-           "turbulence": args.turbulence, "seed": args.seed, "dt_s": args.dt,
-           "substeps": args.substeps}
-    opt.update({k: v for k, v in cli.items() if v is not None})
-    if args.speed_command:
-        opt["speed_commands"] = [parse_command(c, "--speed-command")
-                                 for c in args.speed_command]
-    if args.altitude_command:
-        opt["altitude_commands"] = [parse_command(c, "--altitude-command")
-                                    for c in args.altitude_command]
-    opt["speed_commands"] = [tuple(c) for c in opt["speed_commands"]]
-    opt["altitude_commands"] = [tuple(c) for c in opt["altitude_commands"]]
-    return opt
-
-
 def run(args) -> int:
     """Run the command.
 
@@ -152,37 +100,22 @@ def run(args) -> int:
     int
         Exit status.
     """
-    from trimopt.closed_loop.simulation import LoopSettings, optimal_schedule, simulate
-    from trimopt.io.catalog import load_model
+    from trimopt.closed_loop.scenarios import run_scenario
 
-    base, cases = _cases(args)
-    model = load_model(base["model"], propulsion="engine")
-    if base["mass"] is None:
-        base["mass"] = model.nominal["mass"]
-    if args.duration is not None and not args.duration > 0:
-        raise InputError(f"--duration {args.duration:g} must be > 0 s")
-    results = []
-    for case in cases:
-        o = _settings(args, case)
-        sched = None
-        if o["flap_law"] == "schedule":
-            sched = optimal_schedule(model, base["altitude"], base["mass"],
-                                     objective=o["schedule_objective"],
-                                     variable=o["schedule_variable"])
-        st = LoopSettings(dt=float(o["dt_s"]), substeps=int(o["substeps"]),
-                          flap_law=o["flap_law"], flap_on_at=float(o["flap_on_at_s"]),
-                          flap_period=float(o["flap_period_s"]), coupling=bool(o["coupling"]),
-                          speed_loop=bool(o["speed_loop"]),
-                          altitude_loop=bool(o["altitude_loop"]), schedule=sched,
-                          schedule_variable=o["schedule_variable"],
-                          turbulence=o["turbulence"], jit=bool(args.jit),
-                          record_every=max(1, int(round(0.1 / float(o["dt_s"])))))
-        res = simulate(model, float(base["speed"]), float(base["altitude"]),
-                       mass=float(base["mass"]), duration=float(o["duration_s"]),
-                       flap0=float(base["flap_deg"]) * DEG, settings=st,
-                       speed_commands=o["speed_commands"],
-                       altitude_commands=o["altitude_commands"], seed=o["seed"])
-        results.append((case.get("label", ""), res))
+    over = {"duration_s": args.duration, "flap_law": args.flap_law,
+            "flap_on_at_s": args.flap_on_at, "flap_period_s": args.flap_period,
+            "coupling": None if args.coupling is None else args.coupling == "on",
+            "turbulence": args.turbulence, "seed": args.seed, "dt_s": args.dt,
+            "substeps": args.substeps}
+    if args.speed_command:
+        over["speed_commands"] = [parse_command(c, "--speed-command")
+                                  for c in args.speed_command]
+    if args.altitude_command:
+        over["altitude_commands"] = [parse_command(c, "--altitude-command")
+                                     for c in args.altitude_command]
+    results = run_scenario(args.problem, model=args.model, speed=args.speed,
+                           altitude=args.altitude, mass=args.mass, case=args.case,
+                           overrides=over, jit=args.jit)
     first = results[0][1]
     if args.csv:
         first.to_csv(args.csv)

@@ -596,6 +596,9 @@ class Simulation(TabularResult):
             if n == "t":
                 out["t_s"] = self.columns[n]
                 continue
+            if n == "omega":  # a shaft speed, not an angular rate of the airframe
+                out["omega_rad_s"] = self.columns[n]
+                continue
             out.update(unit_keys(n, self.columns[n], unit))
         return out
 

@@ -1,0 +1,208 @@
+"""Report section and figures of the closed loop (thesis Ch. 3.2 and Figs. 4.8-4.10).
+
+``section(outdir)`` runs the embedded scenarios ``closed_loop_flap_only``,
+``closed_loop_coupling``, ``closed_loop_speed_command`` and ``closed_loop_drag_benefit``
+and lays the figures out like the thesis's; ``plot_runs`` is the generic figure of
+``trimopt simulate --plot``.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["plot_runs", "plot_fig48", "plot_fig49", "plot_fig410", "plot_flap_only",
+           "section"]
+
+DEG = 180 / math.pi
+
+
+def _plt():
+    from trimopt.plots.figures import pyplot
+
+    return pyplot()
+
+
+def _save(fig, path) -> Path:
+    from trimopt.plots.figures import save_figure
+
+    return save_figure(fig, path, dpi=110)
+
+
+def _panels(runs, path, panels, shape, title, xlim=None) -> Path:
+    plt = _plt()
+    fig, axes = plt.subplots(*shape, figsize=(5.2 * shape[1], 3.3 * shape[0]))
+    axes = np.atleast_1d(axes).ravel()
+    for ax, (key, scale, label, letter, lim) in zip(axes, panels):
+        for lab, r in runs:
+            c = r.columns
+            ax.plot(c["t"], c[key] * scale, label=lab, lw=1.2)
+        ax.set(xlabel="Time (s)", ylabel=label, title=f"({letter})")
+        if lim or xlim:
+            ax.set_xlim(*(lim or xlim))
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=8)
+    fig.suptitle(title)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def plot_runs(runs: list, path) -> Path:
+    """Speed, altitude, flap, elevator, throttle and CD of one or more runs.
+
+    Parameters
+    ----------
+    runs : list of (str, Simulation)
+        Labelled runs.
+    path : str or Path
+        PNG file.
+
+    Returns
+    -------
+    Path
+    """
+    panels = [("V", 1.0, "Velocity (m/s)", "a", None), ("h", 1.0, "Altitude (m)", "b", None),
+              ("flap", DEG, "Flap angle (deg)", "c", None),
+              ("elevator", DEG, "Elevator angle (deg)", "d", None),
+              ("throttle", 1.0, "Throttle (-)", "e", None), ("CD", 1.0, "CD (-)", "f", None)]
+    return _panels(runs, path, panels, (2, 3), "closed-loop simulation")
+
+
+def plot_fig48(runs: list, path) -> Path:
+    """Thesis Fig. 4.8: (a) velocity, (b) flap angle, (c) elevator angle.
+
+    Parameters
+    ----------
+    runs : list of (str, Simulation)
+        Decoupled and coupled runs.
+    path : str or Path
+        PNG file.
+
+    Returns
+    -------
+    Path
+    """
+    panels = [("V", 1.0, "Velocity (m/s)", "a", None),
+              ("flap", DEG, "Flap Angle (deg)", "b", None),
+              ("elevator", DEG, "Elevator Angle (deg)", "c", None)]
+    return _panels(runs, path, panels, (1, 3), "Fig. 4.8: flap on at 120 s, with and "
+                   "without flap-elevator coupling")
+
+
+def plot_fig49(runs: list, path) -> Path:
+    """Thesis Fig. 4.9: (a) velocity, (b) flap, (c) altitude, (d) throttle, (e), (f)
+    zoomed velocity and throttle after the speed command.
+
+    Parameters
+    ----------
+    runs : list of (str, Simulation)
+        One run per flap-actuation period.
+    path : str or Path
+        PNG file.
+
+    Returns
+    -------
+    Path
+    """
+    panels = [("V", 1.0, "Velocity (m/s)", "a", (100, None)),
+              ("flap", DEG, "Flap Angle (deg)", "b", (100, None)),
+              ("h", 1.0, "Altitude (m)", "c", (100, None)),
+              ("throttle", 1.0, "Throttle (-)", "d", (100, None)),
+              ("V", 1.0, "Velocity (m/s)", "e", (200, 260)),
+              ("throttle", 1.0, "Throttle (-)", "f", (200, 260))]
+    return _panels(runs, path, panels, (3, 2), "Fig. 4.9: speed command 30 -> 33 m/s at "
+                   "200 s, flap switched on at 120 s")
+
+
+def plot_fig410(runs: list, path) -> Path:
+    """Thesis Fig. 4.10: (a) flap, (b) CD, (c) throttle, (d) fuel flow (kg/h),
+    (e) velocity, (f) altitude.
+
+    Parameters
+    ----------
+    runs : list of (str, Simulation)
+        Zero flap, Eq. 4.1 and the optimal schedule.
+    path : str or Path
+        PNG file.
+
+    Returns
+    -------
+    Path
+    """
+    panels = [("flap", DEG, "Flap Angle (deg)", "a", (100, None)),
+              ("CD", 1.0, "Coefficient of Drag (CD)", "b", (100, None)),
+              ("throttle", 1.0, "Throttle (-)", "c", (100, None)),
+              ("fuel_flow", 3600.0, "Fuel Consumption (kg/hr)", "d", (100, None)),
+              ("V", 1.0, "Velocity (m/s)", "e", (100, None)),
+              ("h", 1.0, "Altitude (m)", "f", (100, None))]
+    return _panels(runs, path, panels, (3, 2), "Fig. 4.10: drag and fuel before and after "
+                   "switch-on at 120 s")
+
+
+def plot_flap_only(runs: list, path) -> Path:
+    """Thesis Ch. 3.2: the flap law alone runs to the flap limit.
+
+    Parameters
+    ----------
+    runs : list of (str, Simulation)
+        Flap law alone, and the full loop.
+    path : str or Path
+        PNG file.
+
+    Returns
+    -------
+    Path
+    """
+    panels = [("flap", DEG, "Flap Angle (deg)", "a", None),
+              ("V", 1.0, "Velocity (m/s)", "b", None), ("h", 1.0, "Altitude (m)", "c", None)]
+    return _panels(runs, path, panels, (1, 3), "Ch. 3.2: the Eq. 4.1 law alone (elevator "
+                   "and throttle held) vs the full loop")
+
+
+def section(outdir: Path):
+    """Run the four scenarios, draw their figures and tabulate them.
+
+    Parameters
+    ----------
+    outdir : Path
+        Report folder (figures go to ``outdir/figures``).
+
+    Returns
+    -------
+    Section
+    """
+    from trimopt.closed_loop.scenarios import run_scenario
+    from trimopt.report import Section
+
+    fig = Path(outdir) / "figures"
+    figs, lines = [], []
+    flap = run_scenario("closed_loop_flap_only")
+    figs.append(plot_flap_only(flap, fig / "closed_loop_flap_only.png"))
+    cpl = run_scenario("closed_loop_coupling")
+    figs.append(plot_fig48(cpl, fig / "closed_loop_fig4_8.png"))
+    spd = run_scenario("closed_loop_speed_command")
+    figs.append(plot_fig49(spd, fig / "closed_loop_fig4_9.png"))
+    drag = run_scenario("closed_loop_drag_benefit")
+    figs.append(plot_fig410(drag, fig / "closed_loop_fig4_10.png"))
+    lines += ["Closed loop (thesis Ch. 3.2, Figs. 4.8-4.10): airspeed PID on the elevator, "
+              "altitude PI on the throttle, Eq. 4.1 flap law on the 30 s average of CL; "
+              "engine model, mass falling with the fuel burned; RK4 at 100 Hz.", "",
+              "| scenario | case | status | final flap (deg) | final V (m/s) | "
+              "peak abs(V - V_cmd) (m/s) | fuel (g) | flap limit at (s) |",
+              "|---|---|---|---|---|---|---|---|"]
+    for name, runs in (("flap only", flap), ("Fig. 4.8", cpl), ("Fig. 4.9", spd),
+                       ("Fig. 4.10", drag)):
+        for lab, r in runs:
+            f = r.final_dict()
+            lim = "-" if r.flap_limit_time is None else f"{r.flap_limit_time:.1f}"
+            lines.append(f"| {name} | {lab} | {r.status} | {f['flap_deg']:.3f} | "
+                         f"{f['speed_m_s']:.3f} | {r.peak_speed_deviation:.3f} | "
+                         f"{r.fuel_burned * 1000:.3f} | {lim} |")
+    lines.append("")
+    for p in figs:
+        lines.append(f"![{p.stem}](figures/{p.name})")
+        lines.append("")
+    return Section("Closed loop and automated cruise flap", "\n".join(lines),
+                   [str(p) for p in figs])
