@@ -59,10 +59,10 @@ def test_pid_back_calculation_anti_windup_closed_form():
     u = np.vstack([np.full(T.size, e), 0 * T, 0 * T])
     xs = blk.fn.mapaccum(T.size)(blk.x0, u, np.tile(blk.p0[:, None], T.size),
                                  np.ones((1, T.size)))[0]
-    I = np.r_[0.0, np.array(xs)[0, :-1]]  # integrator before each tick
+    integ = np.r_[0.0, np.array(xs)[0, :-1]]  # integrator before each tick
     Istar = umax - kp * e + ki * e / kb
     k = np.arange(T.size)
-    np.testing.assert_allclose(I, Istar + (1 - ts * kb) ** k * (0 - Istar), atol=1e-12)
+    np.testing.assert_allclose(integ, Istar + (1 - ts * kb) ** k * (0 - Istar), atol=1e-12)
     assert np.all(blk.run(u, T)[0] == umax)
     wind = bk.pid(kp, ki, 0.0, ts, u_max=umax, kb=0.0)
     xw = wind.fn.mapaccum(T.size)(wind.x0, u, np.tile(wind.p0[:, None], T.size),

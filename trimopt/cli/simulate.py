@@ -11,11 +11,12 @@ prints the first case's keys with all cases under ``cases``.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 from trimopt.cli.common import dump_json, finite_float
 from trimopt.errors import InputError
 
-__all__ = ["register", "run", "parse_command"]
+__all__ = ["parse_command", "register", "run"]
 
 DEG = math.pi / 180
 
@@ -45,7 +46,7 @@ def parse_command(text: str, option: str) -> tuple[float, float]:
     return t, v
 
 
-def register(sub) -> None:
+def register(sub: Any) -> None:
     """Add the ``simulate`` parser.
 
     Parameters
@@ -87,7 +88,7 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def run(args) -> int:
+def run(args: Any) -> int:
     """Run the command.
 
     Parameters

@@ -33,8 +33,9 @@ Blocks (thesis Figs. 4.4-4.7 and what they need):
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Callable, Sequence
+from typing import Any
 
 import casadi as ca
 import numpy as np
@@ -42,9 +43,22 @@ import numpy as np
 from trimopt.errors import InputError
 from trimopt.physics.thin_airfoil import cruise_flap_law
 
-__all__ = ["Block", "pid", "proportional", "rate_limiter", "saturation", "sample_hold",
-           "moving_average", "enable_switch", "flap_law", "schedule_law", "coupling",
-           "coupling_gain", "piecewise_linear", "sample_hits"]
+__all__ = [
+    "Block",
+    "coupling",
+    "coupling_gain",
+    "enable_switch",
+    "flap_law",
+    "moving_average",
+    "pid",
+    "piecewise_linear",
+    "proportional",
+    "rate_limiter",
+    "sample_hits",
+    "sample_hold",
+    "saturation",
+    "schedule_law",
+]
 
 
 def _clip(v, lo, hi):
@@ -115,7 +129,8 @@ class Block:
         """Length of the state (internal state plus held output)."""
         return int(self.x0.size)
 
-    def initial(self, output: float | Sequence[float], internal=None) -> np.ndarray:
+    def initial(self, output: float | Sequence[float],
+                internal: Sequence[float] | None = None) -> np.ndarray:
         """An initial state whose held output is ``output``.
 
         Parameters
@@ -229,12 +244,12 @@ def pid(kp: float, ki: float, kd: float, ts: float, *, u_min: float = -np.inf,
     def law(x, u, p):
         r, y, ff = u[0], u[1], u[2]
         kp_, ki_, kd_, kb_, tf_, lo, hi = (p[i] for i in range(7))
-        I, y_prev, D = x[0], x[1], x[2]
+        integ, y_prev, D = x[0], x[1], x[2]
         e = r - y
         D_new = (tf_ * D - kd_ * (y - y_prev)) / (tf_ + ts)
-        v = ff + kp_ * e + I + D_new
+        v = ff + kp_ * e + integ + D_new
         u_sat = _clip(v, lo, hi)
-        I_new = I + ts * (ki_ * e + kb_ * (u_sat - v))
+        I_new = integ + ts * (ki_ * e + kb_ * (u_sat - v))
         return [I_new, y, D_new], [u_sat]
 
     return _block(name, ts, 0.0, ("r", "y", "ff"),
@@ -409,7 +424,7 @@ def flap_law(CL_ideal0: float, theta_f: float, name: str = "flap_law") -> Block:
                   [], 1, lambda x, u, p: ([], [cruise_flap_law(u[0], p[0], p[1])]))
 
 
-def piecewise_linear(s, xs, ys):
+def piecewise_linear(s: Any, xs: Sequence[Any], ys: Sequence[Any]) -> Any:
     """Piecewise-linear interpolation through ``(xs, ys)``, clamped at both ends; works on
     floats and CasADi expressions alike (``xs`` and ``ys`` may be symbolic).
 
@@ -484,7 +499,7 @@ def coupling(k: float, name: str = "coupling") -> Block:
                   lambda x, u, p: ([], [p[0] * (u[0] - u[1])]))
 
 
-def coupling_gain(model, speed: float, altitude: float, mass: float,
+def coupling_gain(model: Any, speed: float, altitude: float, mass: float,
                   flap: float = 0.0) -> float:
     """The elevator change per unit flap that keeps the aircraft trimmed at fixed speed,
     altitude and mass: ``d elevator / d flap`` of the trim, by the implicit-function

@@ -8,6 +8,8 @@ steady state the closed loop must settle to (``trimopt trim --flap-deg law``).
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from trimopt.errors import InputError, TrimError
@@ -15,9 +17,9 @@ from trimopt.errors import InputError, TrimError
 __all__ = ["trim_law"]
 
 
-def trim_law(model, speed: float, altitude: float = 0.0, *, gamma: float = 0.0,
+def trim_law(model: Any, speed: float, altitude: float = 0.0, *, gamma: float = 0.0,
              mass: float | None = None, load_factor: float | None = None,
-             tol: float = 1e-10):
+             tol: float = 1e-10) -> Any:
     """Trim straight flight with the Eq. 4.1 flap.
 
     Parameters

@@ -22,22 +22,31 @@ from __future__ import annotations
 
 import itertools
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Sequence
+from typing import Any
 
 import numpy as np
 
 from trimopt.errors import InputError
 from trimopt.results import Result, TabularResult
 
-__all__ = ["GainReport", "GainCheck", "loop_plant", "pid_tf", "loop_analysis",
-           "design_gains", "check_gains", "REQUIREMENTS"]
+__all__ = [
+    "REQUIREMENTS",
+    "GainCheck",
+    "GainReport",
+    "check_gains",
+    "design_gains",
+    "loop_analysis",
+    "loop_plant",
+    "pid_tf",
+]
 
 #: design requirements (gain margin dB, phase margin deg, closed-loop damping)
 REQUIREMENTS = {"gm_dB": 6.0, "pm_deg": 45.0, "zeta": 0.3}
 
 
-def loop_plant(model, speed: float, altitude: float, mass: float):
+def loop_plant(model: Any, speed: float, altitude: float, mass: float) -> Any:
     """Linear plant ``(elevator, throttle) -> (V, h)`` at a trim point.
 
     Parameters
@@ -60,7 +69,7 @@ def loop_plant(model, speed: float, altitude: float, mass: float):
     return lin.to_statespace()
 
 
-def pid_tf(kp: float, ki: float, kd: float, tf: float | None = None):
+def pid_tf(kp: float, ki: float, kd: float, tf: float | None = None) -> Any:
     """``kp + ki/s + kd s/(tf s + 1)`` as a python-control transfer function.
 
     Parameters
@@ -165,7 +174,7 @@ def _margins(L):
     return gm_db, float(pm), float(wcp)
 
 
-def loop_analysis(plant, speed_gains: Sequence[float], altitude_gains: Sequence[float],
+def loop_analysis(plant: Any, speed_gains: Sequence[float], altitude_gains: Sequence[float],
                   speed: float = float("nan")) -> GainReport:
     """Margins (loop at a time) and closed-loop poles of the two loops on ``plant``.
 
@@ -224,7 +233,7 @@ def _with_other_closed(P, C_other, keep: int):
     return closed[keep, keep]
 
 
-def design_gains(model, speed: float = 30.0, altitude: float = 200.0, mass: float = 11.0,
+def design_gains(model: Any, speed: float = 30.0, altitude: float = 200.0, mass: float = 11.0,
                  grid: dict | None = None) -> GainReport:
     """Grid search for the fastest gains meeting :data:`REQUIREMENTS` at a design point.
 
@@ -301,7 +310,7 @@ class GainCheck(TabularResult):
         return {"points": self.records()}
 
 
-def check_gains(model, speed_gains: Sequence[float], altitude_gains: Sequence[float], *,
+def check_gains(model: Any, speed_gains: Sequence[float], altitude_gains: Sequence[float], *,
                 speeds: Sequence[float] = tuple(range(22, 39, 2)), altitude: float = 200.0,
                 mass: float = 11.0) -> GainCheck:
     """Analyse fixed gains at every speed of a range.

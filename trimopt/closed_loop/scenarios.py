@@ -8,10 +8,11 @@ builds the optimal schedule when a case flies one, and runs every case.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 from trimopt.errors import InputError
 
-__all__ = ["run_scenario", "DEFAULTS"]
+__all__ = ["DEFAULTS", "run_scenario"]
 
 DEG = math.pi / 180
 #: defaults of the scenario keys (the CLI contract's defaults)
@@ -22,7 +23,7 @@ DEFAULTS = {"duration_s": 300.0, "flap_law": "eq41", "flap_on_at_s": 0.0,
             "dt_s": 0.01, "substeps": 1}
 
 
-def run_scenario(problem=None, *, model: str | None = None, speed: float | None = None,
+def run_scenario(problem: Any = None, *, model: str | None = None, speed: float | None = None,
                  altitude: float | None = None, mass: float | None = None,
                  case: str | None = None, overrides: dict | None = None,
                  jit: bool = False, record_dt: float = 0.1) -> list:

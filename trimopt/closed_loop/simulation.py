@@ -32,8 +32,9 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
-from typing import Sequence
+from typing import Any
 
 import casadi as ca
 import numpy as np
@@ -42,8 +43,17 @@ from trimopt.closed_loop import blocks as bk
 from trimopt.errors import InputError
 from trimopt.results import TabularResult, unit_keys
 
-__all__ = ["LoopSettings", "ClosedLoop", "Simulation", "BatchSummary", "simulate",
-           "simulate_batch", "optimal_schedule", "FLAP_LAWS", "DEFAULT_GAINS"]
+__all__ = [
+    "DEFAULT_GAINS",
+    "FLAP_LAWS",
+    "BatchSummary",
+    "ClosedLoop",
+    "LoopSettings",
+    "Simulation",
+    "optimal_schedule",
+    "simulate",
+    "simulate_batch",
+]
 
 DEG = math.pi / 180
 FLAP_LAWS = ("eq41", "schedule", "off")
@@ -250,7 +260,9 @@ class ClosedLoop:
                 new[key] = xn
             return y[0]
 
-        pv = lambda k: self._p(P, k)  # noqa: E731
+        def pv(k):
+            return self._p(P, k)
+
         CL_avg = run("cl_avg", [S[sl["CL_meas"]][0]], [], hit_cl)
         eq41 = run("law", [CL_avg], [pv("CL_ideal0"), pv("theta_f")], 1)
         target = ca.if_else(pv("law_sel") > 0.5, eq41, pv("flap0"))
@@ -413,7 +425,7 @@ class ClosedLoop:
         return fn
 
     # -- initial state, parameters and exogenous inputs ----------------------------------
-    def initial_state(self, trim_point) -> np.ndarray:
+    def initial_state(self, trim_point: Any) -> np.ndarray:
         """The loop state at a trim point: plant at the trim, the CL buffer prefilled with
         the trim CL, held outputs at the trim inputs, integrators at zero.
 
@@ -442,7 +454,8 @@ class ClosedLoop:
         S[sl["CL_meas"]] = CL
         return S
 
-    def parameters(self, trim_point, *, coupling_gain: float, law_constants) -> np.ndarray:
+    def parameters(self, trim_point: Any, *, coupling_gain: float,
+                   law_constants: tuple[float, float]) -> np.ndarray:
         """The parameter vector ``P`` for a run from ``trim_point``.
 
         Parameters
@@ -643,10 +656,11 @@ class Simulation(TabularResult):
         return {k: float(v[i]) for k, v in self.columns.items()}
 
 
-def simulate(model, speed: float, altitude: float, *, mass: float | None = None,
+def simulate(model: Any, speed: float, altitude: float, *, mass: float | None = None,
              duration: float = 300.0, flap0: float = 0.0, settings: LoopSettings | None = None,
              speed_commands: Sequence = (), altitude_commands: Sequence = (),
-             seed: int | None = None, loop: ClosedLoop | None = None, **overrides) -> Simulation:
+             seed: int | None = None, loop: ClosedLoop | None = None,
+             **overrides: Any) -> Simulation:
     """Fly the closed loop from a trim point.
 
     Parameters
@@ -746,7 +760,7 @@ def _result(model, loop: ClosedLoop, S_end, R, E, wall, build, k) -> Simulation:
                       coupling_gain=k, build_seconds=build)
 
 
-def optimal_schedule(model, altitude: float, mass: float, *, objective: str = "fuel",
+def optimal_schedule(model: Any, altitude: float, mass: float, *, objective: str = "fuel",
                      variable: str = "CL",
                      speeds: Sequence[float] = tuple(np.arange(22.0, 36.1, 1.0))) -> tuple:
     """Knots of the minimum-``objective`` flap schedule (:func:`trimopt.flap_schedule`)
@@ -843,11 +857,11 @@ class BatchSummary(TabularResult):
                 "diverged": int(np.sum(self.status == "diverged"))}
 
 
-def simulate_batch(model, speed: float, altitude: float, seeds: Sequence[int], *,
+def simulate_batch(model: Any, speed: float, altitude: float, seeds: Sequence[int], *,
                    mass: float | None = None, duration: float = 300.0,
                    settings: LoopSettings | None = None, speed_commands: Sequence = (),
                    altitude_commands: Sequence = (), parallel: str = "serial",
-                   workers: int = 1, **overrides) -> BatchSummary:
+                   workers: int = 1, **overrides: Any) -> BatchSummary:
     """Many runs of the same loop (one per turbulence seed) through *one* mapped Function.
 
     Parameters

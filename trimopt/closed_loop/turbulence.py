@@ -31,8 +31,14 @@ import numpy as np
 
 from trimopt.errors import InputError
 
-__all__ = ["INTENSITIES", "DrydenParameters", "dryden_parameters", "DiscreteGust",
-           "discrete_gust", "white_noise"]
+__all__ = [
+    "INTENSITIES",
+    "DiscreteGust",
+    "DrydenParameters",
+    "discrete_gust",
+    "dryden_parameters",
+    "white_noise",
+]
 
 FT = 0.3048
 KT = 0.514444

@@ -10,11 +10,18 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-__all__ = ["plot_runs", "plot_fig48", "plot_fig49", "plot_fig410", "plot_flap_only",
-           "section"]
+__all__ = [
+    "plot_fig48",
+    "plot_fig49",
+    "plot_fig410",
+    "plot_flap_only",
+    "plot_runs",
+    "section",
+]
 
 DEG = 180 / math.pi
 
@@ -25,7 +32,7 @@ def _plt():
     return pyplot()
 
 
-def _save(fig, path) -> Path:
+def _save(fig, path: str | Path) -> Path:
     from trimopt.plots.figures import save_figure
 
     return save_figure(fig, path, dpi=110)
@@ -49,7 +56,7 @@ def _panels(runs, path, panels, shape, title, xlim=None) -> Path:
     return _save(fig, path)
 
 
-def plot_runs(runs: list, path) -> Path:
+def plot_runs(runs: list, path: str | Path) -> Path:
     """Speed, altitude, flap, elevator, throttle and CD of one or more runs.
 
     Parameters
@@ -70,7 +77,7 @@ def plot_runs(runs: list, path) -> Path:
     return _panels(runs, path, panels, (2, 3), "closed-loop simulation")
 
 
-def plot_fig48(runs: list, path) -> Path:
+def plot_fig48(runs: list, path: str | Path) -> Path:
     """Thesis Fig. 4.8: (a) velocity, (b) flap angle, (c) elevator angle.
 
     Parameters
@@ -91,7 +98,7 @@ def plot_fig48(runs: list, path) -> Path:
                    "without flap-elevator coupling")
 
 
-def plot_fig49(runs: list, path) -> Path:
+def plot_fig49(runs: list, path: str | Path) -> Path:
     """Thesis Fig. 4.9: (a) velocity, (b) flap, (c) altitude, (d) throttle, (e), (f)
     zoomed velocity and throttle after the speed command.
 
@@ -116,7 +123,7 @@ def plot_fig49(runs: list, path) -> Path:
                    "200 s, flap switched on at 120 s")
 
 
-def plot_fig410(runs: list, path) -> Path:
+def plot_fig410(runs: list, path: str | Path) -> Path:
     """Thesis Fig. 4.10: (a) flap, (b) CD, (c) throttle, (d) fuel flow (kg/h),
     (e) velocity, (f) altitude.
 
@@ -141,7 +148,7 @@ def plot_fig410(runs: list, path) -> Path:
                    "switch-on at 120 s")
 
 
-def plot_flap_only(runs: list, path) -> Path:
+def plot_flap_only(runs: list, path: str | Path) -> Path:
     """Thesis Ch. 3.2: the flap law alone runs to the flap limit.
 
     Parameters
@@ -161,7 +168,7 @@ def plot_flap_only(runs: list, path) -> Path:
                    "and throttle held) vs the full loop")
 
 
-def section(outdir: Path):
+def section(outdir: Path) -> Any:
     """Run the four scenarios, draw their figures and tabulate them.
 
     Parameters
