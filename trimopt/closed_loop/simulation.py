@@ -861,7 +861,8 @@ def simulate_batch(model: Any, speed: float, altitude: float, seeds: Sequence[in
                    mass: float | None = None, duration: float = 300.0,
                    settings: LoopSettings | None = None, speed_commands: Sequence = (),
                    altitude_commands: Sequence = (), parallel: str = "serial",
-                   workers: int = 1, **overrides: Any) -> BatchSummary:
+                   workers: int = 1, loop: ClosedLoop | None = None,
+                   **overrides: Any) -> BatchSummary:
     """Many runs of the same loop (one per turbulence seed) through *one* mapped Function.
 
     Parameters
@@ -884,6 +885,8 @@ def simulate_batch(model: Any, speed: float, altitude: float, seeds: Sequence[in
         CasADi map parallelisation.
     workers : int
         Threads for ``parallel="thread"``.
+    loop : ClosedLoop, optional
+        A loop already built for these settings (reuses its compiled run Function).
     **overrides
         Fields of :class:`LoopSettings`.
 
@@ -895,7 +898,7 @@ def simulate_batch(model: Any, speed: float, altitude: float, seeds: Sequence[in
     from trimopt.steady.trimming import trim
 
     s = replace(settings or LoopSettings(), **overrides)
-    loop = ClosedLoop(model, s, speed, altitude)
+    loop = loop or ClosedLoop(model, s, speed, altitude)
     tp = trim(model, speed, altitude, mass=mass)
     k = bk.coupling_gain(model, speed, altitude, tp.conditions["mass"]) if s.coupling else 0.0
     if s.coupling_gain is not None:
@@ -913,7 +916,6 @@ def simulate_batch(model: Any, speed: float, altitude: float, seeds: Sequence[in
     wall = time.perf_counter() - t1
     S_end, R = np.array(S_end), np.array(R)
     nrec = R.shape[1] // N
-    Rr = R.reshape(R.shape[0], N, nrec)  # column-major blocks: run j is columns j*nrec..
     Rr = np.stack([R[:, j * nrec:(j + 1) * nrec] for j in range(N)], axis=1)
     ri = {n_: i for i, (n_, _) in enumerate(ROWS)}
     ix = {n_: i for i, n_ in enumerate(model.states)}
