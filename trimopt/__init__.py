@@ -13,6 +13,7 @@ stability), ``linear`` (linearisation, modes, handling qualities, controllabilit
 """
 
 from trimopt.airfoil.unsteady import loads_case as unsteady_loads
+from trimopt.closed_loop.simulation import simulate
 from trimopt.errors import (
     InputError,
     ModelFileError,
@@ -37,7 +38,7 @@ __all__ = [
     "Model", "load_model", "load_model_data", "list_models",
     "trim", "trim_table", "static_stability",
     "linearize", "linearize_table", "analyse",
-    "flap_schedule", "solve_ocp", "unsteady_loads",
+    "flap_schedule", "solve_ocp", "unsteady_loads", "simulate",
     "TrimoptError", "ModelFileError", "ProblemFileError", "InputError", "TrimError",
     "SolverError", "__version__",
 ]
