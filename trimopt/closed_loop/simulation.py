@@ -753,6 +753,9 @@ def _result(model, loop: ClosedLoop, S_end, R, E, wall, build, k) -> Simulation:
     peak = float(S_end[loop.slices["peak"]][0])
     lo, hi = model.bounds["flap"]
     at_lim = np.flatnonzero((cols["flap"] <= lo + 1e-9) | (cols["flap"] >= hi - 1e-9))
+    if at_lim.size and status == "converged":
+        message = (f"the flap reached its limit at t = {cols['t'][at_lim[0]]:.1f} s "
+                   "(the run stayed inside the model's range)")
     return Simulation(flap_limit_time=float(cols["t"][at_lim[0]]) if at_lim.size else None,
                       model=model.name, columns=cols, final=final, status=status,
                       message=message, peak_speed_deviation=peak, fuel_burned=fuel,
