@@ -380,8 +380,11 @@ class ClosedLoop:
                "fuel_flow": y[yi["fuel_flow"]], "flap_target": target, "V_cmd": V_cmd,
                "h_cmd": h_cmd, "u_gust": gw[0], "w_gust": gw[1], "diverged": flags[0]}
         R = ca.vertcat(*[row[n] for n, _ in ROWS])
+        # common-subexpression elimination merges the model evaluations that share
+        # arguments (the outputs and the first RK4 stage): 4.8k -> 3.7k operations
+        opts = {"cse": True} if sym is ca.SX else {}
         return ca.Function("closed_loop_tick", [S, e, P], [S_next, R],
-                           ["S", "exo", "P"], ["S_next", "row"])
+                           ["S", "exo", "P"], ["S_next", "row"], opts)
 
     # -- the run Function -----------------------------------------------------------------
     def run_fn(self, n_ticks: int) -> ca.Function:
