@@ -293,3 +293,28 @@ def test_cli_trim_flap_law_matches_library(eng):
 
     c0, th = law_constants(eng)
     assert d["flap_rad"] == pytest.approx((d["CL"] - c0) / (2 * math.sin(th)), abs=1e-10)
+
+
+@pytest.mark.parametrize("name", ["closed_loop_flap_only", "closed_loop_coupling",
+                                  "closed_loop_speed_command", "closed_loop_drag_benefit"])
+def test_embedded_scenarios_parse_and_run(name):
+    from trimopt.closed_loop.scenarios import run_scenario
+
+    runs = run_scenario(name, overrides={"duration_s": 2.0})
+    assert len(runs) >= 2 and all(r.status == "converged" for _, r in runs)
+    assert len({lab for lab, _ in runs}) == len(runs)
+
+
+def test_problem_file_errors_name_the_key(tmp_path):
+    from trimopt.errors import ProblemFileError
+    from trimopt.io.closed_loop_problem import read_closed_loop_problem
+
+    f = tmp_path / "bad.toml"
+    f.write_text('[problem]\nkind = "closed_loop"\nname = "bad"\ndescription = ""\n'
+                 '[simulate]\nflap_period_s = "fast"\n')
+    with pytest.raises(ProblemFileError, match="flap_period_s"):
+        read_closed_loop_problem(f)
+    f.write_text('[problem]\nkind = "closed_loop"\nname = "bad"\ndescription = ""\n'
+                 '[simulate]\nspeed_commands = [[1.0]]\n')
+    with pytest.raises(ProblemFileError, match="speed_commands"):
+        read_closed_loop_problem(f)
