@@ -20,7 +20,7 @@ DEFAULTS = {"duration_s": 300.0, "flap_law": "eq41", "flap_on_at_s": 0.0,
             "flap_period_s": 1.0, "coupling": True, "speed_commands": [],
             "altitude_commands": [], "turbulence": None, "seed": 0, "speed_loop": True,
             "altitude_loop": True, "schedule_objective": "fuel", "schedule_variable": "CL",
-            "dt_s": 0.01, "substeps": 1}
+            "dt_s": 0.01, "substeps": 1, "method": "rk4"}
 
 
 def run_scenario(problem: Any = None, *, model: str | None = None, speed: float | None = None,
@@ -97,7 +97,8 @@ def run_scenario(problem: Any = None, *, model: str | None = None, speed: float 
                                                   objective=key[0], variable=key[1])
             sched = schedules[key]
         dt = float(o["dt_s"])
-        st = LoopSettings(dt=dt, substeps=int(o["substeps"]), flap_law=o["flap_law"],
+        st = LoopSettings(dt=dt, substeps=int(o["substeps"]), method=o["method"],
+                          flap_law=o["flap_law"],
                           flap_on_at=float(o["flap_on_at_s"]),
                           flap_period=float(o["flap_period_s"]), coupling=bool(o["coupling"]),
                           speed_loop=bool(o["speed_loop"]),
