@@ -8,7 +8,7 @@ Layout (every key optional except ``[problem]``; explicit CLI options win)::
     [simulate]  duration_s, flap_law, flap_on_at_s, flap_period_s, coupling,
                 speed_commands = [[t_s, V_m_s], ...], altitude_commands = [[t_s, h_m], ...],
                 turbulence, seed, speed_loop, altitude_loop, schedule_objective,
-                schedule_variable, dt_s, substeps
+                schedule_variable, dt_s, substeps, method
     [[case]]    label = "...", and any [simulate] key: one run per case, the case's keys
                 over [simulate]'s (no [[case]]: one run)
 """
