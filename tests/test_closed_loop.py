@@ -70,6 +70,14 @@ def test_pid_back_calculation_anti_windup_closed_form():
     np.testing.assert_allclose(np.array(xw)[0], ki * e * ts * (k + 1), atol=1e-12)
 
 
+def test_proportional_hold_closed_form():
+    """u = clip(ff + kp (r - y), lo, hi), stateless."""
+    h = np.linspace(190.0, 210.0, T.size)
+    y = bk.proportional(0.02, 0.01, u_min=0.0, u_max=1.0).run(
+        np.vstack([np.full(T.size, 200.0), h, np.full(T.size, 0.88)]), T)[0]
+    np.testing.assert_allclose(y, np.clip(0.88 + 0.02 * (200.0 - h), 0.0, 1.0), atol=1e-14)
+
+
 def test_rate_limiter_saturation_and_hold():
     r, ts = 0.5, 0.01
     y = bk.rate_limiter(r, ts).run(np.ones((1, T.size)), T)[0]
