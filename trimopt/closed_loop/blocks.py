@@ -519,7 +519,8 @@ def coupling_gain(model: Any, speed: float, altitude: float, mass: float,
     float
         Gain in rad of elevator per rad of flap.
     """
-    from trimopt.steady.trimming import TrimProblem, trim
+    from trimopt.steady.problem import TrimProblem
+    from trimopt.steady.trimming import trim
 
     r = trim(model, speed, altitude, mass=mass, flap=flap)
     tp = TrimProblem(model, fixed=("V", "flap"))

@@ -50,20 +50,22 @@ def trim_law(model: Any, speed: float, altitude: float = 0.0, *, gamma: float = 
         Newton did not converge or the answer is outside a bound.
     """
     from trimopt.optimal.schedule import law_trim
-    from trimopt.steady import trimming as tr
+    from trimopt.steady.evidence import check_point
+    from trimopt.steady.point import trim_point
+    from trimopt.steady.problem import TrimProblem, validate_conditions
 
     if load_factor is not None:
         raise InputError("--flap-deg law trims straight flight only (load factor 1)")
     mass = model.nominal["mass"] if mass is None else float(mass)
-    tr._validate_conditions(model, speed, altitude, gamma, None, mass)
-    probe = tr.TrimProblem(model, fixed=("V",))
+    validate_conditions(model, speed, altitude, gamma, None, mass)
+    probe = TrimProblem(model, fixed=("V",))
     c = probe.conditions(altitude, gamma, 1.0, mass, {"V": float(speed)})
     z, F, iters, tp = law_trim(model, c, tol=tol)
-    res = tr._result(tp, z[:, 0], c[:, 0], int(iters[0]))
+    res = trim_point(tp, z[:, 0], c[:, 0], int(iters[0]))
     law_res = float(F[-1, 0])
     res.residuals["flap_law"] = law_res
     res.residual = max(res.residual, abs(law_res)) if np.isfinite(law_res) else float("inf")
-    res = tr.check_point(tp, res, tol)
+    res = check_point(tp, res, tol)
     if not res.ok:
         raise TrimError(f"cannot trim {model.name} with the Eq. 4.1 flap at V = {speed:g} "
                         f"m/s, h = {altitude:g} m, mass = {mass:g} kg: {res.message}",

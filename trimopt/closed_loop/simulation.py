@@ -356,7 +356,7 @@ class ClosedLoop:
             return ca.if_else(stop, S[sl[key]], val)
 
         parts = []
-        for key, sli in self.slices.items():
+        for key in self.slices:
             if key == "plant":
                 parts.append(keep(key, xn))
             elif key in new:
@@ -419,7 +419,7 @@ class ClosedLoop:
         Sh, R = outer(S0, E_all, P)
         opts = {}
         if self.s.jit:
-            from trimopt.steady.trimming import jit_options
+            from trimopt.steady.problem import jit_options
 
             opts = jit_options("trimopt_closed_loop")
         fn = ca.Function("closed_loop_run", [S0, E_all, P], [Sh[:, -1], R],
@@ -795,7 +795,7 @@ def optimal_schedule(model: Any, altitude: float, mass: float, *, objective: str
 
     sch = flap_schedule(model, np.asarray(speeds, float), altitude, mass=mass,
                         objective=objective)
-    ok = np.asarray(sch.ok, bool) & np.isfinite(sch.flap)
+    ok = np.asarray(sch.point_ok, bool) & np.isfinite(sch.flap)
     if ok.sum() < 2:
         raise InputError("the flap schedule converged at fewer than two speeds: "
                          "no schedule to fly")

@@ -21,7 +21,15 @@ from typing import Any
 import numpy as np
 
 from trimopt.errors import ModelFileError
-from trimopt.io.schema import Param, check_keys, in_range, nonnegative, positive, take_param, take_value
+from trimopt.io.schema import (
+    Param,
+    check_keys,
+    in_range,
+    nonnegative,
+    positive,
+    take_param,
+    take_value,
+)
 
 __all__ = ["AircraftData", "read_aircraft", "SCHEMA", "OPTIONS"]
 
@@ -135,6 +143,18 @@ class AircraftData:
         return self.sections[sec][key]
 
     def has(self, section: str) -> bool:
+        """Whether the file has a section.
+
+        Parameters
+        ----------
+        section : str
+            Section name, e.g. ``"engine"``.
+
+        Returns
+        -------
+        bool
+            ``True`` if the section was given.
+        """
         return section in self.sections
 
     # derived quantities used in several places
@@ -149,7 +169,18 @@ class AircraftData:
         return m["mass_gross"] - m["mass_empty"]
 
     def bound(self, name: str) -> tuple[float, float]:
-        """Bounds in SI/radians of an input or state (from the ``[bounds]`` section)."""
+        """Bounds in SI/radians of an input or state (from the ``[bounds]`` section).
+
+        Parameters
+        ----------
+        name : {"elevator", "flap", "alpha", "throttle", "thrust", "V"}
+            The bounded quantity.
+
+        Returns
+        -------
+        tuple of float
+            ``(lower, upper)`` in SI units and radians.
+        """
         b = self.sections["bounds"]
         if name in ("elevator", "flap", "alpha"):
             lo, hi = b[f"{name}_deg"]
@@ -174,6 +205,11 @@ def read_aircraft(table: dict, file: str | Path, propulsion: str | None = None) 
         Its path (for messages).
     propulsion : {"thrust", "engine"}, optional
         Overrides ``options.propulsion``.
+
+    Returns
+    -------
+    AircraftData
+        The checked sections in SI units and radians.
     """
     allowed = ("model", "options", *SCHEMA)
     check_keys(table, allowed, file=file, where="")
@@ -220,7 +256,36 @@ def read_aircraft(table: dict, file: str | Path, propulsion: str | None = None) 
                         sections=sections, source=str(file), sources=dict(sources))
 
 
+# Physical sanity of the aerodynamic derivatives: (key, sign that is physical, refuse?)
+# A wrong sign of the lift slope, the pitch damping or CDmin is a typo or a sign-convention
+# error and no aircraft flies with it: refused. Static instability (Cma >= 0) and control
+# derivatives of unusual sign exist on real aircraft: warned, with the key named.
+_SIGNS = (
+    ("CLa", +1, True, "the lift slope must be positive"),
+    ("Cmq", -1, True, "pitch damping Cmq must be negative (nose-up rate gives nose-down moment)"),
+    ("Cma", -1, False, "Cma >= 0 means the aircraft is statically unstable"),
+    ("Cmde", -1, False, "Cmde > 0: trailing-edge-down elevator would pitch the nose up"),
+    ("CLde", +1, False, "CLde < 0: trailing-edge-down elevator would reduce lift"),
+    ("CLdf", +1, False, "CLdf < 0: trailing-edge-down flap would reduce lift"),
+)
+
+
+def _sanity(aero: dict, file) -> None:
+    import warnings
+
+    from trimopt.errors import ModelFileWarning
+
+    for key, sign, refuse, why in _SIGNS:
+        v = aero.get(key)
+        if v is None or v * sign > 0:
+            continue
+        if refuse:
+            raise ModelFileError(f"{file}: aero.{key} = {v:g}: {why}")
+        warnings.warn(f"{file}: aero.{key} = {v:g}: {why}", ModelFileWarning, stacklevel=3)
+
+
 def _cross_checks(s: dict, file) -> None:
+    _sanity(s["aero"], file)
     m = s["mass"]
     if not m["mass_empty"] < m["mass_gross"]:
         raise ModelFileError(f"{file}: mass.mass_empty = {m['mass_empty']} must be below "

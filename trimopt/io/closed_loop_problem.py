@@ -18,7 +18,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from trimopt.errors import ProblemFileError
-from trimopt.io.problem_file import read_problem
+from trimopt.io.problem_grammar import read_problem_table
 from trimopt.io.schema import check_keys
 
 __all__ = ["SIMULATE_KEYS", "read_closed_loop_problem"]
@@ -70,7 +70,7 @@ def read_closed_loop_problem(name_or_path: str | Path) -> dict:
     ProblemFileError
         Unknown sections or keys, wrong types (naming file and key).
     """
-    path, table = read_problem(name_or_path, "closed_loop")
+    path, table, _ = read_problem_table(name_or_path, "closed_loop")
     check_keys(table, ("problem", "model", "condition", "simulate", "case"), file=path,
                where="", error=ProblemFileError)
     model = table.get("model", {})

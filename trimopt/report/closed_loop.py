@@ -27,13 +27,13 @@ DEG = 180 / math.pi
 
 
 def _plt():
-    from trimopt.plots.figures import pyplot
+    from trimopt.plots.common import pyplot
 
     return pyplot()
 
 
 def _save(fig, path: str | Path) -> Path:
-    from trimopt.plots.figures import save_figure
+    from trimopt.plots.common import save_figure
 
     return save_figure(fig, path, dpi=110)
 
