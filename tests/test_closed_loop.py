@@ -282,6 +282,9 @@ def test_cli_simulate_json_and_bad_input(tmp_path):
               "mass_kg", "CL", "CD"):
         assert math.isfinite(d["final"][k])
     assert (tmp_path / "h.csv").read_text().startswith("t_s,V_m_s")
+    q = _cli("simulate", "--duration", "30", "--speed-command", "49.9@5", "--json")
+    assert q.returncode == 1 and "diverged" in q.stderr  # ran, but left the model's range
+    assert json.loads(q.stdout)["status"] == "diverged"
     for bad in (["--speed-command", "31"], ["--flap-period", "0"], ["--duration", "-1"],
                 ["--turbulence", "light", "--altitude", "900"], ["no_such_problem"]):
         q = _cli("simulate", *bad)

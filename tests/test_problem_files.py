@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 from trimopt.errors import ProblemFileError
+from trimopt.io.closed_loop_problem import ClosedLoopProblem
 from trimopt.io.condition_problem import ConditionProblem
 from trimopt.io.loads_problem import LoadsProblem, load_loads_problem
 from trimopt.io.ocp_problem_file import OCPProblemFile, read_ocp_problem
@@ -22,9 +23,11 @@ from trimopt.io.table_problem import TableProblem
 
 OLD = Path(__file__).parent / "data" / "old_grammar"
 TYPES = {"trim_table": TableProblem, "linearize": ConditionProblem, "step": ConditionProblem,
-         "schedule": ScheduleProblem, "ocp": OCPProblemFile, "unsteady_loads": LoadsProblem}
+         "schedule": ScheduleProblem, "ocp": OCPProblemFile, "unsteady_loads": LoadsProblem,
+         "closed_loop": ClosedLoopProblem}
 COMMAND = {"trim_table": "table", "linearize": "linearize", "step": "step",
-           "schedule": "schedule", "ocp": "ocp", "unsteady_loads": "loads"}
+           "schedule": "schedule", "ocp": "ocp", "unsteady_loads": "loads",
+           "closed_loop": "simulate"}
 
 
 @pytest.mark.parametrize("name", embedded_names("problems"))
@@ -169,7 +172,8 @@ def test_ranges_include_the_stop_and_lists_are_values(tmp_path):
 # cheap overrides: the point is that each file runs through its command, not the study
 _QUICK = {"step": ["--duration", "10", "--samples", "21"],
           "schedule": ["--speed", "30", "--scan-points", "0"],
-          "ocp": ["--intervals", "10", "--flap", "free"]}
+          "ocp": ["--intervals", "10", "--flap", "free"],
+          "simulate": ["--duration", "5"]}
 
 
 @pytest.mark.parametrize("name", embedded_names("problems"))
@@ -183,7 +187,8 @@ def test_every_embedded_problem_runs_through_its_command(name, tmp_path, capsys)
             "step": ["step", "--problem", name, "--out", str(tmp_path)],
             "schedule": ["schedule", name, "--json"],
             "ocp": ["ocp", name, "--json"],
-            "unsteady_loads": ["loads", name, "--out", str(tmp_path)]}[kind]
+            "unsteady_loads": ["loads", name, "--out", str(tmp_path)],
+            "closed_loop": ["simulate", name, "--json"]}[kind]
     rc = main(argv + _QUICK.get(cmd, []))
     out, err = capsys.readouterr()
     assert rc == 0, err

@@ -126,12 +126,13 @@ def run(args: Any) -> int:
         from trimopt.report.closed_loop import plot_runs
 
         plot_runs([(lab or "run", r) for lab, r in results], args.plot)
+    n_bad = sum(1 for _, r in results if not r.ok)
     if args.json:
         d = first.to_dict()
         if len(results) > 1:
             d["cases"] = [{"label": lab, **r.to_dict()} for lab, r in results]
         print(dump_json(d))
-        return 0
+        return _exit(n_bad, len(results))
     for lab, r in results:
         f = r.final_dict()
         head = f"{lab}: " if lab else ""
@@ -147,4 +148,14 @@ def run(args: Any) -> int:
               f"{r.fuel_burned * 1000:.2f} g")
     if args.csv:
         print(f"  wrote {args.csv}")
+    return _exit(n_bad, len(results))
+
+
+def _exit(n_bad: int, n: int) -> int:
+    """Exit status 1 (with the count on stderr) when some run diverged, else 0."""
+    if n_bad:
+        import sys
+
+        print(f"trimopt simulate: {n_bad} of {n} run(s) diverged", file=sys.stderr)
+        return 1
     return 0

@@ -61,18 +61,18 @@ def run_scenario(problem: Any = None, *, model: str | None = None, speed: float 
         from trimopt.io.closed_loop_problem import read_closed_loop_problem
 
         pr = read_closed_loop_problem(problem)
-        base["model"] = pr["model"].get("name", base["model"])
-        c = pr["condition"]
+        base["model"] = pr.model.get("name", base["model"])
+        c = pr.condition
         for k1, k2 in (("speed_m_s", "speed"), ("altitude_m", "altitude"),
                        ("mass_kg", "mass"), ("flap_deg", "flap_deg")):
             if k1 in c:
                 base[k2] = float(c[k1])
-        cases = pr["cases"]
+        cases = pr.cases
         if case is not None:
-            cases = [c for c in pr["cases"] if c.get("label") == case]
+            cases = [c for c in pr.cases if c.get("label") == case]
             if not cases:
-                raise InputError(f"case {case!r} is not in {pr['path'].name}; its cases are "
-                                 + ", ".join(repr(c.get("label")) for c in pr["cases"]))
+                raise InputError(f"case {case!r} is not in {pr.path.name}; its cases are "
+                                 + ", ".join(repr(c.get("label")) for c in pr.cases))
     elif case is not None:
         raise InputError("a case label needs a problem file")
     for k, v in (("model", model), ("speed", speed), ("altitude", altitude), ("mass", mass)):

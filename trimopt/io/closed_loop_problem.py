@@ -15,13 +15,14 @@ Layout (every key optional except ``[problem]``; explicit CLI options win)::
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from trimopt.errors import ProblemFileError
 from trimopt.io.problem_grammar import read_problem_table
 from trimopt.io.schema import check_keys
 
-__all__ = ["SIMULATE_KEYS", "read_closed_loop_problem"]
+__all__ = ["SIMULATE_KEYS", "ClosedLoopProblem", "read_closed_loop_problem"]
 
 SIMULATE_KEYS = ("duration_s", "flap_law", "flap_on_at_s", "flap_period_s", "coupling",
                  "speed_commands", "altitude_commands", "turbulence", "seed", "speed_loop",
@@ -32,6 +33,32 @@ _TYPES = {"duration_s": (int, float), "flap_law": str, "flap_on_at_s": (int, flo
           "altitude_commands": list, "turbulence": str, "seed": int, "speed_loop": bool,
           "altitude_loop": bool, "schedule_objective": str, "schedule_variable": str,
           "dt_s": (int, float), "substeps": int, "method": str}
+
+
+@dataclass
+class ClosedLoopProblem:
+    """A closed-loop scenario read from a problem file.
+
+    Attributes
+    ----------
+    path : Path
+        The file.
+    name, description : str
+        From ``[problem]``.
+    model : dict
+        ``[model]`` (``name``).
+    condition : dict
+        ``[condition]`` (``speed_m_s``, ``altitude_m``, ``mass_kg``, ``flap_deg``).
+    cases : list of dict
+        One per run: ``label`` and the ``[simulate]`` keys merged with the case's.
+    """
+
+    path: Path
+    name: str
+    description: str
+    model: dict = field(default_factory=dict)
+    condition: dict = field(default_factory=dict)
+    cases: list = field(default_factory=list)
 
 
 def _check(sec: dict, path: Path, where: str) -> dict:
@@ -51,7 +78,7 @@ def _check(sec: dict, path: Path, where: str) -> dict:
     return sec
 
 
-def read_closed_loop_problem(name_or_path: str | Path) -> dict:
+def read_closed_loop_problem(name_or_path: str | Path) -> ClosedLoopProblem:
     """Read and check a ``closed_loop`` problem file.
 
     Parameters
@@ -61,9 +88,7 @@ def read_closed_loop_problem(name_or_path: str | Path) -> dict:
 
     Returns
     -------
-    dict
-        ``path``, ``name``, ``description``, ``model`` (dict), ``condition`` (dict),
-        ``cases`` (list of dicts: ``label`` plus the merged [simulate] keys).
+    ClosedLoopProblem
 
     Raises
     ------
@@ -95,6 +120,6 @@ def read_closed_loop_problem(name_or_path: str | Path) -> dict:
         merged = {**base, **c}
         merged.setdefault("label", f"case {i + 1}")
         out.append(merged)
-    return {"path": path, "name": table["problem"]["name"],
-            "description": table["problem"].get("description", ""), "model": model,
-            "condition": cond, "cases": out}
+    return ClosedLoopProblem(path=path, name=table["problem"]["name"],
+                             description=table["problem"].get("description", ""),
+                             model=dict(model), condition=dict(cond), cases=out)

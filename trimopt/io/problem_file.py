@@ -19,7 +19,8 @@ kind                returns                                         run by
 ``ocp``             :class:`~trimopt.io.ocp_problem_file.OCPProblemFile`
                                                                     ``trimopt ocp NAME``
 ``unsteady_loads``  :class:`~trimopt.io.loads_problem.LoadsProblem`  ``trimopt loads NAME``
-``closed_loop``     ``dict`` (:mod:`trimopt.io.closed_loop_problem`)  ``trimopt simulate NAME``
+``closed_loop``     :class:`~trimopt.io.closed_loop_problem.ClosedLoopProblem`
+                                                                    ``trimopt simulate NAME``
 ==================  ==============================================  =======================
 
 Embedded problems are found by name (``trimopt table aerosonde_table``), any file by path.
