@@ -282,14 +282,21 @@ def test_cli_simulate_json_and_bad_input(tmp_path):
               "mass_kg", "CL", "CD"):
         assert math.isfinite(d["final"][k])
     assert (tmp_path / "h.csv").read_text().startswith("t_s,V_m_s")
-    q = _cli("simulate", "--duration", "30", "--speed-command", "49.9@5", "--json")
-    assert q.returncode == 1 and "diverged" in q.stderr  # ran, but left the model's range
-    assert json.loads(q.stdout)["status"] == "diverged"
+    assert _cli("simulate", "--speed-command", "31").returncode == 2  # one real process
+
+
+def test_cli_simulate_exit_statuses_in_process(capsys):
+    """Diverged run: exit 1 with the count on stderr; bad input: exit 2, one line."""
+    from trimopt.cli import main
+
+    assert main(["simulate", "--duration", "30", "--speed-command", "49.9@5", "--json"]) == 1
+    out, err = capsys.readouterr()
+    assert "diverged" in err and json.loads(out)["status"] == "diverged"
     for bad in (["--speed-command", "31"], ["--flap-period", "0"], ["--duration", "-1"],
                 ["--turbulence", "light", "--altitude", "900"], ["no_such_problem"]):
-        q = _cli("simulate", *bad)
-        assert q.returncode == 2 and "Traceback" not in q.stderr
-        assert len(q.stderr.strip().splitlines()) == 1, q.stderr
+        assert main(["simulate", *bad]) == 2
+        out, err = capsys.readouterr()
+        assert "Traceback" not in err and len(err.strip().splitlines()) == 1, err
 
 
 def test_cli_trim_flap_law_matches_library(eng):
