@@ -41,13 +41,14 @@ _LAZY = {
     "flap_schedule": "trimopt.optimal.schedule",
     "solve_ocp": "trimopt.optimal.ocp_solver",
     "unsteady_loads": "trimopt.airfoil.study",
+    "simulate": "trimopt.closed_loop.simulation",
 }
 
 __all__ = [
     "Model", "load_model", "load_model_data", "list_models",
     "trim", "trim_table", "static_stability",
     "linearize", "linearize_table", "analyse",
-    "flap_schedule", "solve_ocp", "unsteady_loads",
+    "flap_schedule", "solve_ocp", "unsteady_loads", "simulate",
     "TrimoptError", "ModelFileError", "ProblemFileError", "InputError", "TrimError",
     "SolverError", "__version__",
 ]

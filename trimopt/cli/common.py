@@ -141,7 +141,8 @@ def add_condition_options(p: argparse.ArgumentParser, *, speed_help: str = "airs
                    help="load factor of a steady symmetric pull-up (1 = straight flight)")
     p.add_argument("--flap-deg", type=str, default="0",
                    help="flap angle in deg, trailing edge down positive; 'free' lets the "
-                        "trim choose the flap of least drag (Ipopt)")
+                        "trim choose the flap of least drag (Ipopt); 'law' flies the cruise-flap "
+                        "law (thesis Eq. 4.1), solved as a trim equation")
     p.add_argument("--mass", type=finite_float, default=None,
                    help="mass in kg (default: the model file's nominal mass)")
     p.add_argument("--propulsion", choices=["thrust", "engine"], default=None,

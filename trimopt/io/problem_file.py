@@ -19,6 +19,8 @@ kind                returns                                         run by
 ``ocp``             :class:`~trimopt.io.ocp_problem_file.OCPProblemFile`
                                                                     ``trimopt ocp NAME``
 ``unsteady_loads``  :class:`~trimopt.io.loads_problem.LoadsProblem`  ``trimopt loads NAME``
+``closed_loop``     :class:`~trimopt.io.closed_loop_problem.ClosedLoopProblem`
+                                                                    ``trimopt simulate NAME``
 ==================  ==============================================  =======================
 
 Embedded problems are found by name (``trimopt table aerosonde_table``), any file by path.
@@ -29,6 +31,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+from trimopt.io.closed_loop_problem import read_closed_loop_problem
 from trimopt.io.condition_problem import read_condition_problem
 from trimopt.io.loads_problem import load_loads_problem
 from trimopt.io.ocp_problem_file import read_ocp_problem
@@ -46,6 +49,7 @@ _READERS = {
     "schedule": read_schedule_problem,
     "ocp": read_ocp_problem,
     "unsteady_loads": load_loads_problem,
+    "closed_loop": read_closed_loop_problem,
 }
 
 

@@ -47,7 +47,8 @@ __all__ = [
 MAX_RANGE_VALUES = 10_000_000
 """Most values one ``{ start, stop, step }`` range may expand to (checked before expanding)."""
 
-KINDS = ("trim_table", "linearize", "step", "schedule", "ocp", "unsteady_loads")
+KINDS = ("trim_table", "linearize", "step", "schedule", "ocp", "unsteady_loads",
+         "closed_loop")
 """The kinds of problem file, each read by its command (``trimopt table``, ...)."""
 
 REQUIRED = object()

@@ -16,7 +16,7 @@ from typing import Callable
 
 __all__ = ["Section", "build_report", "SECTIONS"]
 
-SECTIONS = ["trim", "stability", "loads", "schedule"]
+SECTIONS = ["trim", "stability", "loads", "schedule", "closed_loop"]
 
 
 @dataclass
