@@ -1,0 +1,1079 @@
+"""Mission optimal control: maximum range, maximum endurance, minimum fuel over hours.
+
+Problem (:class:`Mission`). Over hours the short-period, the phugoid's pitch part and the
+shaft dynamics settle in seconds; they are treated as quasi-steady (singular
+perturbation): at every instant the aircraft is in moment and normal-force balance and its
+engine in power balance, while speed, altitude, distance, time and the fuel burned evolve::
+
+    differential   t, x, h, m_burn      (one of t, x, m_burn is the independent variable)
+    algebraic      V, alpha, gamma, omega (engine), elevator, flap, throttle | thrust
+    dt/dt = 1,  dx/dt = V cos(gamma),  dh/dt = V sin(gamma),  dm_burn/dt = fuel flow
+    0 = dV/dt / g = (T cos(alpha) - D - m g sin(gamma)) / (m g)   (quasi-steady speed)
+    0 = alpha_dot(q = 0) V / g      (lift + thrust normal to the path = m g cos(gamma))
+    0 = Cm_cg                       (pitching moment about the CG)
+    0 = omega_dot / s_omega         (engine power = propeller power; engine model)
+    0 = flap - (CL - CL_ideal0)/(2 sin theta_f)    (flap mode "law", Eq. 4.1)
+
+with the model's own ``f`` and ``g`` (:mod:`trimopt.physics.longitudinal`) evaluated at
+``q = 0`` and ``theta = alpha + gamma``, so the forces, moments, engine and fuel flow are
+exactly those the trim and the speed-change OCP use. The mass is the empty mass plus the
+fuel left (engine model) or the start mass less the fuel burned (thrust model with a
+constant specific fuel consumption, :mod:`trimopt.physics.fuel`).
+
+Independent variable: ``sigma`` in ``[0, 1]`` maps onto a *clock* ``c = sigma C`` that is
+one of the time (``C`` = the free final time), the fuel burned (``C`` = the fuel load:
+maximum range or endurance for a given fuel) or the distance (``C`` = the distance:
+minimum fuel). Every other differential state obeys ``dX/dsigma = C (dX/dt) / (dc/dt)``.
+With the fuel or the distance as the clock the horizon is fixed and no free-time variable
+is needed.
+
+Objectives: ``max_range`` (maximise ``x(1)``), ``max_endurance`` (maximise ``t(1)``),
+``min_fuel`` (minimise ``m_burn(1)`` for a distance). Altitude: constant (``gamma = 0``,
+``h`` not a state) or free within ``[altitude_min, altitude_max]`` with
+``|gamma| <= gamma_max``. Flap modes: ``free``, ``zero``, ``law`` (Eq. 4.1) and
+``schedule`` (a fixed flap(V) table).
+
+Transcription: Radau IIA collocation of degree ``d`` on a non-uniform mesh
+(:mod:`trimopt.optimal.mesh`), states and algebraic variables at every collocation point,
+one SX interval Function mapped over the intervals; every variable scaled by its expected
+magnitude (the distance and time by the initial guess's), every path equation by its
+Jacobian row at the initial guess. Initial guess: a trim table (speed x mass at the start
+altitude, flap zero), flying at each mass the table's best speed for the objective.
+Mesh refinement: error estimate per interval, split, re-solve warm-started from the
+previous solution's polynomials, until the estimate meets ``mesh_tol``.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field, replace
+
+import casadi as ca
+import numpy as np
+
+from trimopt.errors import InputError, ProblemFileError
+from trimopt.model import Model
+from trimopt.optimal import mesh as meshmod
+from trimopt.physics.fuel import FUEL_MODELS, SFC_UNITS, fuel_flow_sfc
+from trimopt.physics.thin_airfoil import cruise_flap_law
+from trimopt.results import Result, ipopt_status
+
+__all__ = [
+    "MISSION_FLAP_MODES",
+    "MISSION_OBJECTIVES",
+    "Mission",
+    "MissionOCP",
+    "MissionResult",
+    "compare_mission_flap_modes",
+    "read_mission_problem",
+    "solve_mission",
+]
+
+DEG = 180 / math.pi
+MISSION_OBJECTIVES = ("max_range", "max_endurance", "min_fuel")
+MISSION_FLAP_MODES = ("free", "zero", "law", "schedule")
+_CLOCKS = {"time": "t", "fuel": "m_burn", "distance": "x"}
+_MAP_MODE, _MAP_THREADS = "thread", 2
+
+
+# ---------------------------------------------------------------------------------------
+# Problem
+# ---------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Mission:
+    """A mission optimal-control problem (SI units, rad).
+
+    Attributes
+    ----------
+    model : str
+        Embedded model name or path.
+    fuel_model : {"engine", "sfc_power", "sfc_thrust"}
+        AeroSim engine tables (model option ``propulsion = "engine"``) or a constant
+        specific fuel consumption with thrust as the input (``propulsion = "thrust"``).
+    sfc : float
+        kg/J (``sfc_power``) or kg/(N s) (``sfc_thrust``).
+    objective : {"max_range", "max_endurance", "min_fuel"}
+    flap : {"free", "zero", "law", "schedule"}
+    altitude : float
+        m, start altitude (the altitude when ``altitude_min``/``altitude_max`` are None).
+    altitude_min, altitude_max : float or None
+        m, band of a free altitude; both None for constant altitude.
+    gamma_max : float
+        rad, largest flight-path angle (free altitude).
+    mass : float or None
+        kg, start mass (thrust model; default the model's gross mass). Ignored by the
+        engine model, whose mass is the empty mass plus the fuel.
+    fuel : float or None
+        kg of fuel on board at the start (default: full tanks, gross less empty mass).
+    reserve : float
+        kg of fuel left at the end (``max_range``, ``max_endurance``).
+    distance : float or None
+        m, the distance of ``min_fuel``.
+    independent : {"auto", "time", "fuel", "distance"}
+        The clock; ``auto``: the fuel burned for ``max_range``/``max_endurance``, the
+        distance for ``min_fuel``.
+    intervals : int
+        Intervals of the first mesh (uniform).
+    degree : int
+        Collocation degree.
+    mesh_tol : float
+        Tolerance of the scaled error estimate per interval.
+    max_refinements : int
+        Largest number of refinements.
+    tol : float
+        Ipopt tolerance.
+    schedule_speeds, schedule_flap : tuple of float
+        The fixed schedule of flap mode ``schedule`` (m/s, rad), a cubic spline in V.
+    guess_speeds : tuple of float
+        m/s, speed axis of the trim table of the initial guess (default 14..40 m/s).
+    ipopt_options : tuple of (key, value)
+        Extra Ipopt options.
+    """
+
+    model: str = "aerosonde-adaptive"
+    fuel_model: str = "engine"
+    sfc: float = 2.5e-7
+    objective: str = "max_range"
+    flap: str = "free"
+    altitude: float = 200.0
+    altitude_min: float | None = None
+    altitude_max: float | None = None
+    gamma_max: float = math.radians(5.0)
+    mass: float | None = None
+    fuel: float | None = None
+    reserve: float = 0.0
+    distance: float | None = None
+    independent: str = "auto"
+    intervals: int = 8
+    degree: int = 3
+    mesh_tol: float = 1e-6
+    max_refinements: int = 6
+    tol: float = 1e-8
+    schedule_speeds: tuple = ()
+    schedule_flap: tuple = ()
+    guess_speeds: tuple = ()
+    ipopt_options: tuple = ()
+
+    @property
+    def propulsion(self) -> str:
+        """The model option the fuel model needs (``engine`` or ``thrust``)."""
+        return "engine" if self.fuel_model == "engine" else "thrust"
+
+    @property
+    def clock(self) -> str:
+        """The independent variable (``time``, ``fuel`` or ``distance``)."""
+        if self.independent != "auto":
+            return self.independent
+        return "distance" if self.objective == "min_fuel" else "fuel"
+
+    @property
+    def constant_altitude(self) -> bool:
+        """Whether the altitude is held (no band given)."""
+        return self.altitude_min is None and self.altitude_max is None
+
+    def validate(self) -> Mission:
+        """Raise :class:`InputError` naming the first field outside what is allowed.
+
+        Returns
+        -------
+        Mission
+            ``self``.
+        """
+        def bad(name, value, allowed):
+            raise InputError(f"{name} = {value!r} is not allowed: {allowed}")
+
+        if self.fuel_model not in FUEL_MODELS:
+            bad("fuel_model", self.fuel_model, "use " + ", ".join(FUEL_MODELS))
+        if self.objective not in MISSION_OBJECTIVES:
+            bad("objective", self.objective, "use " + ", ".join(MISSION_OBJECTIVES))
+        if self.flap not in MISSION_FLAP_MODES:
+            bad("flap", self.flap, "use " + ", ".join(MISSION_FLAP_MODES))
+        if self.independent not in ("auto",) + tuple(_CLOCKS):
+            bad("independent", self.independent, "use auto, time, fuel or distance")
+        if self.objective == "min_fuel":
+            if self.distance is None or not (math.isfinite(self.distance)
+                                             and self.distance > 0):
+                bad("distance", self.distance, "min_fuel needs a positive distance in m")
+            if self.clock == "fuel":
+                bad("independent", self.independent, "min_fuel cannot use the fuel as clock")
+        elif self.clock == "distance":
+            bad("independent", self.independent,
+                f"{self.objective} cannot use the distance as clock (it is not given)")
+        for name in ("sfc", "gamma_max", "mesh_tol", "tol"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+                bad(name, v, "must be a positive finite number")
+        for name in ("mass", "fuel"):
+            v = getattr(self, name)
+            if v is not None and not (math.isfinite(v) and v > 0):
+                bad(name, v, "must be a positive finite number (or left out)")
+        if not (math.isfinite(self.reserve) and self.reserve >= 0):
+            bad("reserve", self.reserve, "must be >= 0 kg")
+        if (self.altitude_min is None) != (self.altitude_max is None):
+            bad("altitude_min", self.altitude_min, "give both altitude_min and altitude_max")
+        if not self.constant_altitude and not (self.altitude_min <= self.altitude
+                                               <= self.altitude_max):
+            bad("altitude", self.altitude, f"must lie in [{self.altitude_min}, "
+                f"{self.altitude_max}] m")
+        if not (isinstance(self.intervals, int) and 1 <= self.intervals <= 5000):
+            bad("intervals", self.intervals, "must be an integer in [1, 5000]")
+        if not (isinstance(self.degree, int) and 1 <= self.degree <= 9):
+            bad("degree", self.degree, "must be an integer in [1, 9]")
+        if not (isinstance(self.max_refinements, int) and 0 <= self.max_refinements <= 20):
+            bad("max_refinements", self.max_refinements, "must be an integer in [0, 20]")
+        if self.flap == "schedule":
+            if len(self.schedule_speeds) < 4 or len(self.schedule_speeds) != len(
+                    self.schedule_flap):
+                bad("schedule_speeds", self.schedule_speeds,
+                    "flap mode 'schedule' needs >= 4 speeds and one flap angle per speed")
+            if np.any(np.diff(self.schedule_speeds) <= 0):
+                bad("schedule_speeds", self.schedule_speeds, "must increase")
+        return self
+
+    def describe(self) -> str:
+        """One line describing the mission.
+
+        Returns
+        -------
+        str
+            Objective, fuel, altitude, fuel model and clock.
+        """
+        alt = (f"at {self.altitude:g} m" if self.constant_altitude else
+               f"from {self.altitude:g} m in [{self.altitude_min:g}, {self.altitude_max:g}] m")
+        what = (f"{self.distance / 1000:g} km" if self.objective == "min_fuel" else
+                "fuel " + ("full" if self.fuel is None else f"{self.fuel:g} kg"))
+        return (f"{self.objective} ({what}) {alt}, flap {self.flap}, fuel model "
+                f"{self.fuel_model}, clock {self.clock}, degree {self.degree}")
+
+
+# ---------------------------------------------------------------------------------------
+# Result
+# ---------------------------------------------------------------------------------------
+@dataclass
+class MissionResult(Result):
+    """The optimal mission and its evidence.
+
+    Attributes
+    ----------
+    objective, flap_mode, fuel_model, clock : str
+    range_m, endurance_s, fuel_kg : float
+        Distance flown, time aloft, fuel burned.
+    sigma : ndarray
+        Breakpoints of the final mesh (``[0, 1]``).
+    histories : dict
+        Name -> values at the breakpoints (``t, x, h, V, m_burn, mass`` and the algebraic
+        variables and outputs, controls of the interval that starts there, last node of
+        the last interval).
+    status : str
+        A word of :data:`trimopt.results.STATUSES`: ``converged`` only when Ipopt solved the
+        last mesh to its tolerance *and* the error estimate meets ``mesh_tol``.
+    ipopt_status : str
+    iterations : int
+        Ipopt iterations of all solves.
+    refinements : list of dict
+        Per mesh: ``intervals``, ``objective``, ``max_error``, ``iterations``,
+        ``status``, ``solve_s``.
+    build_seconds, solve_seconds : float
+        Totals over all meshes.
+    max_error : float
+        Error estimate of the final mesh.
+    message : str
+    problem : dict
+    """
+
+    objective: str
+    flap_mode: str
+    fuel_model: str
+    clock: str
+    range_m: float
+    endurance_s: float
+    fuel_kg: float
+    sigma: np.ndarray
+    histories: dict
+    ipopt_status: str
+    iterations: int
+    refinements: list
+    build_seconds: float
+    solve_seconds: float
+    max_error: float
+    status: str = "failed"
+    message: str = ""
+    problem: dict = field(default_factory=dict)
+    # solution at the collocation points, for warm starts and interpolation
+    colloc: dict = field(default_factory=dict, repr=False)
+
+    @property
+    def intervals(self) -> int:
+        """Intervals of the final mesh."""
+        return len(self.sigma) - 1
+
+    @property
+    def objective_value(self) -> float:
+        """The objective in its natural unit (m, s or kg)."""
+        return {"max_range": self.range_m, "max_endurance": self.endurance_s,
+                "min_fuel": self.fuel_kg}[self.objective]
+
+    def _payload(self) -> dict:
+        last = self.refinements[-1] if self.refinements else {}
+        prev = self.refinements[-2] if len(self.refinements) > 1 else None
+        change = (abs(last["objective"] - prev["objective"]) / abs(last["objective"])
+                  if prev else None)
+        return {"objective": self.objective, "flap": self.flap_mode,
+                "fuel_model": self.fuel_model, "clock": self.clock,
+                "range_km": self.range_m / 1000, "endurance_h": self.endurance_s / 3600,
+                "fuel_kg": self.fuel_kg, "status": self.status,
+                "ipopt_status": self.ipopt_status, "iterations": self.iterations,
+                "intervals": self.intervals, "degree": self.problem.get("degree"),
+                "max_error": self.max_error, "mesh_tol": self.problem.get("mesh_tol"),
+                "last_refinement_relative_change": change,
+                "refinements": self.refinements, "build_s": self.build_seconds,
+                "solve_s": self.solve_seconds, "problem": self.problem}
+
+    def table_columns(self) -> dict[str, np.ndarray]:
+        """Histories at the mesh breakpoints, units in the keys.
+
+        Returns
+        -------
+        dict
+            ``sigma``, ``t_s``, ``t_h``, ``x_m``, ``x_km``, ``h_m``, ``V_m_s``, ``mass_kg``,
+            ``m_burn_kg``, angles in rad and deg, the rest of the outputs.
+        """
+        H = self.histories
+        cols = {"sigma": self.sigma, "t_s": H["t"], "t_h": H["t"] / 3600, "x_m": H["x"],
+                "x_km": H["x"] / 1000, "h_m": H["h"], "V_m_s": H["V"], "mass_kg": H["mass"],
+                "m_burn_kg": H["m_burn"]}
+        for k in ("alpha", "gamma", "elevator", "flap"):
+            cols[f"{k}_rad"], cols[f"{k}_deg"] = H[k], H[k] * DEG
+        for k, unit in (("omega", "rad_s"), ("throttle", ""), ("thrust", "N"),
+                        ("drag", "N"), ("fuel_flow", "kg_s"), ("CL", ""), ("CD", ""),
+                        ("L_D", "")):
+            if k in H:
+                cols[f"{k}_{unit}" if unit else k] = H[k]
+        if "fuel_flow" in H:
+            cols["fuel_flow_g_h"] = H["fuel_flow"] * 3.6e6
+        return cols
+
+    def to_csv(self, path=None) -> str:
+        """The histories as CSV (see :meth:`table_columns`).
+
+        Parameters
+        ----------
+        path : str or Path, optional
+            Where to write it (atomically).
+
+        Returns
+        -------
+        str
+            The CSV text.
+        """
+        from trimopt.results import TabularResult
+
+        return TabularResult.to_csv(self, path)
+
+
+# ---------------------------------------------------------------------------------------
+# The quasi-steady DAE and its NLP
+# ---------------------------------------------------------------------------------------
+class MissionOCP:
+    """A :class:`Mission` on a loaded model: the DAE, scaling, guess and NLP builder.
+
+    Parameters
+    ----------
+    prob : Mission
+        The problem.
+    model : Model, optional
+        A model built with the propulsion option ``prob.propulsion`` (loaded if omitted).
+    """
+
+    def __init__(self, prob: Mission, model: Model | None = None):
+        from trimopt.io.catalog import load_model
+
+        self.prob = prob = prob.validate()
+        m = self.model = model or load_model(prob.model, propulsion=prob.propulsion)
+        self.engine = "omega" in m.states
+        if self.engine != (prob.fuel_model == "engine"):
+            raise InputError(f"fuel_model {prob.fuel_model!r} needs a model with propulsion "
+                             f"{prob.propulsion!r}; {m.name!r} has "
+                             f"{'engine' if self.engine else 'thrust'}")
+        if "flap" not in m.inputs:
+            raise InputError(f"model {m.name!r} has no flap input")
+        msec = m.data.sections["mass"]
+        self.g0 = m.data.sections["environment"]["g"]
+        self.mass_empty = msec["mass_empty"]
+        cap = m.data.fuel_capacity
+        if self.engine:
+            fuel = cap if prob.fuel is None else prob.fuel
+            if fuel > cap + 1e-12:
+                raise InputError(f"fuel = {fuel:g} kg is not allowed: the tanks hold "
+                                 f"{cap:g} kg")
+            self.fuel0 = fuel
+            self.mass0 = self.mass_empty + fuel
+        else:
+            self.mass0 = msec["mass_gross"] if prob.mass is None else prob.mass
+            self.fuel0 = self.mass0 - self.mass_empty if prob.fuel is None else prob.fuel
+            if self.mass0 - self.fuel0 < self.mass_empty - 1e-12:
+                raise InputError(f"fuel = {self.fuel0:g} kg is not allowed: more than the "
+                                 f"mass {self.mass0:g} kg less the empty mass")
+        self.burn = self.fuel0 - prob.reserve  # fuel load (max range / endurance)
+        if prob.objective != "min_fuel" and self.burn <= 0:
+            raise InputError(f"reserve = {prob.reserve:g} kg is not allowed: it must be "
+                             f"below the fuel on board ({self.fuel0:g} kg)")
+        self.thrust_name = m.inputs[2]
+        clock = _CLOCKS[prob.clock]
+        self.clock = clock
+        full = ["t", "x"] + ([] if prob.constant_altitude else ["h"]) + ["m_burn"]
+        self.states = [s for s in full if s != clock]
+        self.alg = (["V", "alpha"] + ([] if prob.constant_altitude else ["gamma"])
+                    + (["omega"] if self.engine else []) + ["elevator"]
+                    + (["flap"] if prob.flap in ("free", "law") else [])
+                    + [self.thrust_name])
+        self._functions()
+
+    # -- the DAE ------------------------------------------------------------------------
+    def _functions(self):
+        m, prob = self.model, self.prob
+        nX, nZ = len(self.states), len(self.alg)
+        X = ca.SX.sym("X", nX)
+        Z = ca.SX.sym("Z", nZ)
+        cval = ca.SX.sym("c")
+        v = {n: X[i] for i, n in enumerate(self.states)}
+        v.update({n: Z[i] for i, n in enumerate(self.alg)})
+        v[self.clock] = cval
+        if prob.constant_altitude:
+            v["h"], v["gamma"] = ca.SX(prob.altitude), ca.SX(0.0)
+        if prob.flap == "zero":
+            v["flap"] = ca.SX(0.0)
+        elif prob.flap == "schedule":
+            from trimopt.physics.interpolation import Spline1D
+
+            sp = Spline1D(np.asarray(prob.schedule_speeds, float),
+                          np.asarray(prob.schedule_flap, float))
+            Vc = ca.fmin(ca.fmax(v["V"], prob.schedule_speeds[0]), prob.schedule_speeds[-1])
+            v["flap"] = sp(Vc)
+        V, alpha, gamma, h = v["V"], v["alpha"], v["gamma"], v["h"]
+        if self.engine:
+            xm = ca.vertcat(V, alpha, 0, alpha + gamma, h, 0, v["omega"],
+                            self.fuel0 - v["m_burn"])
+            p = ca.SX(0, 1)
+        else:
+            xm = ca.vertcat(V, alpha, 0, alpha + gamma, h, 0)
+            p = self.mass0 - v["m_burn"]
+        u = ca.vertcat(v["elevator"], v["flap"], v[self.thrust_name])
+        xdot = m.f(xm, u, p)
+        y = m.g(xm, u, p)
+        yo = {n: y[i] for i, n in enumerate(m.outputs)}
+        if self.engine:
+            ff = yo["fuel_flow"]
+        else:
+            ff = fuel_flow_sfc(prob.fuel_model, prob.sfc, yo["thrust"], V)
+        si = {n: i for i, n in enumerate(m.states)}
+        rates = {"t": ca.SX(1.0), "x": V * ca.cos(gamma), "h": V * ca.sin(gamma),
+                 "m_burn": ff}
+        dXds = ca.vertcat(*[rates[s] / rates[self.clock] for s in self.states])
+        path = [xdot[si["V"]] / self.g0, xdot[si["alpha"]] * V / self.g0, yo["Cm_cg"]]
+        self.path_names = ["force balance along the path", "normal force balance",
+                           "pitching moment balance"]
+        if self.engine:
+            path.append(xdot[si["omega"]])
+            self.path_names.append("shaft power balance")
+        if prob.flap == "law":
+            from trimopt.optimal.schedule import law_constants
+
+            lc = law_constants(m)
+            if lc is None:
+                raise InputError(f"flap = 'law' needs a model with [flap_polar] data; "
+                                 f"{m.name!r} has none")
+            path.append(v["flap"] - cruise_flap_law(yo["CL"], lc[0], lc[1]))
+            self.path_names.append("flap law (Eq. 4.1)")
+        self.nP = len(path)
+        self.F = ca.Function("mission_rhs", [X, Z, cval], [dXds, ca.vertcat(*path)],
+                             ["X", "Z", "c"], ["dXds", "path"])
+        outs = {"mass": (self.mass_empty + xm[7]) if self.engine else p, "fuel_flow": ff,
+                "flap": v["flap"], "gamma": gamma, "h": h}
+        for k in ("CL", "CD", "L_D", "drag", "thrust", "rpm"):
+            if k in yo:
+                outs[k] = yo[k]
+        if self.engine:
+            outs["throttle"] = v["throttle"]
+        self.out_names = list(outs)
+        self.Y = ca.Function("mission_outputs", [X, Z, cval], [ca.vertcat(*outs.values())])
+        self.rate_clock = ca.Function("clock_rate", [X, Z, cval], [rates[self.clock]])
+
+    # -- bounds -------------------------------------------------------------------------
+    def bounds(self) -> dict:
+        """Bounds of the states and algebraic variables and the fixed start values.
+
+        Returns
+        -------
+        dict
+            ``x_lb, x_ub, z_lb, z_ub`` (arrays), ``x0`` (name -> fixed start value).
+        """
+        m, prob = self.model, self.prob
+        inf = np.inf
+        b = {"t": (0.0, inf), "x": (0.0, inf),
+             "m_burn": (0.0, self.fuel0 if prob.objective == "min_fuel" else self.burn)}
+        if not prob.constant_altitude:
+            b["h"] = (prob.altitude_min, prob.altitude_max)
+        zb = {"V": m.bounds["V"], "alpha": m.bounds["alpha"], "gamma": (-prob.gamma_max, prob.gamma_max),
+              "elevator": m.bounds["elevator"], "flap": m.bounds["flap"]}
+        if self.engine:
+            zb["omega"] = m.bounds["omega"]
+            zb["throttle"] = m.bounds["throttle"]
+        else:
+            lo, hi = m.bounds["thrust"]
+            # with the fuel as the clock the fuel flow divides: keep it positive
+            zb["thrust"] = (max(lo, 0.5) if self.clock == "m_burn" else lo, hi)
+        x0 = {"t": 0.0, "x": 0.0, "m_burn": 0.0, "h": prob.altitude}
+        return {"x_lb": np.array([b[s][0] for s in self.states], float),
+                "x_ub": np.array([b[s][1] for s in self.states], float),
+                "z_lb": np.array([zb[s][0] for s in self.alg], float),
+                "z_ub": np.array([zb[s][1] for s in self.alg], float),
+                "x0": {k: x0[k] for k in self.states if k in x0}}
+
+    # -- initial guess from a trim table ------------------------------------------------
+    def steady_table(self) -> dict:
+        """The trim table of the initial guess: the best steady speed at three masses.
+
+        Returns
+        -------
+        dict
+            ``mass`` (3,) and, per mass, the values of ``V`` and the algebraic variables
+            and the fuel flow at the table's best speed for the objective.
+        """
+        from trimopt.steady.tables import trim_table
+
+        m, prob = self.model, self.prob
+        m_end = self.mass0 - (self.burn if prob.objective != "min_fuel" else
+                              0.5 * self.fuel0)
+        masses = np.array([self.mass0, 0.5 * (self.mass0 + m_end), m_end])
+        Vlo, Vhi = m.bounds["V"]
+        speeds = np.asarray(prob.guess_speeds or np.arange(max(14.0, Vlo),
+                                                           min(40.0, Vhi) + 1e-9, 1.0))
+        tab = trim_table(m, speed=speeds, altitude=prob.altitude, flap=0.0, mass=masses)
+        ok = (tab.status == "converged").reshape(len(speeds), 3)
+        y = tab.y.reshape(len(speeds), 3, -1)
+        xs = tab.x.reshape(len(speeds), 3, -1)
+        us = tab.u.reshape(len(speeds), 3, -1)
+        yi = {n: i for i, n in enumerate(tab.outputs)}
+        if self.engine:
+            ff = y[:, :, yi["fuel_flow"]]
+        else:
+            ff = fuel_flow_sfc(prob.fuel_model, prob.sfc, y[:, :, yi["thrust"]],
+                               speeds[:, None])
+        score = (speeds[:, None] / ff if prob.objective != "max_endurance" else -ff)
+        score = np.where(ok & (ff > 0), score, -np.inf)
+        if not np.all(np.isfinite(score.max(axis=0))):
+            raise InputError(f"no steady flight at {prob.altitude:g} m for the initial guess "
+                             f"(speeds {speeds[0]:g}-{speeds[-1]:g} m/s); check the altitude "
+                             "and mass")
+        best = np.argmax(score, axis=0)
+        cols = np.arange(3)
+        xi = {n: i for i, n in enumerate(tab.states)}
+        ui = {n: i for i, n in enumerate(tab.inputs)}
+        out = {"mass": masses, "V": speeds[best], "fuel_flow": ff[best, cols],
+               "alpha": xs[best, cols, xi["alpha"]], "gamma": np.zeros(3),
+               "elevator": us[best, cols, ui["elevator"]], "flap": np.zeros(3),
+               self.thrust_name: us[best, cols, ui[self.thrust_name]]}
+        if self.engine:
+            out["omega"] = xs[best, cols, xi["omega"]]
+        if prob.flap == "schedule":
+            out["flap"] = np.interp(out["V"], prob.schedule_speeds, prob.schedule_flap)
+        return out
+
+    def guess(self, sigma_x: np.ndarray, sigma_z: np.ndarray) -> tuple:
+        """Initial guess: steady flight at the table's best speed as the mass falls.
+
+        Parameters
+        ----------
+        sigma_x : ndarray
+            Where the states are wanted (breakpoints and collocation points).
+        sigma_z : ndarray
+            Where the algebraic variables are wanted (collocation points).
+
+        Returns
+        -------
+        X : ndarray (nx, len(sigma_x))
+        Z : ndarray (nz, len(sigma_z))
+        C : float
+            The clock's span (the guessed final time for the time clock).
+        """
+        tab = self.steady_table()
+        self._table = tab
+        order = np.argsort(tab["mass"])
+
+        def at(name, mass):
+            return np.interp(mass, tab["mass"][order], np.asarray(tab[name])[order])
+
+        prob = self.prob
+        if self.clock == "m_burn":
+            C = self.burn
+        elif self.clock == "x":
+            C = prob.distance
+        else:
+            C = (self.burn / np.mean(tab["fuel_flow"]) if prob.objective != "min_fuel"
+                 else prob.distance / np.mean(tab["V"]))
+        # integrate t, x, m_burn along sigma on a fine grid (trapezoidal predictor-corrector)
+        s = np.linspace(0.0, 1.0, 2001)
+        vals = {"t": np.zeros_like(s), "x": np.zeros_like(s), "m_burn": np.zeros_like(s)}
+
+        def rates(mb):
+            mass = self.mass0 - mb
+            V, ff = at("V", mass), at("fuel_flow", mass)
+            return {"t": 1.0, "x": V, "m_burn": ff}
+
+        for i in range(1, len(s)):
+            ds = s[i] - s[i - 1]
+            r0 = rates(vals["m_burn"][i - 1])
+            k0 = {n: C * r0[n] / r0[self.clock] for n in vals}
+            pred = {n: vals[n][i - 1] + ds * k0[n] for n in vals}
+            r1 = rates(pred["m_burn"])
+            for n in vals:
+                vals[n][i] = vals[n][i - 1] + ds * 0.5 * (k0[n] + C * r1[n] / r1[self.clock])
+        mass_z = self.mass0 - np.interp(sigma_z, s, vals["m_burn"])
+        X = []
+        for n in self.states:
+            if n in vals:
+                X.append(np.interp(sigma_x, s, vals[n]))
+            else:  # h
+                X.append(np.full(len(sigma_x), prob.altitude))
+        Z = np.array([at(n, mass_z) for n in self.alg])
+        return np.array(X), Z, float(C)
+
+    # -- scaling ------------------------------------------------------------------------
+    def scales(self, X: np.ndarray, Z: np.ndarray, C: float) -> tuple:
+        """Scales of the states, algebraic variables and the time span.
+
+        Parameters
+        ----------
+        X, Z : ndarray
+            The initial guess.
+        C : float
+            The clock's span.
+
+        Returns
+        -------
+        sx, sz : ndarray
+        sC : float
+        """
+        nom = {"V": 25.0, "h": max(abs(self.prob.altitude), 100.0), "alpha": 0.1,
+               "gamma": 0.05, "omega": 600.0, "elevator": 0.05, "flap": 0.1,
+               "throttle": 0.5, "thrust": 10.0, "m_burn": max(self.burn, 0.1)}
+        sx = np.array([max(np.max(np.abs(X[i])), 1.0) if n in ("t", "x") else nom[n]
+                       for i, n in enumerate(self.states)])
+        sz = np.array([nom[n] for n in self.alg])
+        return sx, sz, max(abs(C), 1.0)
+
+
+# ---------------------------------------------------------------------------------------
+# Transcription: Radau collocation on a mesh
+# ---------------------------------------------------------------------------------------
+class _RadauNLP:
+    """The NLP of one mesh (rebuilt for every refinement; the SX interval Function is
+    built once per problem)."""
+
+    def __init__(self, ocp: MissionOCP, mesh: np.ndarray, scales: tuple, path_scale):
+        t0 = time.perf_counter()
+        self.ocp, self.mesh = ocp, np.asarray(mesh, float)
+        prob = ocp.prob
+        d = self.d = prob.degree
+        N = self.N = len(mesh) - 1
+        nX, nZ, nP = len(ocp.states), len(ocp.alg), ocp.nP
+        self.nX, self.nZ = nX, nZ
+        sx, sz, sC = scales
+        self.sx, self.sz, self.sC = sx, sz, sC
+        self.free_C = ocp.clock == "t"
+        tau, Cm, _, _ = meshmod.radau(d)
+        # interval Function (scaled variables)
+        xk = ca.SX.sym("xk", nX)
+        xc = ca.SX.sym("xc", nX, d)
+        zc = ca.SX.sym("zc", nZ, d)
+        hk = ca.SX.sym("hk")
+        s0 = ca.SX.sym("s0")
+        Cs = ca.SX.sym("C")
+        pts = [xk] + [xc[:, j] for j in range(d)]
+        Csp = Cs * sC
+        defects, paths = [], []
+        for j in range(1, d + 1):
+            xp = sum(Cm[r, j] * pts[r] for r in range(d + 1))
+            sj = s0 + tau[j] * hk
+            fj, pj = ocp.F(pts[j] * sx, zc[:, j - 1] * sz, ocp_clock_value(ocp, sj, Csp))
+            defects.append(xp - hk * Csp * fj / sx)
+            paths.append(pj * path_scale)
+        interval = ca.Function("mission_interval", [xk, xc, zc, hk, s0, Cs],
+                               [ca.horzcat(*defects), ca.horzcat(*paths)])
+        Xn = ca.MX.sym("Xn", nX, N + 1)
+        Xc = ca.MX.sym("Xc", nX, d * N)
+        Zc = ca.MX.sym("Zc", nZ, d * N)
+        Cv = ca.MX.sym("Cv", 1 if self.free_C else 0)
+        Cexpr = Cv[0] if self.free_C else ca.MX(1.0)
+        h = ca.DM(np.diff(mesh)).T
+        s0v = ca.DM(mesh[:-1]).T
+        fmap = interval.map(N, _MAP_MODE, _MAP_THREADS)
+        defs, pth = fmap(Xn[:, :N], Xc, Zc,
+                         h, s0v, ca.repmat(Cexpr, 1, N))
+        cont = Xn[:, 1:] - Xc[:, d - 1::d]
+        g = [ca.vec(defs), ca.vec(cont), ca.vec(pth)]
+        self.groups = [("dynamics (collocation)", defs.numel()), ("continuity", cont.numel()),
+                       ("quasi-steady equations", pth.numel())]
+        si = {n: i for i, n in enumerate(ocp.states)}
+        g = ca.vertcat(*g)
+        if prob.objective == "max_range":
+            J = -(Xn[si["x"], N])
+        elif prob.objective == "max_endurance":
+            J = -(Cv[0] if ocp.clock == "t" else Xn[si["t"], N])
+        else:
+            J = Xn[si["m_burn"], N]
+        self.w = ca.vertcat(ca.vec(Xn), ca.vec(Xc), ca.vec(Zc), Cv)
+        nlp = {"x": self.w, "f": J, "g": g}
+        opts = {"print_time": False, "error_on_fail": False, "ipopt.print_level": 0,
+                "ipopt.sb": "yes", "ipopt.tol": prob.tol, "ipopt.constr_viol_tol": 1e-9,
+                "ipopt.max_iter": 500, "ipopt.linear_solver": "mumps",
+                "ipopt.mu_strategy": "adaptive", "ipopt.mumps_pivot_order": 5}
+        opts.update({f"ipopt.{k}": v for k, v in prob.ipopt_options})
+        self.solver = ca.nlpsol("mission", "ipopt", nlp, opts)
+        self.ng = g.numel()
+        self.interval = interval
+        self.build_seconds = time.perf_counter() - t0
+
+    def pack(self, Xn, Xc, Zc, C):
+        """Unscaled arrays -> the scaled NLP vector."""
+        parts = [(Xn / self.sx[:, None]).ravel(order="F"),
+                 (Xc / self.sx[:, None]).ravel(order="F"),
+                 (Zc / self.sz[:, None]).ravel(order="F")]
+        if self.free_C:
+            parts.append(np.array([C / self.sC]))
+        return np.concatenate(parts)
+
+    def unpack(self, w):
+        """The scaled NLP vector -> unscaled ``Xn, Xc, Zc, C``."""
+        N, d, nX, nZ = self.N, self.d, self.nX, self.nZ
+        a = nX * (N + 1)
+        b = a + nX * d * N
+        c = b + nZ * d * N
+        Xn = w[:a].reshape((nX, N + 1), order="F") * self.sx[:, None]
+        Xc = w[a:b].reshape((nX, d * N), order="F") * self.sx[:, None]
+        Zc = w[b:c].reshape((nZ, d * N), order="F") * self.sz[:, None]
+        C = w[c] * self.sC if self.free_C else self.fixed_C
+        return Xn, Xc, Zc, C
+
+    def var_bounds(self, bnd):
+        N, d = self.N, self.d
+        xl, xu = bnd["x_lb"] / self.sx, bnd["x_ub"] / self.sx
+        zl, zu = bnd["z_lb"] / self.sz, bnd["z_ub"] / self.sz
+        nl, nu = np.tile(xl, N + 1), np.tile(xu, N + 1)
+        for name, val in bnd["x0"].items():
+            i = self.ocp.states.index(name)
+            nl[i] = nu[i] = val / self.sx[i]
+        # terminal conditions of the time clock: the fuel load or the distance
+        if self.free_C:
+            si = {n: i for i, n in enumerate(self.ocp.states)}
+            ocp = self.ocp
+            if ocp.prob.objective == "min_fuel":
+                k = N * self.nX + si["x"]
+                nl[k] = nu[k] = ocp.prob.distance / self.sx[si["x"]]
+            else:
+                k = N * self.nX + si["m_burn"]
+                nl[k] = nu[k] = ocp.burn / self.sx[si["m_burn"]]
+        lb = [nl, np.tile(xl, d * N), np.tile(zl, d * N)]
+        ub = [nu, np.tile(xu, d * N), np.tile(zu, d * N)]
+        if self.free_C:
+            lb.append(np.array([1e-3]))
+            ub.append(np.array([1e3]))
+        return np.concatenate(lb), np.concatenate(ub)
+
+    def solve(self, w0, bnd):
+        lbx, ubx = self.var_bounds(bnd)
+        w0 = np.clip(w0, lbx, ubx)
+        t0 = time.perf_counter()
+        sol = self.solver(x0=w0, lbx=lbx, ubx=ubx, lbg=np.zeros(self.ng),
+                          ubg=np.zeros(self.ng))
+        st = self.solver.stats()
+        return np.array(sol["x"]).ravel(), st, time.perf_counter() - t0
+
+    def errors(self, Xn, Xc, Zc, C, path_scale):
+        """Error estimate per interval (scaled): ODE residual and quasi-steady residuals
+        at the midpoints between the collocation points."""
+        ocp, d, N = self.ocp, self.d, self.N
+        tau = meshmod.radau(d)[0]
+        tp = meshmod.error_points(d)
+        Lx = meshmod.lagrange_basis(tau, tp)
+        dLx = meshmod.lagrange_basis(tau, tp, derivative=True)
+        Lz = (np.ones((len(tp), 1)) if d == 1 else meshmod.lagrange_basis(tau[1:], tp))
+        h = np.diff(self.mesh)
+        s_pts, Xp, dXp, Zp = [], [], [], []
+        for k in range(N):
+            pts = np.c_[Xn[:, k], Xc[:, d * k:d * (k + 1)]]
+            Xp.append(pts @ Lx.T)
+            dXp.append(pts @ dLx.T)
+            Zp.append(Zc[:, d * k:d * (k + 1)] @ Lz.T)
+            s_pts.append(self.mesh[k] + h[k] * tp)
+        s_pts = np.concatenate(s_pts)
+        Xp, dXp, Zp = np.hstack(Xp), np.hstack(dXp), np.hstack(Zp)
+        n = len(s_pts)
+        cv = np.array([ocp_clock_value(ocp, s, C) for s in s_pts])
+        Fm = ocp.F.map(n)
+        f, p = Fm(Xp, Zp, cv[None, :])
+        f, p = np.array(f), np.array(p)
+        hk = np.repeat(h, len(tp))
+        r_ode = np.abs(dXp - hk * C * f) / self.sx[:, None]
+        r_path = np.abs(p * np.asarray(path_scale)[:, None])
+        self.err_parts = (r_ode.max(axis=0).reshape(N, -1).max(axis=1),
+                          r_path.max(axis=0).reshape(N, -1).max(axis=1))
+        err = np.maximum(r_ode.max(axis=0), r_path.max(axis=0))
+        return err.reshape(N, len(tp)).max(axis=1)
+
+
+def ocp_clock_value(ocp: MissionOCP, s, C):
+    """The clock's value at ``sigma = s`` (the clock starts at 0 for every choice).
+
+    Parameters
+    ----------
+    ocp : MissionOCP
+        The problem (unused: every clock starts at zero; kept for clocks with offsets).
+    s : float or casadi expression
+        Position in ``[0, 1]``.
+    C : float or casadi expression
+        The clock's span.
+
+    Returns
+    -------
+    float or casadi expression
+        ``s C``.
+    """
+    return s * C
+
+
+def _path_scale(ocp: MissionOCP, X, Z, C, sx, sz):
+    """1 / (largest entry of each path equation's Jacobian row w.r.t. the scaled algebraic
+    variables) at the initial guess: the quasi-steady equations become O(1) per unit of
+    scaled variable."""
+    Xs = ca.SX.sym("X", len(ocp.states))
+    Zs = ca.SX.sym("Z", len(ocp.alg))
+    cs = ca.SX.sym("c")
+    _, p = ocp.F(Xs, Zs * ca.DM(sz), cs)
+    J = ca.Function("J", [Xs, Zs, cs], [ca.jacobian(p, Zs)])
+    k = Z.shape[1] // 2
+    cval = 0.5 * C
+    jac = np.abs(np.array(J(X[:, min(k, X.shape[1] - 1)], Z[:, k] / sz, cval)))
+    row = jac.max(axis=1)
+    return 1.0 / np.where(row > 1e-12, row, 1.0)
+
+
+def solve_mission(prob: Mission, model: Model | None = None, *, log=None) -> MissionResult:
+    """Solve a mission with mesh refinement.
+
+    Parameters
+    ----------
+    prob : Mission
+        The problem.
+    model : Model, optional
+        A model with the propulsion option ``prob.propulsion``.
+    log : callable, optional
+        Called with one line of text per mesh (progress for the CLI).
+
+    Returns
+    -------
+    MissionResult
+        Marked with its status (never raised when Ipopt fails).
+    """
+    ocp = MissionOCP(prob, model)
+    prob = ocp.prob
+    d = prob.degree
+    mesh = np.linspace(0.0, 1.0, prob.intervals + 1)
+    bnd = ocp.bounds()
+    t_build = time.perf_counter()
+    sc = meshmod.collocation_times(mesh, d)
+    Xg, Zg, C = ocp.guess(np.r_[mesh, sc], sc)
+    sx, sz, sC = ocp.scales(Xg, Zg, C)
+    pscale = _path_scale(ocp, Xg[:, len(mesh):], Zg, C, sx, sz)
+    Xn, Xc, Zc = Xg[:, :len(mesh)], Xg[:, len(mesh):], Zg
+    build_total = time.perf_counter() - t_build
+    solve_total, iters, refinements = 0.0, 0, []
+    w = st = None
+    nlp = None
+    for it in range(prob.max_refinements + 1):
+        nlp = _RadauNLP(ocp, mesh, (sx, sz, sC), pscale)
+        nlp.fixed_C = C
+        build_total += nlp.build_seconds
+        w, st, dt = nlp.solve(nlp.pack(Xn, Xc, Zc, C), bnd)
+        solve_total += dt
+        iters += int(st["iter_count"])
+        Xn, Xc, Zc, C = nlp.unpack(w)
+        err = nlp.errors(Xn, Xc, Zc, C, pscale)
+        objval = _objective_value(ocp, Xn, C)
+        status = ipopt_status(st["return_status"])
+        refinements.append({"intervals": nlp.N, "objective": objval,
+                            "max_error": float(err.max()), "iterations": int(st["iter_count"]),
+                            "status": status, "ipopt_status": st["return_status"],
+                            "build_s": nlp.build_seconds, "solve_s": dt})
+        if log and getattr(prob, "_debug", False):
+            log(f"    ode {nlp.err_parts[0].round(8)}\n    path {nlp.err_parts[1].round(8)}")
+        if log:
+            log(f"  mesh {it}: N = {nlp.N:4d}, objective {objval:.9g}, max error "
+                f"{err.max():.2e}, {st['return_status']} in {st['iter_count']} it, "
+                f"{dt:.2f} s")
+        if status not in ("converged", "acceptable") or err.max() <= prob.mesh_tol:
+            break
+        if it == prob.max_refinements:
+            break
+        new_mesh = meshmod.refine_mesh(mesh, err, prob.mesh_tol, d)
+        sc_new = meshmod.collocation_times(new_mesh, d)
+        Xa, _ = meshmod.interpolate(mesh, d, Xn, Xc, Zc, new_mesh)
+        Xb, Zb = meshmod.interpolate(mesh, d, Xn, Xc, Zc, sc_new)
+        mesh, Xn, Xc, Zc = new_mesh, Xa, Xb, Zb
+    return _result(ocp, nlp, Xn, Xc, Zc, C, err, st, iters, refinements, build_total,
+                   solve_total)
+
+
+def _objective_value(ocp: MissionOCP, Xn, C) -> float:
+    si = {n: i for i, n in enumerate(ocp.states)}
+    key = {"max_range": "x", "max_endurance": "t", "min_fuel": "m_burn"}[ocp.prob.objective]
+    return float(C if key == ocp.clock else Xn[si[key], -1])
+
+
+def _result(ocp, nlp, Xn, Xc, Zc, C, err, st, iters, refinements, build_s, solve_s):
+    prob = ocp.prob
+    mesh = nlp.mesh
+    # values at the breakpoints: node states, algebraic variables of the interval that
+    # starts there (its polynomial at tau = 0), the last node from the last interval
+    _, Zb = meshmod.interpolate(mesh, nlp.d, Xn, Xc, Zc, mesh[:-1])
+    Zn = np.c_[Zb, Zc[:, -1:]]
+    cv = mesh * C
+    H = {n: Xn[i] for i, n in enumerate(ocp.states)}
+    H[ocp.clock] = cv
+    H.update({n: Zn[i] for i, n in enumerate(ocp.alg)})
+    Y = np.array(ocp.Y.map(len(mesh))(Xn, Zn, cv[None, :]))
+    for i, n in enumerate(ocp.out_names):
+        H.setdefault(n, Y[i]) if n not in ("flap", "gamma", "h") else H.__setitem__(n, Y[i])
+    status = ipopt_status(st["return_status"])
+    max_err = float(err.max())
+    msg = f"Ipopt: {st['return_status']} in {iters} iterations on {len(refinements)} meshes"
+    if status == "converged" and max_err > prob.mesh_tol:
+        status = "not converged"
+        msg += (f"; the mesh error estimate {max_err:.2g} is above mesh_tol "
+                f"{prob.mesh_tol:.2g} after {prob.max_refinements} refinements")
+    elif status != "converged":
+        msg += f"; last mesh {status}"
+    return MissionResult(
+        objective=prob.objective, flap_mode=prob.flap, fuel_model=prob.fuel_model,
+        clock=prob.clock, range_m=float(H["x"][-1]), endurance_s=float(H["t"][-1]),
+        fuel_kg=float(H["m_burn"][-1]), sigma=mesh.copy(), histories=H, status=status,
+        ipopt_status=str(st["return_status"]), iterations=iters, refinements=refinements,
+        build_seconds=build_s, solve_seconds=solve_s, max_error=max_err, message=msg,
+        problem={k: v for k, v in prob.__dict__.items()},
+        colloc={"mesh": mesh, "Xn": Xn, "Xc": Xc, "Zc": Zc, "C": C,
+                "states": list(ocp.states), "alg": list(ocp.alg)})
+
+
+def compare_mission_flap_modes(prob: Mission, model: Model | None = None,
+                               modes=("free", "zero", "law"), log=None) -> dict:
+    """Solve one mission with several flap modes.
+
+    Parameters
+    ----------
+    prob : Mission
+        The problem (its ``flap`` is replaced by each mode).
+    model : Model, optional
+        The model (loaded once if omitted).
+    modes : sequence of str
+        Flap modes to solve.
+    log : callable, optional
+        Progress lines.
+
+    Returns
+    -------
+    dict
+        Mode -> :class:`MissionResult`.
+    """
+    from trimopt.io.catalog import load_model
+
+    prob = prob.validate()
+    model = model or load_model(prob.model, propulsion=prob.propulsion)
+    out = {}
+    for mode in modes:
+        if log:
+            log(f"flap {mode}:")
+        out[mode] = solve_mission(replace(prob, flap=mode), model, log=log)
+    return out
+
+
+# ---------------------------------------------------------------------------------------
+# Problem files (kind "mission")
+# ---------------------------------------------------------------------------------------
+_KEYS = {
+    "model": (None, "model"), "fuel_model": (None, "fuel_model"),
+    "objective": (None, "objective"), "flap": (None, "flap"),
+    "independent": (None, "independent"),
+    "sfc_kg_J": ("kg/J", "sfc"), "sfc_kg_N_s": ("kg/(N s)", "sfc"),
+    "altitude_m": ("m", "altitude"), "altitude_min_m": ("m", "altitude_min"),
+    "altitude_max_m": ("m", "altitude_max"), "gamma_max_deg": ("deg", "gamma_max"),
+    "mass_kg": ("kg", "mass"), "fuel_kg": ("kg", "fuel"), "reserve_kg": ("kg", "reserve"),
+    "distance_km": ("km", "distance"),
+    "intervals": (int, "intervals"), "degree": (int, "degree"),
+    "mesh_tol": ("-", "mesh_tol"), "max_refinements": (int, "max_refinements"),
+    "tol": ("-", "tol"),
+    "schedule_speeds_m_s": ("list m/s", "schedule_speeds"),
+    "schedule_flap_deg": ("list deg", "schedule_flap"),
+}
+_CHOICES = {"fuel_model": FUEL_MODELS, "objective": MISSION_OBJECTIVES,
+            "flap": MISSION_FLAP_MODES + ("compare",),
+            "independent": ("auto", "time", "fuel", "distance")}
+
+
+def read_mission_problem(name_or_path) -> Mission:
+    """Read a ``kind = "mission"`` problem file (section ``[mission]``).
+
+    Parameters
+    ----------
+    name_or_path : str or Path
+        Embedded problem name or path.
+
+    Returns
+    -------
+    Mission
+        ``flap = "compare"`` is returned as ``flap = "free"`` with the attribute
+        ``_compare`` set (the CLI then solves free, zero and law).
+
+    Raises
+    ------
+    ProblemFileError
+        Unknown keys, wrong units, values outside what is allowed (named).
+    """
+    from trimopt.io.problem_file import read_problem_section
+    from trimopt.io.schema import Param, take_param, take_value
+
+    path, sec = read_problem_section(name_or_path, "mission", tuple(_KEYS))
+    E = dict(file=path, where="mission", error=ProblemFileError)
+    kw = {}
+    for key, (unit, fld) in _KEYS.items():
+        if key not in sec:
+            continue
+        if unit is None:
+            kw[fld] = take_value(sec, key, choices=_CHOICES.get(key), **E)
+        elif unit is int:
+            kw[fld] = take_value(sec, key, kind=int, **E)
+        elif unit.startswith("list"):
+            want = unit.split()[1]
+            vals = take_param(sec, key, Param(want, shape="vector"), **E)
+            kw[fld] = tuple(float(v) / (DEG if want == "deg" else 1.0) for v in vals)
+        else:
+            v = take_param(sec, key, Param(unit), **E)
+            kw[fld] = (v / DEG if unit == "deg" else v * 1000.0 if unit == "km" else v)
+    if "sfc_kg_J" in sec and "sfc_kg_N_s" in sec:
+        raise ProblemFileError(f"{path}: [mission] give sfc_kg_J or sfc_kg_N_s, not both")
+    fm = kw.get("fuel_model", "engine")
+    want = {"sfc_power": "sfc_kg_J", "sfc_thrust": "sfc_kg_N_s"}.get(fm)
+    other = {"sfc_power": "sfc_kg_N_s", "sfc_thrust": "sfc_kg_J"}.get(fm)
+    if other and other in sec:
+        raise ProblemFileError(f"{path}: [mission] {other} does not fit fuel_model = {fm!r} "
+                               f"({SFC_UNITS[fm]}): use {want}")
+    compare = kw.get("flap") == "compare"
+    if compare:
+        kw["flap"] = "free"
+    try:
+        prob = Mission(**kw).validate()
+    except InputError as exc:
+        raise ProblemFileError(f"{path}: [mission] {exc}") from None
+    object.__setattr__(prob, "_compare", compare)
+    return prob
