@@ -15,14 +15,15 @@ from trimopt.io.writers import write_atomic
 
 
 def register(sub) -> None:
-    p = sub.add_parser("ocp", help="optimal speed-change trajectories (direct collocation or "
-                                   "multiple shooting, Ipopt)")
+    p = sub.add_parser("ocp", help="optimal trajectories: speed changes (collocation or "
+                                   "multiple shooting) and range/endurance missions (Ipopt)")
     p.add_argument("problem", help="problem file of kind 'ocp' (embedded name or path)")
     p.add_argument("--out", default=None, help="folder for CSV histories, JSON summary, plot")
     p.add_argument("--intervals", type=int, default=None, help="override the intervals N")
     p.add_argument("--transcription", choices=["collocation", "multiple_shooting"],
                    default=None, help="override the transcription")
-    p.add_argument("--flap", choices=["free", "zero", "law", "compare"], default=None,
+    p.add_argument("--flap", choices=["free", "zero", "law", "schedule", "compare"],
+                   default=None,
                    help="override the flap mode")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.set_defaults(func=run)
@@ -30,6 +31,11 @@ def register(sub) -> None:
 
 def run(args) -> int:
     from dataclasses import replace
+
+    from trimopt.cli.mission import is_mission_problem, run_mission
+
+    if is_mission_problem(args.problem):  # range / endurance / fuel missions (issue 13)
+        return run_mission(args)
 
     from trimopt.optimal.ocp import FLAP_MODES, read_ocp_problem, solve_ocp
 

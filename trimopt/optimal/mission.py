@@ -113,6 +113,11 @@ class Mission:
     independent : {"auto", "time", "fuel", "distance"}
         The clock; ``auto``: the fuel burned for ``max_range``/``max_endurance``, the
         distance for ``min_fuel``.
+    elevator_sign : {"free", "positive", "negative", "best"}
+        Branch of the elevator's sign. The drag build-ups contain ``CDde |elevator|``;
+        when the optimum rides on that kink Ipopt stalls, while on one branch every
+        function is smooth (the optimum may then sit on ``elevator = 0``). ``"best"``
+        solves both branches and keeps the better converged one.
     intervals : int
         Intervals of the first mesh (uniform).
     degree : int
@@ -145,6 +150,7 @@ class Mission:
     reserve: float = 0.0
     distance: float | None = None
     independent: str = "auto"
+    elevator_sign: str = "free"
     intervals: int = 8
     degree: int = 3
     mesh_tol: float = 1e-6
@@ -189,6 +195,8 @@ class Mission:
             bad("objective", self.objective, "use " + ", ".join(MISSION_OBJECTIVES))
         if self.flap not in MISSION_FLAP_MODES:
             bad("flap", self.flap, "use " + ", ".join(MISSION_FLAP_MODES))
+        if self.elevator_sign not in ("free", "positive", "negative", "best"):
+            bad("elevator_sign", self.elevator_sign, "use free, positive, negative or best")
         if self.independent not in ("auto",) + tuple(_CLOCKS):
             bad("independent", self.independent, "use auto, time, fuel or distance")
         if self.objective == "min_fuel":
@@ -515,8 +523,14 @@ class MissionOCP:
              "m_burn": (0.0, self.fuel0 if prob.objective == "min_fuel" else self.burn)}
         if not prob.constant_altitude:
             b["h"] = (prob.altitude_min, prob.altitude_max)
-        zb = {"V": m.bounds["V"], "alpha": m.bounds["alpha"], "gamma": (-prob.gamma_max, prob.gamma_max),
-              "elevator": m.bounds["elevator"], "flap": m.bounds["flap"]}
+        elo, ehi = m.bounds["elevator"]
+        if prob.elevator_sign == "positive":
+            elo = max(elo, 0.0)
+        elif prob.elevator_sign == "negative":
+            ehi = min(ehi, 0.0)
+        zb = {"V": m.bounds["V"], "alpha": m.bounds["alpha"],
+              "gamma": (-prob.gamma_max, prob.gamma_max),
+              "elevator": (elo, ehi), "flap": m.bounds["flap"]}
         if self.engine:
             zb["omega"] = m.bounds["omega"]
             zb["throttle"] = m.bounds["throttle"]
@@ -877,6 +891,30 @@ def solve_mission(prob: Mission, model: Model | None = None, *, log=None) -> Mis
     MissionResult
         Marked with its status (never raised when Ipopt fails).
     """
+    if prob.elevator_sign == "best":
+        from trimopt.io.catalog import load_model
+
+        model = model or load_model(prob.model, propulsion=prob.propulsion)
+        runs = []
+        for sign in ("negative", "positive"):
+            if log:
+                log(f"  elevator {sign}:")
+            try:
+                runs.append(solve_mission(replace(prob, elevator_sign=sign), model, log=log))
+            except InputError:
+                continue
+        if not runs:
+            raise InputError("no elevator branch gives a steady flight for the guess")
+        good = [r for r in runs if r.status in ("converged", "acceptable")] or runs
+        maximise = prob.objective != "min_fuel"
+        best = (max if maximise else min)(good, key=lambda r: r.objective_value)
+        best.iterations = sum(r.iterations for r in runs)
+        best.build_seconds = sum(r.build_seconds for r in runs)
+        best.solve_seconds = sum(r.solve_seconds for r in runs)
+        best.message += "; elevator branches (totals over both): " + ", ".join(
+            f"{r.problem['elevator_sign']} {r.status} {r.objective_value:.6g}" for r in runs)
+        best.problem["elevator_sign"] = "best"
+        return best
     ocp = MissionOCP(prob, model)
     prob = ocp.prob
     d = prob.degree
@@ -1004,7 +1042,7 @@ def compare_mission_flap_modes(prob: Mission, model: Model | None = None,
 _KEYS = {
     "model": (None, "model"), "fuel_model": (None, "fuel_model"),
     "objective": (None, "objective"), "flap": (None, "flap"),
-    "independent": (None, "independent"),
+    "independent": (None, "independent"), "elevator_sign": (None, "elevator_sign"),
     "sfc_kg_J": ("kg/J", "sfc"), "sfc_kg_N_s": ("kg/(N s)", "sfc"),
     "altitude_m": ("m", "altitude"), "altitude_min_m": ("m", "altitude_min"),
     "altitude_max_m": ("m", "altitude_max"), "gamma_max_deg": ("deg", "gamma_max"),
@@ -1018,7 +1056,8 @@ _KEYS = {
 }
 _CHOICES = {"fuel_model": FUEL_MODELS, "objective": MISSION_OBJECTIVES,
             "flap": MISSION_FLAP_MODES + ("compare",),
-            "independent": ("auto", "time", "fuel", "distance")}
+            "independent": ("auto", "time", "fuel", "distance"),
+            "elevator_sign": ("free", "positive", "negative", "best")}
 
 
 def read_mission_problem(name_or_path) -> Mission:

@@ -15,7 +15,7 @@ from pathlib import Path
 
 __all__ = ["Section", "build_report", "SECTIONS"]
 
-SECTIONS = ["trim", "stability", "loads", "schedule"]
+SECTIONS = ["trim", "stability", "loads", "schedule", "mission"]
 
 
 @dataclass

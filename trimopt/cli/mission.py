@@ -1,0 +1,162 @@
+"""``trimopt ocp PROBLEM`` for problem files of kind ``mission`` (range, endurance, fuel).
+
+Not a sub-command of its own: :mod:`trimopt.cli.ocp` dispatches here when the problem
+file's kind is ``mission``. With ``flap = "compare"`` (or ``--flap compare``) the mission is
+solved with the flap free, fixed at zero and on the Eq. 4.1 law, and the benefit of the free
+flap is reported in km / h and %. Writes ``mission_<mode>.csv`` (histories at the mesh
+breakpoints), ``mission_summary.json`` and ``mission.png`` to ``--out DIR``.
+
+JSON summary keys: ``problem``, ``objective``, ``status`` (the worst run's, from the shared
+vocabulary: ``acceptable`` is never ``converged``), ``range_km``, ``endurance_h``,
+``fuel_kg`` (of the free-flap run, or the only run), ``runs`` (per flap mode: the
+:class:`~trimopt.optimal.mission.MissionResult` dict without histories), and with several
+modes ``benefit_of_free_flap`` (per other mode: ``range_km``, ``range_pct``,
+``endurance_h``, ``endurance_pct``, ``fuel_kg``, ``fuel_pct``).
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from trimopt.cli.common import dump_json
+from trimopt.errors import InputError
+from trimopt.io.writers import write_atomic
+
+__all__ = ["is_mission_problem", "run_mission", "mission_summary"]
+
+
+def is_mission_problem(name_or_path: str) -> bool:
+    """Whether a problem file (embedded name or path) has ``kind = "mission"``.
+
+    Parameters
+    ----------
+    name_or_path : str
+        Embedded problem name or path.
+
+    Returns
+    -------
+    bool
+        ``True`` for kind ``mission``.
+    """
+    from trimopt.io.problem_file import read_problem
+
+    _, table = read_problem(name_or_path)
+    return table["problem"].get("kind") == "mission"
+
+
+def mission_summary(prob, runs: dict) -> dict:
+    """The JSON summary of one or several flap modes of a mission.
+
+    Parameters
+    ----------
+    prob : trimopt.optimal.mission.Mission
+        The problem.
+    runs : dict
+        Flap mode -> :class:`~trimopt.optimal.mission.MissionResult`.
+
+    Returns
+    -------
+    dict
+        See the module docstring for the keys.
+    """
+    from trimopt.results import combine_status
+
+    main = runs.get("free") or next(iter(runs.values()))
+    dicts = {}
+    for k, r in runs.items():
+        d = r.to_dict()
+        d.pop("problem", None)
+        dicts[k] = d
+    out = {"problem": prob.describe(), "objective": prob.objective,
+           "status": combine_status([r.status for r in runs.values()]),
+           "range_km": main.range_m / 1000, "endurance_h": main.endurance_s / 3600,
+           "fuel_kg": main.fuel_kg, "flap": main.flap_mode, "runs": dicts}
+    if "free" in runs and len(runs) > 1:
+        ben = {}
+        for k, r in runs.items():
+            if k == "free":
+                continue
+            ben[k] = {
+                "range_km": (main.range_m - r.range_m) / 1000,
+                "range_pct": 100 * (main.range_m - r.range_m) / r.range_m,
+                "endurance_h": (main.endurance_s - r.endurance_s) / 3600,
+                "endurance_pct": 100 * (main.endurance_s - r.endurance_s) / r.endurance_s,
+                "fuel_kg": r.fuel_kg - main.fuel_kg,
+                "fuel_pct": 100 * (r.fuel_kg - main.fuel_kg) / r.fuel_kg}
+        out["benefit_of_free_flap"] = ben
+    return out
+
+
+def run_mission(args) -> int:
+    """Run a mission problem for ``trimopt ocp`` (arguments of :mod:`trimopt.cli.ocp`).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        ``problem``, ``out``, ``intervals``, ``flap``, ``json`` (``transcription`` must be
+        unset or ``collocation``: missions are collocated).
+
+    Returns
+    -------
+    int
+        0 when every run converged, 1 otherwise.
+    """
+    from dataclasses import replace
+
+    from trimopt.io.catalog import load_model
+    from trimopt.optimal.mission import read_mission_problem, solve_mission
+
+    prob = read_mission_problem(args.problem)
+    compare = getattr(prob, "_compare", False)
+    over = {}
+    if args.intervals is not None:
+        if args.intervals < 1:
+            raise InputError(f"--intervals {args.intervals}: must be >= 1")
+        over["intervals"] = args.intervals
+    if getattr(args, "transcription", None) not in (None, "collocation"):
+        raise InputError(f"--transcription {args.transcription}: mission problems use "
+                         "collocation on a refined mesh")
+    if args.flap:
+        compare = args.flap == "compare"
+        if not compare:
+            over["flap"] = args.flap
+    prob = replace(prob, **over).validate()
+    modes = ("free", "zero", "law") if compare else (prob.flap,)
+    model = load_model(prob.model, propulsion=prob.propulsion)
+    quiet = args.json
+
+    def log(line):
+        if not quiet:
+            print(line, file=sys.stderr)
+
+    runs = {}
+    for mode in modes:
+        log(f"flap {mode}:")
+        runs[mode] = solve_mission(replace(prob, flap=mode), model, log=log)
+    summary = mission_summary(prob, runs)
+    if args.out:
+        from trimopt.report.mission import plot_mission
+
+        out = Path(args.out)
+        for k, r in runs.items():
+            r.to_csv(out / f"mission_{k}.csv")
+        write_atomic(out / "mission_summary.json", dump_json(summary))
+        plot_mission(runs, out / "mission.png")
+    if args.json:
+        print(dump_json(summary))
+    else:
+        print(f"{model.name}: {prob.describe()}")
+        for k, r in runs.items():
+            print(f"  flap {k:<8} range {r.range_m / 1000:9.2f} km  endurance "
+                  f"{r.endurance_s / 3600:7.3f} h  fuel {r.fuel_kg:.4f} kg  {r.status} "
+                  f"({r.iterations} it, N = {r.intervals}, error {r.max_error:.1e}, build "
+                  f"{r.build_seconds:.2f} s, solve {r.solve_seconds:.2f} s)")
+            if r.status != "converged":
+                print(f"    {r.message}")
+        for k, b in summary.get("benefit_of_free_flap", {}).items():
+            print(f"  free flap vs {k}: range {b['range_km']:+.2f} km ({b['range_pct']:+.2f} %),"
+                  f" endurance {b['endurance_h']:+.3f} h ({b['endurance_pct']:+.2f} %)")
+        if args.out:
+            print(f"wrote {args.out}/mission_*.csv, mission_summary.json, mission.png")
+    return 0 if all(r.status == "converged" for r in runs.values()) else 1

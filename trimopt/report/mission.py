@@ -1,0 +1,125 @@
+"""Report section and plots of the mission problems (maximum range and endurance).
+
+``section(outdir)`` solves the embedded problems ``mission_max_range`` and
+``mission_max_endurance`` (Aerosonde with the engine, full tanks) with the flap free, zero
+and on the Eq. 4.1 law, tabulates range, endurance and the flap's benefit, and plots the
+histories against the distance flown.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["plot_mission", "mission_table", "section"]
+
+DEG = 180 / math.pi
+
+
+def plot_mission(results: dict, path) -> Path:
+    """Histories of several missions (``label -> MissionResult``) against the time aloft.
+
+    Parameters
+    ----------
+    results : dict
+        Label -> :class:`~trimopt.optimal.mission.MissionResult`.
+    path : str or Path
+        PNG file to write (atomically).
+
+    Returns
+    -------
+    Path
+        The file written.
+    """
+    from trimopt.plots.figures import pyplot, save_figure
+
+    plt = pyplot()
+    rows = [("V", 1.0, "airspeed (m/s)"), ("flap", DEG, "flap (deg)"),
+            ("elevator", DEG, "elevator (deg)"), ("L_D", 1.0, "L/D (-)"),
+            ("fuel_flow", 3.6e6, "fuel flow (g/h)"), ("h", 1.0, "altitude (m)")]
+    fig, ax = plt.subplots(2, 3, figsize=(13, 6.5), sharex=True)
+    for (name, k, label), a in zip(rows, ax.ravel()):
+        for lab, r in results.items():
+            H = r.histories
+            if name in H:
+                a.plot(H["t"] / 3600, np.asarray(H[name]) * k, ".-", ms=3,
+                       label=f"{lab}: {r.range_m / 1000:.0f} km, {r.endurance_s / 3600:.1f} h")
+        a.set(ylabel=label)
+        a.grid(alpha=0.3)
+    for a in ax[1]:
+        a.set(xlabel="time (h)")
+    ax[0, 0].legend(fontsize=7)
+    first = next(iter(results.values()))
+    fig.suptitle(f"optimal mission: {first.objective}, fuel model {first.fuel_model} "
+                 "(dots: mesh breakpoints)", fontsize=10)
+    fig.tight_layout()
+    return save_figure(fig, path, dpi=110)
+
+
+def mission_table(runs: dict) -> str:
+    """Markdown table of range, endurance, fuel and evidence per flap mode.
+
+    Parameters
+    ----------
+    runs : dict
+        Flap mode -> :class:`~trimopt.optimal.mission.MissionResult`.
+
+    Returns
+    -------
+    str
+        The table; the last columns give the free flap's benefit against each mode.
+    """
+    free = runs.get("free")
+    lines = ["| flap | range (km) | endurance (h) | fuel (kg) | free flap gains | status | "
+             "mesh N | max error | Ipopt it |", "|---|---|---|---|---|---|---|---|---|"]
+    for k, r in runs.items():
+        gain = ""
+        if free is not None and k != "free":
+            if r.objective == "max_range":
+                gain = (f"{(free.range_m - r.range_m) / 1000:+.1f} km "
+                        f"({100 * (free.range_m - r.range_m) / r.range_m:+.2f} %)")
+            else:
+                gain = (f"{(free.endurance_s - r.endurance_s) / 3600:+.2f} h "
+                        f"({100 * (free.endurance_s - r.endurance_s) / r.endurance_s:+.2f} %)")
+        lines.append(f"| {k} | {r.range_m / 1000:.1f} | {r.endurance_s / 3600:.2f} | "
+                     f"{r.fuel_kg:.3f} | {gain} | {r.status} | {r.intervals} | "
+                     f"{r.max_error:.1e} | {r.iterations} |")
+    return "\n".join(lines)
+
+
+def section(outdir: Path):
+    """Solve the embedded range and endurance missions and write their figures.
+
+    Parameters
+    ----------
+    outdir : Path
+        Report folder (figures go to ``outdir/figures``).
+
+    Returns
+    -------
+    trimopt.report.Section
+        Title, Markdown and figure paths.
+    """
+    from dataclasses import replace
+
+    from trimopt.io.catalog import load_model
+    from trimopt.optimal.mission import read_mission_problem, solve_mission
+    from trimopt.report import Section
+
+    md, figs = [], []
+    model = None
+    for name in ("mission_max_range", "mission_max_endurance"):
+        prob = read_mission_problem(name)
+        model = model or load_model(prob.model, propulsion=prob.propulsion)
+        runs = {m: solve_mission(replace(prob, flap=m), model) for m in ("free", "zero", "law")}
+        fig = Path(outdir) / "figures" / f"{name}.png"
+        plot_mission(runs, fig)
+        figs.append(str(fig))
+        md += [f"**{name}**: {prob.describe()}.", "", mission_table(runs), "",
+               f"![{name}](figures/{fig.name})", ""]
+    md.insert(0, "Quasi-steady mission optimal control (Radau collocation on a refined mesh, "
+                 "the fuel burned as the independent variable); see docs/ocp.md, section "
+                 "'Mission problems'. Run: `trimopt ocp mission_max_range --out DIR`.\n")
+    return Section("Mission optimal control: range and endurance", "\n".join(md), figs)
