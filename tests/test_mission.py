@@ -1,0 +1,273 @@
+"""Mission optimal control (issue 13): Breguet cross-checks, mesh refinement, schedules, CLI.
+
+The closed-form references (see docs/ocp.md, "Mission problems"): with a constant specific
+fuel consumption, the flap fixed and a model whose forces all scale with the dynamic
+pressure at a fixed angle of attack (no Mach terms, CG and inertia independent of the
+fuel), the quasi-steady optimum flies at a constant angle of attack, and
+
+- propeller (fuel flow c_P T V) range:      R = E* / (c_P g) ln(m0 / m1),
+- propeller endurance:                      t = 2 m0^(3/2) / (c_P P0) (m1^(-1/2) - m0^(-1/2)),
+- jet (fuel flow c_T T) endurance:          t = E* / (c_T g) ln(m0 / m1),
+
+with E* = max over V of W / T (the "L/D" of this model, thrust tilt included) and P0 = min
+over V of T V at m0, both from steady trims (:func:`trimopt.trim`, Newton on the full
+model, another code path than the OCP) maximised by a scalar search.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+
+import numpy as np
+import pytest
+from scipy.optimize import minimize_scalar
+
+from trimopt import flap_schedule, trim
+from trimopt.errors import InputError, ProblemFileError
+from trimopt.io.catalog import load_model, load_model_data
+from trimopt.optimal.mission import Mission, read_mission_problem, solve_mission
+from trimopt.physics.fuel import fuel_flow_sfc
+from trimopt.physics.longitudinal import longitudinal_model
+
+H = 200.0
+G = 9.80665
+C_P = 2.5e-7  # kg/J
+C_T = 2.0e-5  # kg/(N s)
+M0, M1 = 13.5, 11.0
+
+
+@pytest.fixture(scope="module")
+def breguet_model():
+    # CG and Jy fixed (so the trim at a given alpha does not depend on the fuel), the CG
+    # 6 cm aft (AeroSim's stiff Cma needs more than the 25 deg elevator bound at the
+    # max-L/D and min-power angles of attack), wider elevator, alpha and speed bounds: the
+    # optima are interior (the real Aerosonde's sit on the elevator and speed bounds)
+    data = load_model_data("aerosonde-adaptive", propulsion="thrust")
+    sec = {k: dict(v) for k, v in data.sections.items()}
+    cg = list(sec["mass"]["cg_empty"])
+    cg[0] -= 0.06
+    sec["mass"]["cg_gross"] = sec["mass"]["cg_empty"] = cg
+    sec["mass"]["Jy_gross"] = sec["mass"]["Jy_empty"]
+    sec["bounds"]["elevator_deg"] = [-40.0, 40.0]
+    sec["bounds"]["alpha_deg"] = [-10.0, 30.0]
+    sec["bounds"]["speed_m_s"] = [8.0, 50.0]
+    assert data.sections["aero"]["CDM"] == 0 and data.sections["aero"]["CLM"] == 0
+    return longitudinal_model(dataclasses.replace(data, sections=sec))
+
+
+def _best_steady(model, mass, what):
+    """(speed, value) of max W/T ("E") or min T V ("P") over steady level trims."""
+    def thrust(V):
+        return trim(model, V, H, mass=mass, flap=0.0).inputs["thrust"]
+
+    f = (lambda V: thrust(V) / (mass * G)) if what == "E" else (lambda V: thrust(V) * V)
+    r = minimize_scalar(f, bounds=(9.0, 30.0), method="bounded", options={"xatol": 1e-9})
+    assert 9.5 < r.x < 29.5  # interior
+    return r.x, (1 / r.fun if what == "E" else r.fun)
+
+
+@pytest.fixture(scope="module")
+def steady_refs(breguet_model):
+    VE0, E0 = _best_steady(breguet_model, M0, "E")
+    VE1, E1 = _best_steady(breguet_model, M1, "E")
+    VP0, P0 = _best_steady(breguet_model, M0, "P")
+    return {"VE0": VE0, "E0": E0, "E1": E1, "VE1": VE1, "VP0": VP0, "P0": P0}
+
+
+def _mission(model, **kw):
+    base = dict(fuel_model="sfc_power", sfc=C_P, flap="zero", altitude=H, mass=M0,
+                fuel=M0 - M1, elevator_sign="negative", intervals=6, degree=3,
+                mesh_tol=1e-7, tol=1e-10)
+    base.update(kw)
+    r = solve_mission(Mission(**base), model)
+    assert r.status == "converged", r.message
+    return r
+
+
+def test_fuel_flow_forms():
+    assert fuel_flow_sfc("sfc_power", 2.0e-7, 10.0, 25.0) == pytest.approx(5.0e-5, rel=1e-15)
+    assert fuel_flow_sfc("sfc_thrust", 2.0e-5, 10.0, 25.0) == pytest.approx(2.0e-4, rel=1e-15)
+    with pytest.raises(InputError, match="sfc_power"):
+        fuel_flow_sfc("engine", 1.0, 1.0, 1.0)
+
+
+def test_model_is_homogeneous(steady_refs):
+    # the premise of the closed forms: E* and its angle of attack do not depend on mass,
+    # the speed scales with sqrt(m) (scalar-search tolerance 1e-9 m/s; E is flat at its
+    # maximum, so it agrees far better than the speed)
+    assert steady_refs["E1"] == pytest.approx(steady_refs["E0"], rel=1e-10)
+    assert steady_refs["VE1"] == pytest.approx(steady_refs["VE0"] * math.sqrt(M1 / M0),
+                                               rel=1e-5)
+
+
+def test_breguet_propeller_range(breguet_model, steady_refs):
+    r = _mission(breguet_model, objective="max_range")
+    R = steady_refs["E0"] / (C_P * G) * math.log(M0 / M1)
+    # collocation error (mesh_tol 1e-7, scaled) and Ipopt's 1e-10: 1e-6 relative is ~3 m
+    # of 2600 km, 100x the estimated error and still far below any modelling effect
+    assert r.range_m == pytest.approx(R, rel=1e-6)
+    # speed for maximum W/T at every breakpoint: V*(m) = V*(m0) sqrt(m/m0). The range is
+    # flat in V at the optimum (second order), so the speed is fixed only to about
+    # sqrt(1e-10) relative by the optimality tolerance; 1e-4 bounds it with margin
+    H_ = r.histories
+    np.testing.assert_allclose(H_["V"], steady_refs["VE0"] * np.sqrt(H_["mass"] / M0),
+                               rtol=1e-4)
+    assert r.fuel_kg == pytest.approx(M0 - M1, rel=1e-12)
+
+
+def test_breguet_propeller_endurance(breguet_model, steady_refs):
+    r = _mission(breguet_model, objective="max_endurance")
+    t = 2 * M0**1.5 / (C_P * steady_refs["P0"]) * (M1**-0.5 - M0**-0.5)
+    assert r.endurance_s == pytest.approx(t, rel=1e-6)
+    # minimum-power speed, scaling with sqrt(m)
+    H_ = r.histories
+    np.testing.assert_allclose(H_["V"], steady_refs["VP0"] * np.sqrt(H_["mass"] / M0),
+                               rtol=1e-4)
+    # and it is 3^(-1/4) of the max-L/D speed only for a parabolic polar with T = D: here
+    # it is merely slower
+    assert steady_refs["VP0"] < steady_refs["VE0"]
+
+
+def test_breguet_jet_endurance(breguet_model, steady_refs):
+    r = _mission(breguet_model, objective="max_endurance", fuel_model="sfc_thrust", sfc=C_T)
+    t = steady_refs["E0"] / (C_T * G) * math.log(M0 / M1)
+    assert r.endurance_s == pytest.approx(t, rel=1e-6)
+
+
+def test_min_fuel_inverts_breguet(breguet_model, steady_refs):
+    # fuel for a given distance: m1 = m0 exp(-R c g / E*)
+    R = 1.5e6
+    r = _mission(breguet_model, objective="min_fuel", distance=R, fuel=M0 - 8.5)
+    fuel = M0 * (1 - math.exp(-R * C_P * G / steady_refs["E0"]))
+    assert r.fuel_kg == pytest.approx(fuel, rel=1e-6)
+    assert r.range_m == pytest.approx(R, rel=1e-12)
+
+
+def test_time_clock_agrees_with_fuel_clock(breguet_model):
+    # a second transcription of the same problem: free final time instead of the fuel as
+    # the independent variable
+    a = _mission(breguet_model, objective="max_range")
+    b = _mission(breguet_model, objective="max_range", independent="time")
+    assert b.clock == "time"
+    assert b.range_m == pytest.approx(a.range_m, rel=1e-6)
+    assert b.endurance_s == pytest.approx(a.endurance_s, rel=1e-5)
+
+
+@pytest.fixture(scope="module")
+def engine_model():
+    return load_model("aerosonde-adaptive", propulsion="engine")
+
+
+def test_mesh_refinement_converges(engine_model):
+    # the real engine tables, zero flap, 2 kg of fuel, from a deliberately coarse mesh
+    prob = Mission(fuel_model="engine", flap="zero", fuel=5.0, reserve=3.0,
+                   elevator_sign="negative", intervals=2, degree=2, mesh_tol=1e-6)
+    r = solve_mission(prob, engine_model)
+    assert r.status == "converged", r.message
+    ref = r.refinements
+    assert len(ref) >= 3  # refined at least twice
+    assert ref[-1]["max_error"] <= 1e-6 < ref[0]["max_error"]
+    assert ref[-1]["intervals"] > ref[0]["intervals"]
+    # the objective changes by less than the tolerance on the last refinement
+    change = abs(ref[-1]["objective"] - ref[-2]["objective"]) / abs(ref[-1]["objective"])
+    assert change < 1e-6
+    d = r.to_dict()
+    assert d["last_refinement_relative_change"] == pytest.approx(change)
+    assert d["status"] == "converged" and d["ok"]
+
+
+def test_steady_parts_match_flap_schedule():
+    # constant-SFC power model: at each point the optimum minimises the thrust at its
+    # speed and mass, which is what flap_schedule(objective="thrust") computes (issue 5's
+    # NLP, both elevator branches)
+    m = load_model("aerosonde-adaptive", propulsion="thrust")
+    r = solve_mission(Mission(fuel_model="sfc_power", sfc=C_P, flap="free", mass=M0,
+                              fuel=M0 - M1, elevator_sign="best", intervals=8), m)
+    assert r.status == "converged", r.message
+    Hh = r.histories
+    idx = np.linspace(0, len(r.sigma) - 1, 6).astype(int)
+    s = flap_schedule(m, Hh["V"][idx], H, mass=Hh["mass"][idx], objective="thrust", scan=0)
+    assert all(s.ok)
+    # both are KKT points to 1e-8..1e-10; the thrust is first-order insensitive to the flap
+    # at an interior optimum, so the flap agrees to ~1e-4 rad, the thrust to 1e-6
+    np.testing.assert_allclose(Hh["thrust"][idx], s.value, rtol=1e-6)
+    np.testing.assert_allclose(Hh["flap"][idx], s.flap, atol=2e-4)
+
+
+def test_free_altitude_band(engine_model):
+    # a band containing the constant altitude: the optimum cannot be worse than holding it
+    base = dict(fuel_model="engine", flap="zero", fuel=5.0, reserve=4.0,
+                elevator_sign="negative", intervals=8)
+    const = solve_mission(Mission(**base), engine_model)
+    band = solve_mission(Mission(**base, altitude_min=100.0, altitude_max=400.0,
+                                 independent="fuel"), engine_model)
+    assert const.status == band.status == "converged", band.message
+    h = band.histories["h"]
+    assert np.all(h >= 100.0 - 1e-6) and np.all(h <= 400.0 + 1e-6)
+    assert band.range_m >= const.range_m * (1 - 1e-7)
+
+
+def test_invalid_inputs():
+    with pytest.raises(InputError, match="objective"):
+        Mission(objective="max_speed").validate()
+    with pytest.raises(InputError, match="distance"):
+        Mission(objective="min_fuel").validate()
+    with pytest.raises(InputError, match="independent"):
+        Mission(objective="max_range", independent="distance").validate()
+    with pytest.raises(InputError, match="altitude_min"):
+        Mission(altitude_min=100.0).validate()
+    with pytest.raises(InputError, match="tanks hold"):
+        solve_mission(Mission(fuel=9.0))
+
+
+def _write(tmp_path, body, name="m.toml"):
+    p = tmp_path / name
+    p.write_text('[problem]\nkind = "mission"\nname = "t"\ndescription = "t"\n\n[mission]\n'
+                 + body)
+    return p
+
+
+def test_problem_file_errors(tmp_path):
+    with pytest.raises(ProblemFileError, match="speed"):
+        read_mission_problem(_write(tmp_path, "speed = 3\n"))
+    with pytest.raises(ProblemFileError, match="unit"):
+        read_mission_problem(_write(tmp_path, 'altitude_m = { value = 1.0, unit = "ft" }\n'))
+    with pytest.raises(ProblemFileError, match="sfc_kg_J"):
+        read_mission_problem(_write(tmp_path, 'fuel_model = "sfc_power"\n'
+                                    'sfc_kg_N_s = { value = 1e-5, unit = "kg/(N s)" }\n'))
+    p = read_mission_problem(_write(tmp_path, 'fuel_model = "sfc_power"\n'
+                                    'sfc_kg_J = { value = 3e-7, unit = "kg/J" }\n'
+                                    'objective = "min_fuel"\n'
+                                    'distance_km = { value = 250.0, unit = "km" }\n'))
+    assert p.sfc == 3e-7 and p.distance == 250e3 and p.clock == "distance"
+
+
+def test_cli_mission_json(tmp_path, capsys):
+    from trimopt.cli import main
+
+    p = _write(tmp_path, 'fuel_model = "sfc_power"\nsfc_kg_J = { value = 2.5e-7, unit = "kg/J" }\n'
+               'flap = "compare"\nelevator_sign = "best"\n'
+               'fuel_kg = { value = 1.0, unit = "kg" }\n')
+    rc = main(["ocp", str(p), "--json", "--out", str(tmp_path / "out")])
+    out = json.loads(capsys.readouterr().out)
+    assert rc == 0
+    assert out["status"] == "converged"
+    for k in ("range_km", "endurance_h", "fuel_kg"):
+        assert out[k] > 0
+    assert set(out["runs"]) == {"free", "zero", "law"}
+    assert out["runs"]["zero"]["range_km"] > 0
+    b = out["benefit_of_free_flap"]["zero"]
+    assert b["range_km"] == pytest.approx(out["range_km"] - out["runs"]["zero"]["range_km"])
+    assert (tmp_path / "out" / "mission_free.csv").exists()
+    assert (tmp_path / "out" / "mission.png").exists()
+
+
+def test_cli_bad_file_one_line(tmp_path, capsys):
+    from trimopt.cli import main
+
+    rc = main(["ocp", str(_write(tmp_path, "nonsense = 1\n"))])
+    err = capsys.readouterr().err
+    assert rc == 2
+    assert "nonsense" in err and len(err.strip().splitlines()) == 1
