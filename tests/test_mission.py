@@ -102,19 +102,21 @@ def test_model_is_homogeneous(steady_refs):
                                                rel=1e-5)
 
 
-def test_breguet_propeller_range(breguet_model, steady_refs):
-    r = _mission(breguet_model, objective="max_range")
-    R = steady_refs["E0"] / (C_P * G) * math.log(M0 / M1)
-    # collocation error (mesh_tol 1e-7, scaled) and Ipopt's 1e-10: 1e-6 relative is ~3 m
-    # of 2600 km, 100x the estimated error and still far below any modelling effect
+@pytest.mark.parametrize("m1", [M1, M0 - 0.2])  # 2.5 kg and a 0.2 kg (sub-unit) fuel load
+def test_breguet_propeller_range(breguet_model, steady_refs, m1):
+    r = _mission(breguet_model, objective="max_range", fuel=M0 - m1)
+    R = steady_refs["E0"] / (C_P * G) * math.log(M0 / m1)
+    # the error estimate bounds the scaled state error by mesh_tol = 1e-7 per interval, so
+    # by about N mesh_tol ~ 1e-6 relative over the mesh (measured: 3e-12); 1e-6 is still
+    # far below any modelling effect (the thrust tilt alone is 4e-3)
     assert r.range_m == pytest.approx(R, rel=1e-6)
     # speed for maximum W/T at every breakpoint: V*(m) = V*(m0) sqrt(m/m0). The range is
     # flat in V at the optimum (second order), so the speed is fixed only to about
-    # sqrt(1e-10) relative by the optimality tolerance; 1e-4 bounds it with margin
+    # sqrt(1e-10) = 1e-5 relative by the optimality tolerance (measured 4e-8)
     H_ = r.histories
     np.testing.assert_allclose(H_["V"], steady_refs["VE0"] * np.sqrt(H_["mass"] / M0),
-                               rtol=1e-4)
-    assert r.fuel_kg == pytest.approx(M0 - M1, rel=1e-12)
+                               rtol=1e-5)
+    assert r.fuel_kg == pytest.approx(M0 - m1, rel=1e-12)
 
 
 def test_breguet_propeller_endurance(breguet_model, steady_refs):
@@ -124,7 +126,7 @@ def test_breguet_propeller_endurance(breguet_model, steady_refs):
     # minimum-power speed, scaling with sqrt(m)
     H_ = r.histories
     np.testing.assert_allclose(H_["V"], steady_refs["VP0"] * np.sqrt(H_["mass"] / M0),
-                               rtol=1e-4)
+                               rtol=1e-5)
     # and it is 3^(-1/4) of the max-L/D speed only for a parabolic polar with T = D: here
     # it is merely slower
     assert steady_refs["VP0"] < steady_refs["VE0"]

@@ -686,8 +686,10 @@ class _RadauNLP:
     """The NLP of one mesh (rebuilt for every refinement; the SX interval Function is
     built once per problem)."""
 
-    def __init__(self, ocp: MissionOCP, mesh: np.ndarray, scales: tuple, path_scale):
+    def __init__(self, ocp: MissionOCP, mesh: np.ndarray, scales: tuple, path_scale,
+                 fixed_C: float):
         t0 = time.perf_counter()
+        self.fixed_C = fixed_C
         self.ocp, self.mesh = ocp, np.asarray(mesh, float)
         prob = ocp.prob
         d = self.d = prob.degree
@@ -720,7 +722,8 @@ class _RadauNLP:
         Xc = ca.MX.sym("Xc", nX, d * N)
         Zc = ca.MX.sym("Zc", nZ, d * N)
         Cv = ca.MX.sym("Cv", 1 if self.free_C else 0)
-        Cexpr = Cv[0] if self.free_C else ca.MX(1.0)
+        # the clock's span, scaled: a variable (time clock) or the fixed fuel load/distance
+        Cexpr = Cv[0] if self.free_C else ca.MX(fixed_C / sC)
         h = ca.DM(np.diff(mesh)).T
         s0v = ca.DM(mesh[:-1]).T
         fmap = interval.map(N, _MAP_MODE, _MAP_THREADS)
@@ -931,8 +934,7 @@ def solve_mission(prob: Mission, model: Model | None = None, *, log=None) -> Mis
     w = st = None
     nlp = None
     for it in range(prob.max_refinements + 1):
-        nlp = _RadauNLP(ocp, mesh, (sx, sz, sC), pscale)
-        nlp.fixed_C = C
+        nlp = _RadauNLP(ocp, mesh, (sx, sz, sC), pscale, C)
         build_total += nlp.build_seconds
         w, st, dt = nlp.solve(nlp.pack(Xn, Xc, Zc, C), bnd)
         solve_total += dt
