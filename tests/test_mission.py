@@ -77,9 +77,9 @@ def steady_refs(breguet_model):
 
 
 def _mission(model, **kw):
-    base = dict(fuel_model="sfc_power", sfc=C_P, flap="zero", altitude=H, mass=M0,
-                fuel=M0 - M1, elevator_sign="negative", intervals=6, degree=3,
-                mesh_tol=1e-7, tol=1e-10)
+    base = {"fuel_model": "sfc_power", "sfc": C_P, "flap": "zero", "altitude": H, "mass": M0,
+                "fuel": M0 - M1, "elevator_sign": "negative", "intervals": 6, "degree": 3,
+                "mesh_tol": 1e-7, "tol": 1e-10}
     base.update(kw)
     r = solve_mission(Mission(**base), model)
     assert r.status == "converged", r.message
@@ -200,8 +200,8 @@ def test_steady_parts_match_flap_schedule():
 
 def test_free_altitude_band(engine_model):
     # a band containing the constant altitude: the optimum cannot be worse than holding it
-    base = dict(fuel_model="engine", flap="zero", fuel=5.0, reserve=4.0,
-                elevator_sign="negative", intervals=8)
+    base = {"fuel_model": "engine", "flap": "zero", "fuel": 5.0, "reserve": 4.0,
+                "elevator_sign": "negative", "intervals": 8}
     const = solve_mission(Mission(**base), engine_model)
     band = solve_mission(Mission(**base, altitude_min=100.0, altitude_max=400.0,
                                  independent="fuel"), engine_model)
@@ -273,3 +273,20 @@ def test_cli_bad_file_one_line(tmp_path, capsys):
     err = capsys.readouterr().err
     assert rc == 2
     assert "nonsense" in err and len(err.strip().splitlines()) == 1
+
+
+def test_fixed_schedule_mode(breguet_model):
+    # a fixed schedule that is zero at every speed is the zero-flap mission (another code
+    # path: the flap is a spline of the speed instead of a constant)
+    a = _mission(breguet_model, objective="max_range")
+    V = (8.0, 15.0, 20.0, 30.0, 50.0)
+    b = _mission(breguet_model, objective="max_range", flap="schedule", schedule_speeds=V,
+                 schedule_flap=(0.0,) * len(V))
+    assert b.range_m == pytest.approx(a.range_m, rel=1e-9)
+    # a schedule of +2 deg is a fixed-flap configuration: no better than the free flap
+    c = _mission(breguet_model, objective="max_range", flap="schedule", schedule_speeds=V,
+                 schedule_flap=(math.radians(2.0),) * len(V))
+    free = _mission(breguet_model, objective="max_range", flap="free")
+    assert c.range_m != pytest.approx(a.range_m, rel=1e-6)
+    np.testing.assert_allclose(c.histories["flap"], math.radians(2.0), atol=1e-12)
+    assert free.range_m >= max(a.range_m, c.range_m) * (1 - 1e-9)

@@ -16,14 +16,16 @@ modes ``benefit_of_free_flap`` (per other mode: ``range_km``, ``range_pct``,
 
 from __future__ import annotations
 
+import argparse
 import sys
 from pathlib import Path
+from typing import Any
 
 from trimopt.cli.common import dump_json
 from trimopt.errors import InputError
 from trimopt.io.writers import write_atomic
 
-__all__ = ["is_mission_problem", "run_mission", "mission_summary"]
+__all__ = ["is_mission_problem", "mission_summary", "run_mission"]
 
 
 def is_mission_problem(name_or_path: str) -> bool:
@@ -45,7 +47,7 @@ def is_mission_problem(name_or_path: str) -> bool:
     return table["problem"].get("kind") == "mission"
 
 
-def mission_summary(prob, runs: dict) -> dict:
+def mission_summary(prob: Any, runs: dict) -> dict:
     """The JSON summary of one or several flap modes of a mission.
 
     Parameters
@@ -88,7 +90,7 @@ def mission_summary(prob, runs: dict) -> dict:
     return out
 
 
-def run_mission(args) -> int:
+def run_mission(args: argparse.Namespace) -> int:
     """Run a mission problem for ``trimopt ocp`` (arguments of :mod:`trimopt.cli.ocp`).
 
     Parameters
@@ -155,8 +157,13 @@ def run_mission(args) -> int:
             if r.status != "converged":
                 print(f"    {r.message}")
         for k, b in summary.get("benefit_of_free_flap", {}).items():
-            print(f"  free flap vs {k}: range {b['range_km']:+.2f} km ({b['range_pct']:+.2f} %),"
-                  f" endurance {b['endurance_h']:+.3f} h ({b['endurance_pct']:+.2f} %)")
+            if prob.objective == "min_fuel":
+                print(f"  free flap vs {k}: saves {b['fuel_kg']:.4f} kg of fuel "
+                      f"({b['fuel_pct']:.2f} %)")
+            else:
+                print(f"  free flap vs {k}: range {b['range_km']:+.2f} km "
+                      f"({b['range_pct']:+.2f} %), endurance {b['endurance_h']:+.3f} h "
+                      f"({b['endurance_pct']:+.2f} %)")
         if args.out:
             print(f"wrote {args.out}/mission_*.csv, mission_summary.json, mission.png")
     return 0 if all(r.status == "converged" for r in runs.values()) else 1

@@ -12,8 +12,9 @@ polynomial and ``Z(tau)`` the algebraic polynomial, the residual
 largest value at the midpoints between them (and between ``tau_0`` and ``tau_1``) estimates the
 scaled local state error of the interval (``r`` is ``h_k`` times the residual of the ODE, so
 its magnitude is that of the error it makes over the interval). Path constraints
-(quasi-steady equations) are evaluated at the same points, scaled. The interval's error is
-the larger of the two (Betts, *Practical Methods for Optimal Control*, 2nd ed., Sec. 4.7,
+(quasi-steady equations) are evaluated at the same points, scaled, and weighted by
+``h_k`` (their effect on the states; a jump of the algebraic variables is then resolved
+by refining around it). The interval's error is the larger of the two (Betts, *Practical Methods for Optimal Control*, 2nd ed., Sec. 4.7,
 in its simplest form).
 
 Refinement: an interval whose error exceeds the tolerance is split into
@@ -28,8 +29,14 @@ import math
 import casadi as ca
 import numpy as np
 
-__all__ = ["radau", "lagrange_basis", "collocation_times", "interpolate", "refine_mesh",
-           "error_points"]
+__all__ = [
+    "collocation_times",
+    "error_points",
+    "interpolate",
+    "lagrange_basis",
+    "radau",
+    "refine_mesh",
+]
 
 
 def radau(d: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:

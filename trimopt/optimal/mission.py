@@ -47,7 +47,9 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
+from pathlib import Path
 
 import casadi as ca
 import numpy as np
@@ -362,7 +364,7 @@ class MissionResult(Result):
             cols["fuel_flow_g_h"] = H["fuel_flow"] * 3.6e6
         return cols
 
-    def to_csv(self, path=None) -> str:
+    def to_csv(self, path: str | Path | None = None) -> str:
         """The histories as CSV (see :meth:`table_columns`).
 
         Parameters
@@ -642,8 +644,8 @@ class MissionOCP:
             k0 = {n: C * r0[n] / r0[self.clock] for n in vals}
             pred = {n: vals[n][i - 1] + ds * k0[n] for n in vals}
             r1 = rates(pred["m_burn"])
-            for n in vals:
-                vals[n][i] = vals[n][i - 1] + ds * 0.5 * (k0[n] + C * r1[n] / r1[self.clock])
+            for n, arr in vals.items():
+                arr[i] = arr[i - 1] + ds * 0.5 * (k0[n] + C * r1[n] / r1[self.clock])
         mass_z = self.mass0 - np.interp(sigma_z, s, vals["m_burn"])
         X = []
         for n in self.states:
@@ -694,7 +696,7 @@ class _RadauNLP:
         prob = ocp.prob
         d = self.d = prob.degree
         N = self.N = len(mesh) - 1
-        nX, nZ, nP = len(ocp.states), len(ocp.alg), ocp.nP
+        nX, nZ, _nP = len(ocp.states), len(ocp.alg), ocp.nP
         self.nX, self.nZ = nX, nZ
         sx, sz, sC = scales
         self.sx, self.sz, self.sC = sx, sz, sC
@@ -713,7 +715,7 @@ class _RadauNLP:
         for j in range(1, d + 1):
             xp = sum(Cm[r, j] * pts[r] for r in range(d + 1))
             sj = s0 + tau[j] * hk
-            fj, pj = ocp.F(pts[j] * sx, zc[:, j - 1] * sz, ocp_clock_value(ocp, sj, Csp))
+            fj, pj = ocp.F(pts[j] * sx, zc[:, j - 1] * sz, _clock_value(ocp, sj, Csp))
             defects.append(xp - hk * Csp * fj / sx)
             paths.append(pj * path_scale)
         interval = ca.Function("mission_interval", [xk, xc, zc, hk, s0, Cs],
@@ -828,36 +830,25 @@ class _RadauNLP:
         s_pts = np.concatenate(s_pts)
         Xp, dXp, Zp = np.hstack(Xp), np.hstack(dXp), np.hstack(Zp)
         n = len(s_pts)
-        cv = np.array([ocp_clock_value(ocp, s, C) for s in s_pts])
+        cv = np.array([_clock_value(ocp, s, C) for s in s_pts])
         Fm = ocp.F.map(n)
         f, p = Fm(Xp, Zp, cv[None, :])
         f, p = np.array(f), np.array(p)
         hk = np.repeat(h, len(tp))
         r_ode = np.abs(dXp - hk * C * f) / self.sx[:, None]
-        r_path = np.abs(p * np.asarray(path_scale)[:, None])
+        # path residuals weighted by the interval's width: their effect on the states (a
+        # residual e held over a width h moves the scaled states by about e h). Unweighted,
+        # a jump of the algebraic variables (a switch between two steady optima, the start
+        # of a final glide) would never meet the tolerance however small its interval.
+        r_path = np.abs(p * np.asarray(path_scale)[:, None]) * hk[None, :]
         self.err_parts = (r_ode.max(axis=0).reshape(N, -1).max(axis=1),
                           r_path.max(axis=0).reshape(N, -1).max(axis=1))
         err = np.maximum(r_ode.max(axis=0), r_path.max(axis=0))
         return err.reshape(N, len(tp)).max(axis=1)
 
 
-def ocp_clock_value(ocp: MissionOCP, s, C):
-    """The clock's value at ``sigma = s`` (the clock starts at 0 for every choice).
-
-    Parameters
-    ----------
-    ocp : MissionOCP
-        The problem (unused: every clock starts at zero; kept for clocks with offsets).
-    s : float or casadi expression
-        Position in ``[0, 1]``.
-    C : float or casadi expression
-        The clock's span.
-
-    Returns
-    -------
-    float or casadi expression
-        ``s C``.
-    """
+def _clock_value(ocp: MissionOCP, s, C):
+    """The clock's value at ``sigma = s``: ``s C`` (every clock starts at zero)."""
     return s * C
 
 
@@ -877,7 +868,8 @@ def _path_scale(ocp: MissionOCP, X, Z, C, sx, sz):
     return 1.0 / np.where(row > 1e-12, row, 1.0)
 
 
-def solve_mission(prob: Mission, model: Model | None = None, *, log=None) -> MissionResult:
+def solve_mission(prob: Mission, model: Model | None = None, *,
+                  log: Callable[[str], None] | None = None) -> MissionResult:
     """Solve a mission with mesh refinement.
 
     Parameters
@@ -977,8 +969,12 @@ def _result(ocp, nlp, Xn, Xc, Zc, C, err, st, iters, refinements, build_s, solve
     mesh = nlp.mesh
     # values at the breakpoints: node states, algebraic variables of the interval that
     # starts there (its polynomial at tau = 0), the last node from the last interval
-    _, Zb = meshmod.interpolate(mesh, nlp.d, Xn, Xc, Zc, mesh[:-1])
-    Zn = np.c_[Zb, Zc[:, -1:]]
+    # algebraic variables at the breakpoints: s_(k+1) is the last Radau point of interval k
+    # (exact); at s_0 the first interval's polynomial, clipped to the bounds
+    bnd = ocp.bounds()
+    _, Zb = meshmod.interpolate(mesh, nlp.d, Xn, Xc, Zc, mesh[:1])
+    Zn = np.c_[np.clip(Zb, bnd["z_lb"][:, None], bnd["z_ub"][:, None]),
+               Zc[:, nlp.d - 1::nlp.d]]
     cv = mesh * C
     H = {n: Xn[i] for i, n in enumerate(ocp.states)}
     H[ocp.clock] = cv
@@ -1007,7 +1003,8 @@ def _result(ocp, nlp, Xn, Xc, Zc, C, err, st, iters, refinements, build_s, solve
 
 
 def compare_mission_flap_modes(prob: Mission, model: Model | None = None,
-                               modes=("free", "zero", "law"), log=None) -> dict:
+                               modes: Sequence[str] = ("free", "zero", "law"),
+                               log: Callable[[str], None] | None = None) -> dict:
     """Solve one mission with several flap modes.
 
     Parameters
@@ -1062,7 +1059,7 @@ _CHOICES = {"fuel_model": FUEL_MODELS, "objective": MISSION_OBJECTIVES,
             "elevator_sign": ("free", "positive", "negative", "best")}
 
 
-def read_mission_problem(name_or_path) -> Mission:
+def read_mission_problem(name_or_path: str | Path) -> Mission:
     """Read a ``kind = "mission"`` problem file (section ``[mission]``).
 
     Parameters
@@ -1085,7 +1082,7 @@ def read_mission_problem(name_or_path) -> Mission:
     from trimopt.io.schema import Param, take_param, take_value
 
     path, sec = read_problem_section(name_or_path, "mission", tuple(_KEYS))
-    E = dict(file=path, where="mission", error=ProblemFileError)
+    E = {"file": path, "where": "mission", "error": ProblemFileError}
     kw = {}
     for key, (unit, fld) in _KEYS.items():
         if key not in sec:

@@ -23,6 +23,10 @@ eta_p about 0.6, so c_P about 2.3e-7 kg/J.
 
 from __future__ import annotations
 
+from typing import Any
+
+from trimopt.errors import InputError
+
 __all__ = ["FUEL_MODELS", "SFC_UNITS", "fuel_flow_sfc"]
 
 FUEL_MODELS = ("engine", "sfc_power", "sfc_thrust")
@@ -32,7 +36,7 @@ SFC_UNITS = {"sfc_power": "kg/J", "sfc_thrust": "kg/(N s)"}
 """SI unit of the specific fuel consumption of each constant-SFC model."""
 
 
-def fuel_flow_sfc(kind: str, sfc, thrust, speed):
+def fuel_flow_sfc(kind: str, sfc: float, thrust: Any, speed: Any) -> Any:
     """Fuel flow (kg/s) of a constant specific-fuel-consumption model.
 
     Parameters
@@ -60,7 +64,5 @@ def fuel_flow_sfc(kind: str, sfc, thrust, speed):
         return sfc * thrust * speed
     if kind == "sfc_thrust":
         return sfc * thrust
-    from trimopt.errors import InputError
-
     raise InputError(f"fuel model {kind!r} is not a constant-SFC model: use "
                      "'sfc_power' or 'sfc_thrust'")

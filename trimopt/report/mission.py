@@ -10,15 +10,16 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-__all__ = ["plot_mission", "mission_table", "section"]
+__all__ = ["mission_table", "plot_mission", "section"]
 
 DEG = 180 / math.pi
 
 
-def plot_mission(results: dict, path) -> Path:
+def plot_mission(results: dict, path: str | Path) -> Path:
     """Histories of several missions (``label -> MissionResult``) against the time aloft.
 
     Parameters
@@ -72,12 +73,15 @@ def mission_table(runs: dict) -> str:
         The table; the last columns give the free flap's benefit against each mode.
     """
     free = runs.get("free")
-    lines = ["| flap | range (km) | endurance (h) | fuel (kg) | free flap gains | status | "
-             "mesh N | max error | Ipopt it |", "|---|---|---|---|---|---|---|---|---|"]
+    lines = [("| flap | range (km) | endurance (h) | fuel (kg) | free flap gains | status | "
+             "mesh N | max error | Ipopt it |"), "|---|---|---|---|---|---|---|---|---|"]
     for k, r in runs.items():
         gain = ""
         if free is not None and k != "free":
-            if r.objective == "max_range":
+            if r.objective == "min_fuel":
+                gain = (f"{r.fuel_kg - free.fuel_kg:.3f} kg less fuel "
+                        f"({100 * (r.fuel_kg - free.fuel_kg) / r.fuel_kg:.2f} %)")
+            elif r.objective == "max_range":
                 gain = (f"{(free.range_m - r.range_m) / 1000:+.1f} km "
                         f"({100 * (free.range_m - r.range_m) / r.range_m:+.2f} %)")
             else:
@@ -89,7 +93,7 @@ def mission_table(runs: dict) -> str:
     return "\n".join(lines)
 
 
-def section(outdir: Path):
+def section(outdir: Path) -> Any:
     """Solve the embedded range and endurance missions and write their figures.
 
     Parameters
