@@ -40,7 +40,9 @@ magnitude (the distance and time by the initial guess's), every path equation by
 Jacobian row at the initial guess. Initial guess: a trim table (speed x mass at the start
 altitude, flap zero), flying at each mass the table's best speed for the objective.
 Mesh refinement: error estimate per interval, split, re-solve warm-started from the
-previous solution's polynomials, until the estimate meets ``mesh_tol``.
+previous solution's polynomials, until the estimate meets ``mesh_tol`` and the objective
+changed by less than ``objective_tol`` on the last refinement (if the first mesh already
+meets ``mesh_tol``, a mesh with every interval halved is the check).
 """
 
 from __future__ import annotations
@@ -126,6 +128,10 @@ class Mission:
         Collocation degree.
     mesh_tol : float
         Tolerance of the scaled error estimate per interval.
+    objective_tol : float
+        Largest relative change of the objective on the last refinement. When the error
+        estimate meets ``mesh_tol`` but the objective has not yet been compared with a
+        finer mesh, every interval is halved once more as the check.
     max_refinements : int
         Largest number of refinements.
     tol : float
@@ -156,7 +162,8 @@ class Mission:
     intervals: int = 8
     degree: int = 3
     mesh_tol: float = 1e-6
-    max_refinements: int = 6
+    objective_tol: float = 1e-6
+    max_refinements: int = 8
     tol: float = 1e-8
     schedule_speeds: tuple = ()
     schedule_flap: tuple = ()
@@ -210,7 +217,7 @@ class Mission:
         elif self.clock == "distance":
             bad("independent", self.independent,
                 f"{self.objective} cannot use the distance as clock (it is not given)")
-        for name in ("sfc", "gamma_max", "mesh_tol", "tol"):
+        for name in ("sfc", "gamma_max", "mesh_tol", "objective_tol", "tol"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
                 bad(name, v, "must be a positive finite number")
@@ -277,7 +284,8 @@ class MissionResult(Result):
         the last interval).
     status : str
         A word of :data:`trimopt.results.STATUSES`: ``converged`` only when Ipopt solved the
-        last mesh to its tolerance *and* the error estimate meets ``mesh_tol``.
+        last mesh to its tolerance, the error estimate meets ``mesh_tol`` *and* the
+        objective changed by at most ``objective_tol`` on the last refinement.
     ipopt_status : str
     iterations : int
         Ipopt iterations of all solves.
@@ -945,11 +953,20 @@ def solve_mission(prob: Mission, model: Model | None = None, *,
             log(f"  mesh {it}: N = {nlp.N:4d}, objective {objval:.9g}, max error "
                 f"{err.max():.2e}, {st['return_status']} in {st['iter_count']} it, "
                 f"{dt:.2f} s")
-        if status not in ("converged", "acceptable") or err.max() <= prob.mesh_tol:
+        if len(refinements) > 1:
+            prev = refinements[-2]["objective"]
+            refinements[-1]["relative_change"] = abs(objval - prev) / max(abs(objval), 1e-300)
+        change = refinements[-1].get("relative_change")
+        if status not in ("converged", "acceptable"):
+            break
+        if err.max() <= prob.mesh_tol and change is not None and change <= prob.objective_tol:
             break
         if it == prob.max_refinements:
             break
-        new_mesh = meshmod.refine_mesh(mesh, err, prob.mesh_tol, d)
+        if err.max() > prob.mesh_tol:
+            new_mesh = meshmod.refine_mesh(mesh, err, prob.mesh_tol, d)
+        else:  # the error meets the tolerance: check the objective on a halved mesh
+            new_mesh = np.sort(np.r_[mesh, 0.5 * (mesh[1:] + mesh[:-1])])
         sc_new = meshmod.collocation_times(new_mesh, d)
         Xa, _ = meshmod.interpolate(mesh, d, Xn, Xc, Zc, new_mesh)
         Xb, Zb = meshmod.interpolate(mesh, d, Xn, Xc, Zc, sc_new)
@@ -985,10 +1002,16 @@ def _result(ocp, nlp, Xn, Xc, Zc, C, err, st, iters, refinements, build_s, solve
     status = ipopt_status(st["return_status"])
     max_err = float(err.max())
     msg = f"Ipopt: {st['return_status']} in {iters} iterations on {len(refinements)} meshes"
+    change = refinements[-1].get("relative_change")
     if status == "converged" and max_err > prob.mesh_tol:
         status = "not converged"
         msg += (f"; the mesh error estimate {max_err:.2g} is above mesh_tol "
                 f"{prob.mesh_tol:.2g} after {prob.max_refinements} refinements")
+    elif status == "converged" and (change is None or change > prob.objective_tol):
+        status = "not converged"
+        msg += (f"; the objective changed by {change if change is not None else float('nan'):.2g}"
+                f" (relative) on the last refinement, above objective_tol "
+                f"{prob.objective_tol:.2g}")
     elif status != "converged":
         msg += f"; last mesh {status}"
     return MissionResult(
@@ -1048,7 +1071,8 @@ _KEYS = {
     "mass_kg": ("kg", "mass"), "fuel_kg": ("kg", "fuel"), "reserve_kg": ("kg", "reserve"),
     "distance_km": ("km", "distance"),
     "intervals": (int, "intervals"), "degree": (int, "degree"),
-    "mesh_tol": ("-", "mesh_tol"), "max_refinements": (int, "max_refinements"),
+    "mesh_tol": ("-", "mesh_tol"), "objective_tol": ("-", "objective_tol"),
+    "max_refinements": (int, "max_refinements"),
     "tol": ("-", "tol"),
     "schedule_speeds_m_s": ("list m/s", "schedule_speeds"),
     "schedule_flap_deg": ("list deg", "schedule_flap"),
