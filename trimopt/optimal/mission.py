@@ -121,7 +121,8 @@ class Mission:
         Branch of the elevator's sign. The drag build-ups contain ``CDde |elevator|``;
         when the optimum rides on that kink Ipopt stalls, while on one branch every
         function is smooth (the optimum may then sit on ``elevator = 0``). ``"best"``
-        solves both branches and keeps the better converged one.
+        solves both branches and keeps the better of those Ipopt solved (with that
+        branch's status).
     intervals : int
         Intervals of the first mesh (uniform).
     degree : int
@@ -908,7 +909,11 @@ def solve_mission(prob: Mission, model: Model | None = None, *,
                 continue
         if not runs:
             raise InputError("no elevator branch gives a steady flight for the guess")
-        good = [r for r in runs if r.status in ("converged", "acceptable")] or runs
+        # the best objective among the branches Ipopt solved (on their last mesh); a
+        # better branch whose mesh did not converge is not hidden behind a worse converged
+        # one: its status says so
+        good = [r for r in runs if ipopt_status(r.ipopt_status) in ("converged",
+                                                                    "acceptable")] or runs
         maximise = prob.objective != "min_fuel"
         best = (max if maximise else min)(good, key=lambda r: r.objective_value)
         best.iterations = sum(r.iterations for r in runs)
