@@ -40,8 +40,9 @@ t0 = time.perf_counter()
 from dataclasses import replace
 import numpy as np
 from trimopt.io.catalog import load_model
-from trimopt.optimal.mission import read_mission_problem, solve_mission
-prob = read_mission_problem("mission_2h_range")
+from trimopt.io.mission_problem_file import read_mission_problem
+from trimopt.optimal.mission import solve_mission
+prob = read_mission_problem("mission_2h_range").problem
 model = load_model(prob.model, propulsion=prob.propulsion)
 r = solve_mission(prob, model)
 total = time.perf_counter() - t0

@@ -27,7 +27,8 @@ from scipy.optimize import minimize_scalar
 from trimopt import flap_schedule, trim
 from trimopt.errors import InputError, ProblemFileError
 from trimopt.io.catalog import load_model, load_model_data
-from trimopt.optimal.mission import Mission, read_mission_problem, solve_mission
+from trimopt.io.mission_problem_file import read_mission_problem
+from trimopt.optimal.mission import Mission, solve_mission
 from trimopt.physics.fuel import fuel_flow_sfc
 from trimopt.physics.longitudinal import longitudinal_model
 
@@ -191,7 +192,7 @@ def test_steady_parts_match_flap_schedule():
     Hh = r.histories
     idx = np.linspace(0, len(r.sigma) - 1, 6).astype(int)
     s = flap_schedule(m, Hh["V"][idx], H, mass=Hh["mass"][idx], objective="thrust", scan=0)
-    assert all(s.ok)
+    assert s.ok  # every point converged
     # both are KKT points to 1e-8..1e-10; the thrust is first-order insensitive to the flap
     # at an interior optimum, so the flap agrees to ~1e-4 rad, the thrust to 1e-6
     np.testing.assert_allclose(Hh["thrust"][idx], s.value, rtol=1e-6)
@@ -224,34 +225,47 @@ def test_invalid_inputs():
         solve_mission(Mission(fuel=9.0))
 
 
-def _write(tmp_path, body, name="m.toml"):
+def _write(tmp_path, body, name="m.toml", condition=""):
     p = tmp_path / name
-    p.write_text('[problem]\nkind = "mission"\nname = "t"\ndescription = "t"\n\n[mission]\n'
-                 + body)
+    p.write_text('[problem]\nkind = "mission"\nname = "t"\ndescription = "t"\n\n'
+                 '[model]\nname = "aerosonde-adaptive"\n\n'
+                 + (f"[condition]\n{condition}\n" if condition else "")
+                 + "[mission]\n" + body)
     return p
 
 
 def test_problem_file_errors(tmp_path):
     with pytest.raises(ProblemFileError, match="speed"):
         read_mission_problem(_write(tmp_path, "speed = 3\n"))
-    with pytest.raises(ProblemFileError, match="unit"):
-        read_mission_problem(_write(tmp_path, 'altitude_m = { value = 1.0, unit = "ft" }\n'))
+    with pytest.raises(ProblemFileError, match="objective"):
+        read_mission_problem(_write(tmp_path, 'objective = "max_speed"\n'))
+    with pytest.raises(ProblemFileError, match="fuel_kg"):
+        read_mission_problem(_write(tmp_path, 'fuel_kg = "a lot"\n'))
     with pytest.raises(ProblemFileError, match="sfc_kg_J"):
-        read_mission_problem(_write(tmp_path, 'fuel_model = "sfc_power"\n'
-                                    'sfc_kg_N_s = { value = 1e-5, unit = "kg/(N s)" }\n'))
-    p = read_mission_problem(_write(tmp_path, 'fuel_model = "sfc_power"\n'
-                                    'sfc_kg_J = { value = 3e-7, unit = "kg/J" }\n'
-                                    'objective = "min_fuel"\n'
-                                    'distance_km = { value = 250.0, unit = "km" }\n'))
+        read_mission_problem(_write(tmp_path, 'fuel_model = "sfc_power"\nsfc_kg_N_s = 1e-5\n'))
+    with pytest.raises(ProblemFileError, match="propulsion"):
+        read_mission_problem(_propulsion_file(tmp_path))
+    pf = read_mission_problem(_write(tmp_path, 'fuel_model = "sfc_power"\nsfc_kg_J = 3e-7\n'
+                                     'objective = "min_fuel"\ndistance_km = 250.0\n'
+                                     'flap = "compare"\n', condition="altitude_m = 500.0"))
+    p = pf.problem
     assert p.sfc == 3e-7 and p.distance == 250e3 and p.clock == "distance"
+    assert p.altitude == 500.0 and pf.flap_modes == ("free", "zero", "law")
+
+
+def _propulsion_file(tmp_path):
+    p = tmp_path / "prop.toml"
+    p.write_text('[problem]\nkind = "mission"\nname = "t"\ndescription = "t"\n\n'
+                 '[model]\nname = "aerosonde-adaptive"\npropulsion = "engine"\n\n'
+                 '[mission]\nfuel_model = "sfc_power"\n')
+    return p
 
 
 def test_cli_mission_json(tmp_path, capsys):
     from trimopt.cli import main
 
-    p = _write(tmp_path, 'fuel_model = "sfc_power"\nsfc_kg_J = { value = 2.5e-7, unit = "kg/J" }\n'
-               'flap = "compare"\nelevator_sign = "best"\n'
-               'fuel_kg = { value = 1.0, unit = "kg" }\n')
+    p = _write(tmp_path, 'fuel_model = "sfc_power"\nsfc_kg_J = 2.5e-7\n'
+               'flap = "compare"\nelevator_sign = "best"\nfuel_kg = 1.0\n')
     rc = main(["ocp", str(p), "--json", "--out", str(tmp_path / "out")])
     out = json.loads(capsys.readouterr().out)
     assert rc == 0

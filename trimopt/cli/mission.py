@@ -41,10 +41,9 @@ def is_mission_problem(name_or_path: str) -> bool:
     bool
         ``True`` for kind ``mission``.
     """
-    from trimopt.io.problem_file import read_problem
+    from trimopt.io.problem_file import problem_kind
 
-    _, table = read_problem(name_or_path)
-    return table["problem"].get("kind") == "mission"
+    return problem_kind(name_or_path) == "mission"
 
 
 def mission_summary(prob: Any, runs: dict) -> dict:
@@ -107,10 +106,11 @@ def run_mission(args: argparse.Namespace) -> int:
     from dataclasses import replace
 
     from trimopt.io.catalog import load_model
-    from trimopt.optimal.mission import read_mission_problem, solve_mission
+    from trimopt.io.mission_problem_file import read_mission_problem
+    from trimopt.optimal.mission import solve_mission
 
-    prob = read_mission_problem(args.problem)
-    compare = getattr(prob, "_compare", False)
+    pf = read_mission_problem(args.problem)
+    prob, modes = pf.problem, pf.flap_modes
     over = {}
     if args.intervals is not None:
         if args.intervals < 1:
@@ -120,11 +120,8 @@ def run_mission(args: argparse.Namespace) -> int:
         raise InputError(f"--transcription {args.transcription}: mission problems use "
                          "collocation on a refined mesh")
     if args.flap:
-        compare = args.flap == "compare"
-        if not compare:
-            over["flap"] = args.flap
-    prob = replace(prob, **over).validate()
-    modes = ("free", "zero", "law") if compare else (prob.flap,)
+        modes = ("free", "zero", "law") if args.flap == "compare" else (args.flap,)
+    prob = replace(prob, flap=modes[0], **over).validate()
     model = load_model(prob.model, propulsion=prob.propulsion)
     quiet = args.json
 
@@ -138,7 +135,7 @@ def run_mission(args: argparse.Namespace) -> int:
         runs[mode] = solve_mission(replace(prob, flap=mode), model, log=log)
     summary = mission_summary(prob, runs)
     if args.out:
-        from trimopt.report.mission import plot_mission
+        from trimopt.plots.mission import plot_mission
 
         out = Path(args.out)
         for k, r in runs.items():

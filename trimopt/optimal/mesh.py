@@ -14,8 +14,8 @@ scaled local state error of the interval (``r`` is ``h_k`` times the residual of
 its magnitude is that of the error it makes over the interval). Path constraints
 (quasi-steady equations) are evaluated at the same points, scaled, and weighted by
 ``h_k`` (their effect on the states; a jump of the algebraic variables is then resolved
-by refining around it). The interval's error is the larger of the two (Betts, *Practical Methods for Optimal Control*, 2nd ed., Sec. 4.7,
-in its simplest form).
+by refining around it). The interval's error is the larger of the two (Betts, *Practical
+Methods for Optimal Control*, 2nd ed., Sec. 4.7, in its simplest form).
 
 Refinement: an interval whose error exceeds the tolerance is split into
 ``n = ceil((err / tol)^(1 / (d + 1)))`` equal parts (at least 2, at most ``max_split``), the

@@ -56,10 +56,10 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-from trimopt.errors import InputError, ProblemFileError
+from trimopt.errors import InputError
 from trimopt.model import Model
 from trimopt.optimal import mesh as meshmod
-from trimopt.physics.fuel import FUEL_MODELS, SFC_UNITS, fuel_flow_sfc
+from trimopt.physics.fuel import FUEL_MODELS, fuel_flow_sfc
 from trimopt.physics.thin_airfoil import cruise_flap_law
 from trimopt.results import Result, ipopt_status
 
@@ -70,7 +70,6 @@ __all__ = [
     "MissionOCP",
     "MissionResult",
     "compare_mission_flap_modes",
-    "read_mission_problem",
     "solve_mission",
 ]
 
@@ -260,7 +259,8 @@ class Mission:
         alt = (f"at {self.altitude:g} m" if self.constant_altitude else
                f"from {self.altitude:g} m in [{self.altitude_min:g}, {self.altitude_max:g}] m")
         what = (f"{self.distance / 1000:g} km" if self.objective == "min_fuel" else
-                "fuel " + ("full" if self.fuel is None else f"{self.fuel:g} kg"))
+                "fuel " + ("full tanks" if self.fuel is None else f"{self.fuel:g} kg")
+                + (f", reserve {self.reserve:g} kg" if self.reserve else ""))
         return (f"{self.objective} ({what}) {alt}, flap {self.flap}, fuel model "
                 f"{self.fuel_model}, clock {self.clock}, degree {self.degree}")
 
@@ -1061,86 +1061,3 @@ def compare_mission_flap_modes(prob: Mission, model: Model | None = None,
             log(f"flap {mode}:")
         out[mode] = solve_mission(replace(prob, flap=mode), model, log=log)
     return out
-
-
-# ---------------------------------------------------------------------------------------
-# Problem files (kind "mission")
-# ---------------------------------------------------------------------------------------
-_KEYS = {
-    "model": (None, "model"), "fuel_model": (None, "fuel_model"),
-    "objective": (None, "objective"), "flap": (None, "flap"),
-    "independent": (None, "independent"), "elevator_sign": (None, "elevator_sign"),
-    "sfc_kg_J": ("kg/J", "sfc"), "sfc_kg_N_s": ("kg/(N s)", "sfc"),
-    "altitude_m": ("m", "altitude"), "altitude_min_m": ("m", "altitude_min"),
-    "altitude_max_m": ("m", "altitude_max"), "gamma_max_deg": ("deg", "gamma_max"),
-    "mass_kg": ("kg", "mass"), "fuel_kg": ("kg", "fuel"), "reserve_kg": ("kg", "reserve"),
-    "distance_km": ("km", "distance"),
-    "intervals": (int, "intervals"), "degree": (int, "degree"),
-    "mesh_tol": ("-", "mesh_tol"), "objective_tol": ("-", "objective_tol"),
-    "max_refinements": (int, "max_refinements"),
-    "tol": ("-", "tol"),
-    "schedule_speeds_m_s": ("list m/s", "schedule_speeds"),
-    "schedule_flap_deg": ("list deg", "schedule_flap"),
-}
-_CHOICES = {"fuel_model": FUEL_MODELS, "objective": MISSION_OBJECTIVES,
-            "flap": MISSION_FLAP_MODES + ("compare",),
-            "independent": ("auto", "time", "fuel", "distance"),
-            "elevator_sign": ("free", "positive", "negative", "best")}
-
-
-def read_mission_problem(name_or_path: str | Path) -> Mission:
-    """Read a ``kind = "mission"`` problem file (section ``[mission]``).
-
-    Parameters
-    ----------
-    name_or_path : str or Path
-        Embedded problem name or path.
-
-    Returns
-    -------
-    Mission
-        ``flap = "compare"`` is returned as ``flap = "free"`` with the attribute
-        ``_compare`` set (the CLI then solves free, zero and law).
-
-    Raises
-    ------
-    ProblemFileError
-        Unknown keys, wrong units, values outside what is allowed (named).
-    """
-    from trimopt.io.problem_file import read_problem_section
-    from trimopt.io.schema import Param, take_param, take_value
-
-    path, sec = read_problem_section(name_or_path, "mission", tuple(_KEYS))
-    E = {"file": path, "where": "mission", "error": ProblemFileError}
-    kw = {}
-    for key, (unit, fld) in _KEYS.items():
-        if key not in sec:
-            continue
-        if unit is None:
-            kw[fld] = take_value(sec, key, choices=_CHOICES.get(key), **E)
-        elif unit is int:
-            kw[fld] = take_value(sec, key, kind=int, **E)
-        elif unit.startswith("list"):
-            want = unit.split()[1]
-            vals = take_param(sec, key, Param(want, shape="vector"), **E)
-            kw[fld] = tuple(float(v) / (DEG if want == "deg" else 1.0) for v in vals)
-        else:
-            v = take_param(sec, key, Param(unit), **E)
-            kw[fld] = (v / DEG if unit == "deg" else v * 1000.0 if unit == "km" else v)
-    if "sfc_kg_J" in sec and "sfc_kg_N_s" in sec:
-        raise ProblemFileError(f"{path}: [mission] give sfc_kg_J or sfc_kg_N_s, not both")
-    fm = kw.get("fuel_model", "engine")
-    want = {"sfc_power": "sfc_kg_J", "sfc_thrust": "sfc_kg_N_s"}.get(fm)
-    other = {"sfc_power": "sfc_kg_N_s", "sfc_thrust": "sfc_kg_J"}.get(fm)
-    if other and other in sec:
-        raise ProblemFileError(f"{path}: [mission] {other} does not fit fuel_model = {fm!r} "
-                               f"({SFC_UNITS[fm]}): use {want}")
-    compare = kw.get("flap") == "compare"
-    if compare:
-        kw["flap"] = "free"
-    try:
-        prob = Mission(**kw).validate()
-    except InputError as exc:
-        raise ProblemFileError(f"{path}: [mission] {exc}") from None
-    object.__setattr__(prob, "_compare", compare)
-    return prob

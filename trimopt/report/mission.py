@@ -1,62 +1,19 @@
-"""Report section and plots of the mission problems (maximum range and endurance).
+"""Report section of the mission problems (maximum range and endurance).
 
 ``section(outdir)`` solves the embedded problems ``mission_max_range`` and
 ``mission_max_endurance`` (Aerosonde with the engine, full tanks) with the flap free, zero
 and on the Eq. 4.1 law, tabulates range, endurance and the flap's benefit, and plots the
-histories against the distance flown.
+histories against the time aloft (:func:`trimopt.plots.mission.plot_mission`).
 """
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 from typing import Any
 
-import numpy as np
+from trimopt.plots.mission import plot_mission
 
-__all__ = ["mission_table", "plot_mission", "section"]
-
-DEG = 180 / math.pi
-
-
-def plot_mission(results: dict, path: str | Path) -> Path:
-    """Histories of several missions (``label -> MissionResult``) against the time aloft.
-
-    Parameters
-    ----------
-    results : dict
-        Label -> :class:`~trimopt.optimal.mission.MissionResult`.
-    path : str or Path
-        PNG file to write (atomically).
-
-    Returns
-    -------
-    Path
-        The file written.
-    """
-    from trimopt.plots.figures import pyplot, save_figure
-
-    plt = pyplot()
-    rows = [("V", 1.0, "airspeed (m/s)"), ("flap", DEG, "flap (deg)"),
-            ("elevator", DEG, "elevator (deg)"), ("L_D", 1.0, "L/D (-)"),
-            ("fuel_flow", 3.6e6, "fuel flow (g/h)"), ("h", 1.0, "altitude (m)")]
-    fig, ax = plt.subplots(2, 3, figsize=(13, 6.5), sharex=True)
-    for (name, k, label), a in zip(rows, ax.ravel()):
-        for lab, r in results.items():
-            H = r.histories
-            if name in H:
-                a.plot(H["t"] / 3600, np.asarray(H[name]) * k, ".-", ms=3,
-                       label=f"{lab}: {r.range_m / 1000:.0f} km, {r.endurance_s / 3600:.1f} h")
-        a.set(ylabel=label)
-        a.grid(alpha=0.3)
-    for a in ax[1]:
-        a.set(xlabel="time (h)")
-    ax[0, 0].legend(fontsize=7)
-    first = next(iter(results.values()))
-    fig.suptitle(f"optimal mission: {first.objective}, fuel model {first.fuel_model} "
-                 "(dots: mesh breakpoints)", fontsize=10)
-    fig.tight_layout()
-    return save_figure(fig, path, dpi=110)
+__all__ = ["mission_table", "section"]
 
 
 def mission_table(runs: dict) -> str:
@@ -109,13 +66,14 @@ def section(outdir: Path) -> Any:
     from dataclasses import replace
 
     from trimopt.io.catalog import load_model
-    from trimopt.optimal.mission import read_mission_problem, solve_mission
+    from trimopt.io.mission_problem_file import read_mission_problem
+    from trimopt.optimal.mission import solve_mission
     from trimopt.report import Section
 
     md, figs = [], []
     model = None
     for name in ("mission_max_range", "mission_max_endurance"):
-        prob = read_mission_problem(name)
+        prob = read_mission_problem(name).problem
         model = model or load_model(prob.model, propulsion=prob.propulsion)
         runs = {m: solve_mission(replace(prob, flap=m), model) for m in ("free", "zero", "law")}
         fig = Path(outdir) / "figures" / f"{name}.png"
