@@ -14,6 +14,7 @@ import pytest
 from trimopt.errors import ProblemFileError
 from trimopt.io.condition_problem import ConditionProblem
 from trimopt.io.loads_problem import LoadsProblem, load_loads_problem
+from trimopt.io.mission_problem_file import MissionProblemFile
 from trimopt.io.ocp_problem_file import OCPProblemFile, read_ocp_problem
 from trimopt.io.problem_file import list_problems, read_problem
 from trimopt.io.schedule_problem import ScheduleProblem, read_schedule_problem
@@ -22,9 +23,10 @@ from trimopt.io.table_problem import TableProblem
 
 OLD = Path(__file__).parent / "data" / "old_grammar"
 TYPES = {"trim_table": TableProblem, "linearize": ConditionProblem, "step": ConditionProblem,
-         "schedule": ScheduleProblem, "ocp": OCPProblemFile, "unsteady_loads": LoadsProblem}
+         "schedule": ScheduleProblem, "ocp": OCPProblemFile, "unsteady_loads": LoadsProblem,
+         "mission": MissionProblemFile}
 COMMAND = {"trim_table": "table", "linearize": "linearize", "step": "step",
-           "schedule": "schedule", "ocp": "ocp", "unsteady_loads": "loads"}
+           "schedule": "schedule", "ocp": "ocp", "unsteady_loads": "loads", "mission": "ocp"}
 
 
 @pytest.mark.parametrize("name", embedded_names("problems"))
@@ -169,7 +171,8 @@ def test_ranges_include_the_stop_and_lists_are_values(tmp_path):
 # cheap overrides: the point is that each file runs through its command, not the study
 _QUICK = {"step": ["--duration", "10", "--samples", "21"],
           "schedule": ["--speed", "30", "--scan-points", "0"],
-          "ocp": ["--intervals", "10", "--flap", "free"]}
+          "ocp": ["--intervals", "10", "--flap", "free"],
+          "mission": ["--flap", "zero"]}  # by kind: the zero-flap mission is the quick one
 
 
 @pytest.mark.parametrize("name", embedded_names("problems"))
@@ -183,8 +186,9 @@ def test_every_embedded_problem_runs_through_its_command(name, tmp_path, capsys)
             "step": ["step", "--problem", name, "--out", str(tmp_path)],
             "schedule": ["schedule", name, "--json"],
             "ocp": ["ocp", name, "--json"],
-            "unsteady_loads": ["loads", name, "--out", str(tmp_path)]}[kind]
-    rc = main(argv + _QUICK.get(cmd, []))
+            "unsteady_loads": ["loads", name, "--out", str(tmp_path)],
+            "mission": ["ocp", name, "--json"]}[kind]
+    rc = main(argv + _QUICK.get(kind, _QUICK.get(cmd, [])))
     out, err = capsys.readouterr()
     assert rc == 0, err
     assert "Traceback" not in err
