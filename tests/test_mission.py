@@ -181,13 +181,15 @@ def test_mesh_refinement_converges(engine_model):
     assert d["status"] == "converged" and d["ok"]
 
 
-def test_steady_parts_match_flap_schedule():
+@pytest.mark.parametrize("mass, fuel", [(M0, M0 - M1), (9.5, 1.0)])
+def test_steady_parts_match_flap_schedule(mass, fuel):
     # constant-SFC power model: at each point the optimum minimises the thrust at its
     # speed and mass, which is what flap_schedule(objective="thrust") computes (issue 5's
-    # NLP, both elevator branches)
+    # NLP, both elevator branches). The flap sits on its +20 deg bound; light (9.5 -> 8.5
+    # kg) the trim elevator changes sign during the mission
     m = load_model("aerosonde-adaptive", propulsion="thrust")
-    r = solve_mission(Mission(fuel_model="sfc_power", sfc=C_P, flap="free", mass=M0,
-                              fuel=M0 - M1, elevator_sign="best", intervals=8), m)
+    r = solve_mission(Mission(fuel_model="sfc_power", sfc=C_P, flap="free", mass=mass,
+                              fuel=fuel, elevator_sign="best", intervals=8), m)
     assert r.status == "converged", r.message
     Hh = r.histories
     idx = np.linspace(0, len(r.sigma) - 1, 6).astype(int)
@@ -197,6 +199,11 @@ def test_steady_parts_match_flap_schedule():
     # at an interior optimum, so the flap agrees to ~1e-4 rad, the thrust to 1e-6
     np.testing.assert_allclose(Hh["thrust"][idx], s.value, rtol=1e-6)
     np.testing.assert_allclose(Hh["flap"][idx], s.flap, atol=2e-4)
+    np.testing.assert_allclose(Hh["elevator"][idx], s.elevator, atol=1e-5)
+    if mass < 10:  # the optimal elevator changes sign along this mission: the branches
+        # were combined point by point (neither one-sign branch matches the schedule)
+        assert np.any(s.elevator > 1e-4) and np.any(s.elevator < -1e-4)
+        assert "combined converged" in r.message
 
 
 def test_free_altitude_band(engine_model):
@@ -304,3 +311,22 @@ def test_fixed_schedule_mode(breguet_model):
     assert c.range_m != pytest.approx(a.range_m, rel=1e-6)
     np.testing.assert_allclose(c.histories["flap"], math.radians(2.0), atol=1e-12)
     assert free.range_m >= max(a.range_m, c.range_m) * (1 - 1e-9)
+
+
+def test_steady_parts_match_fuel_schedule_engine(engine_model):
+    # the same with the AeroSim engine: at its speed and mass each point minimises the fuel
+    # flow, i.e. flap_schedule(objective="fuel") of issue 5
+    r = solve_mission(Mission(fuel_model="engine", flap="free", fuel=5.0, reserve=4.5,
+                              elevator_sign="best", intervals=6), engine_model)
+    assert r.status == "converged", r.message
+    Hh = r.histories
+    idx = np.linspace(0, len(r.sigma) - 1, 5).astype(int)
+    s = flap_schedule(engine_model, Hh["V"][idx], H, mass=Hh["mass"][idx], objective="fuel",
+                      scan=0)
+    assert s.ok
+    # here the flap sits on its +20 deg bound in both (the schedule reports flap:upper), so
+    # the fuel flow (measured 3e-9) and the trim elevator carry the check
+    assert all("flap:upper" in a for a in s.active)
+    np.testing.assert_allclose(Hh["fuel_flow"][idx], s.value, rtol=1e-6)
+    np.testing.assert_allclose(Hh["flap"][idx], s.flap, atol=2e-4)
+    np.testing.assert_allclose(Hh["elevator"][idx], s.elevator, atol=1e-6)

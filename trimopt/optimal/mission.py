@@ -785,7 +785,7 @@ class _RadauNLP:
         C = w[c] * self.sC if self.free_C else self.fixed_C
         return Xn, Xc, Zc, C
 
-    def var_bounds(self, bnd):
+    def var_bounds(self, bnd, signs=None):
         N, d = self.N, self.d
         xl, xu = bnd["x_lb"] / self.sx, bnd["x_ub"] / self.sx
         zl, zu = bnd["z_lb"] / self.sz, bnd["z_ub"] / self.sz
@@ -803,15 +803,22 @@ class _RadauNLP:
             else:
                 k = N * self.nX + si["m_burn"]
                 nl[k] = nu[k] = ocp.burn / self.sx[si["m_burn"]]
-        lb = [nl, np.tile(xl, d * N), np.tile(zl, d * N)]
-        ub = [nu, np.tile(xu, d * N), np.tile(zu, d * N)]
+        zlb, zub = np.tile(zl, d * N), np.tile(zu, d * N)
+        if signs is not None:  # the elevator's sign per collocation point (the kink branch)
+            ie = self.ocp.alg.index("elevator")
+            zlb[ie::self.nZ] = np.where(signs > 0, np.maximum(zlb[ie::self.nZ], 0.0),
+                                        zlb[ie::self.nZ])
+            zub[ie::self.nZ] = np.where(signs < 0, np.minimum(zub[ie::self.nZ], 0.0),
+                                        zub[ie::self.nZ])
+        lb = [nl, np.tile(xl, d * N), zlb]
+        ub = [nu, np.tile(xu, d * N), zub]
         if self.free_C:
             lb.append(np.array([1e-3]))
             ub.append(np.array([1e3]))
         return np.concatenate(lb), np.concatenate(ub)
 
-    def solve(self, w0, bnd):
-        lbx, ubx = self.var_bounds(bnd)
+    def solve(self, w0, bnd, signs=None):
+        lbx, ubx = self.var_bounds(bnd, signs)
         w0 = np.clip(w0, lbx, ubx)
         t0 = time.perf_counter()
         sol = self.solver(x0=w0, lbx=lbx, ubx=ubx, lbg=np.zeros(self.ng),
@@ -912,39 +919,69 @@ def solve_mission(prob: Mission, model: Model | None = None, *,
         # the best objective among the branches Ipopt solved (on their last mesh); a
         # better branch whose mesh did not converge is not hidden behind a worse converged
         # one: its status says so
-        good = [r for r in runs if ipopt_status(r.ipopt_status) in ("converged",
-                                                                    "acceptable")] or runs
+        def solved(r):
+            return ipopt_status(r.ipopt_status) in ("converged", "acceptable")
+
+        good = [r for r in runs if solved(r)] or runs
         maximise = prob.objective != "min_fuel"
         best = (max if maximise else min)(good, key=lambda r: r.objective_value)
-        best.iterations = sum(r.iterations for r in runs)
-        best.build_seconds = sum(r.build_seconds for r in runs)
-        best.solve_seconds = sum(r.solve_seconds for r in runs)
-        best.message += "; elevator branches (totals over both): " + ", ".join(
-            f"{r.problem['elevator_sign']} {r.status} {r.objective_value:.6g}" for r in runs)
+        done = list(runs)
+        # where the optimal elevator changes sign along the mission, neither one-sign
+        # branch is optimal everywhere: combine them point by point and re-solve
+        if prob.clock != "time" and len(good) == 2:
+            comb = _combine_branches(prob, model, good, log)
+            if comb is not None:
+                done.append(comb)
+                gain = (comb.objective_value - best.objective_value) * (1 if maximise else -1)
+                if solved(comb) and gain >= -1e-9 * abs(best.objective_value):
+                    best = comb
+        best.iterations = sum(r.iterations for r in done)
+        best.build_seconds = sum(r.build_seconds for r in done)
+        best.solve_seconds = sum(r.solve_seconds for r in done)
+        names = ["negative", "positive", "combined"]
+        best.message += "; elevator branches (totals over all): " + ", ".join(
+            f"{n} {r.status} {r.objective_value:.6g}" for n, r in zip(names, done))
         best.problem["elevator_sign"] = "best"
         return best
     ocp = MissionOCP(prob, model)
     prob = ocp.prob
     d = prob.degree
     mesh = np.linspace(0.0, 1.0, prob.intervals + 1)
-    bnd = ocp.bounds()
     t_build = time.perf_counter()
     sc = meshmod.collocation_times(mesh, d)
     Xg, Zg, C = ocp.guess(np.r_[mesh, sc], sc)
     sx, sz, sC = ocp.scales(Xg, Zg, C)
     pscale = _path_scale(ocp, Xg[:, len(mesh):], Zg, C, sx, sz)
-    Xn, Xc, Zc = Xg[:, :len(mesh)], Xg[:, len(mesh):], Zg
-    build_total = time.perf_counter() - t_build
+    start = (mesh, Xg[:, :len(mesh)], Xg[:, len(mesh):], Zg, C)
+    return _refine(ocp, start, (sx, sz, sC), pscale, time.perf_counter() - t_build, log)
+
+
+def _refine(ocp, start, scales, pscale, build_total, log, signs=None):
+    """Solve on a mesh, estimate, refine, re-solve warm-started; ``signs`` (points,
+    values): the elevator's sign per collocation point, carried to refined meshes by the
+    nearest point and updated from each solution."""
+    prob = ocp.prob
+    d = prob.degree
+    bnd = ocp.bounds()
+    mesh, Xn, Xc, Zc, C = start
     solve_total, iters, refinements = 0.0, 0, []
-    w = st = None
-    nlp = None
+    st = nlp = err = None
+    ie = ocp.alg.index("elevator")
     for it in range(prob.max_refinements + 1):
-        nlp = _RadauNLP(ocp, mesh, (sx, sz, sC), pscale, C)
+        nlp = _RadauNLP(ocp, mesh, scales, pscale, C)
         build_total += nlp.build_seconds
-        w, st, dt = nlp.solve(nlp.pack(Xn, Xc, Zc, C), bnd)
+        sc = meshmod.collocation_times(mesh, d)
+        sg = None
+        if signs is not None:
+            pts, vals = signs
+            sg = vals[np.clip(np.searchsorted(pts, sc), 0, len(pts) - 1)]
+        w, st, dt = nlp.solve(nlp.pack(Xn, Xc, Zc, C), bnd, sg)
         solve_total += dt
         iters += int(st["iter_count"])
         Xn, Xc, Zc, C = nlp.unpack(w)
+        if sg is not None:
+            de = Zc[ie]
+            signs = (sc, np.where(np.abs(de) > 1e-6, np.sign(de), sg))
         err = nlp.errors(Xn, Xc, Zc, C, pscale)
         objval = _objective_value(ocp, Xn, C)
         status = ipopt_status(st["return_status"])
@@ -976,8 +1013,50 @@ def solve_mission(prob: Mission, model: Model | None = None, *,
         Xa, _ = meshmod.interpolate(mesh, d, Xn, Xc, Zc, new_mesh)
         Xb, Zb = meshmod.interpolate(mesh, d, Xn, Xc, Zc, sc_new)
         mesh, Xn, Xc, Zc = new_mesh, Xa, Xb, Zb
-    return _result(ocp, nlp, Xn, Xc, Zc, C, err, st, iters, refinements, build_total,
-                   solve_total)
+    res = _result(ocp, nlp, Xn, Xc, Zc, C, err, st, iters, refinements, build_total,
+                  solve_total)
+    if signs is not None:
+        res.colloc["elevator_signs"] = signs
+    return res
+
+
+def _combine_branches(prob: Mission, model: Model, runs: list, log=None):
+    """Per collocation point, the elevator branch with the better integrand (the fuel or
+    distance clock makes the points of both branches comparable: the same fuel burned or
+    distance flown), then one refinement loop with that sign pattern."""
+    ocp = MissionOCP(replace(prob, elevator_sign="free"), model)
+    d = prob.degree
+    A = max(runs, key=lambda r: r.intervals)  # the finer mesh carries the combination
+    mesh = A.colloc["mesh"]
+    sc = meshmod.collocation_times(mesh, d)
+    key = {"max_range": "x", "max_endurance": "t", "min_fuel": "m_burn"}[prob.objective]
+    k = ocp.states.index(key)
+    vals, Zs, signs = [], [], []
+    for r in runs:
+        c = r.colloc
+        _, Z = meshmod.interpolate(c["mesh"], d, c["Xn"], c["Xc"], c["Zc"], sc)
+        X, _ = meshmod.interpolate(c["mesh"], d, c["Xn"], c["Xc"], c["Zc"], sc)
+        f, _ = ocp.F.map(len(sc))(X, Z, (sc * c["C"])[None, :])
+        vals.append(np.array(f)[k])
+        Zs.append(Z)
+        signs.append(1.0 if r.problem["elevator_sign"] == "positive" else -1.0)
+    better = (np.argmax if prob.objective != "min_fuel" else np.argmin)(np.array(vals), axis=0)
+    if np.all(better == better[0]):
+        return None  # one branch is better everywhere: nothing to combine
+    best = runs[int(np.bincount(better).argmax())]
+    c = best.colloc
+    Xn, _ = meshmod.interpolate(c["mesh"], d, c["Xn"], c["Xc"], c["Zc"], mesh)
+    Xc, _ = meshmod.interpolate(c["mesh"], d, c["Xn"], c["Xc"], c["Zc"], sc)
+    Zc = np.where(better[None, :] == 0, Zs[0], Zs[1])
+    C = c["C"]
+    sx, sz, sC = ocp.scales(np.c_[Xn, Xc], Zc, C)
+    pscale = _path_scale(ocp, Xc, Zc, C, sx, sz)
+    pattern = np.array(signs)[better]
+    if log:
+        log(f"  elevator combined ({int(np.sum(pattern > 0))} of {len(pattern)} points "
+            "positive):")
+    return _refine(ocp, (mesh, Xn, Xc, Zc, C), (sx, sz, sC), pscale, 0.0, log,
+                   signs=(sc, pattern))
 
 
 def _objective_value(ocp: MissionOCP, Xn, C) -> float:
