@@ -26,12 +26,12 @@ import sys
 BASE = r"""
 import json, time
 t0 = time.perf_counter()
-from trimopt.io.catalog import load_model
-from trimopt.optimal.ocp import read_ocp_problem, solve_ocp
-prob = read_ocp_problem("ocp_speed_change")
+from trimopt import load_model, solve_ocp
+from trimopt.io.ocp_problem_file import read_ocp_problem
+prob = read_ocp_problem("ocp_speed_change").problem
 r = solve_ocp(prob, load_model(prob.model, propulsion=prob.propulsion))
 print(json.dumps({"total": time.perf_counter() - t0, "iterations": r.iterations,
-                  "success": r.success}))
+                  "ok": bool(r.ok)}))
 """
 
 ONE = r"""
@@ -43,11 +43,14 @@ from trimopt.io.catalog import load_model
 from trimopt.io.mission_problem_file import read_mission_problem
 from trimopt.optimal.mission import solve_mission
 prob = read_mission_problem("mission_2h_range").problem
+t_import = time.perf_counter() - t0
 model = load_model(prob.model, propulsion=prob.propulsion)
+t_model = time.perf_counter() - t0 - t_import
 r = solve_mission(prob, model)
 total = time.perf_counter() - t0
 h = np.diff(r.sigma)
-print(json.dumps({"total": total, "build": r.build_seconds, "solve": r.solve_seconds,
+print(json.dumps({"total": total, "imports": t_import, "model": t_model,
+                  "build": r.build_seconds, "solve": r.solve_seconds,
                   "iterations": r.iterations, "intervals": r.intervals,
                   "meshes": len(r.refinements), "status": r.status,
                   "range_km": r.range_m / 1000, "endurance_h": r.endurance_s / 3600,
@@ -72,7 +75,8 @@ def main():
     rows = [run(ONE) for _ in range(a.repeats)]
     print("mission_2h_range (engine, flap free, both elevator branches), medians of "
           f"{a.repeats} fresh processes:")
-    for k, unit in (("total", "s"), ("build", "s"), ("solve", "s")):
+    for k, unit in (("total", "s"), ("imports", "s"), ("model", "s"), ("build", "s"),
+                    ("solve", "s")):
         print(f"  {k:<10} {med(rows, k):7.2f} {unit}   (runs: "
               + ", ".join(f"{r[k]:.2f}" for r in rows) + ")")
     r0 = rows[0]
