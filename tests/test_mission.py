@@ -330,3 +330,32 @@ def test_steady_parts_match_fuel_schedule_engine(engine_model):
     np.testing.assert_allclose(Hh["fuel_flow"][idx], s.value, rtol=1e-6)
     np.testing.assert_allclose(Hh["flap"][idx], s.flap, atol=2e-4)
     np.testing.assert_allclose(Hh["elevator"][idx], s.elevator, atol=1e-6)
+
+
+@pytest.mark.parametrize("objective", ["max_range", "max_endurance"])
+def test_engine_zero_flap_is_the_integral_of_the_best_steady_point(engine_model, objective):
+    # the real engine tables, zero flap, full tanks at constant altitude: the quasi-steady
+    # optimum flies, at every mass, the steady trim that maximises V / fuel flow (range) or
+    # minimises the fuel flow (endurance), so R = int max_V V/ff dm and t = int 1/min_V ff
+    # dm. Reference: steady trims (Newton on the full model, infeasible where the
+    # elevator bound is exceeded) maximised by a scalar search at 11 masses, integrated by
+    # Simpson's rule (its error here: 1.5e-6 for the range, 2.6e-6 for the endurance,
+    # measured against 21 masses, which agree with the OCP to 1.3e-7 and 9e-8)
+    from scipy.integrate import simpson
+
+    def cost(V, mass):
+        t = trim(engine_model, V, H, mass=mass, flap=0.0, raise_on_failure=False)
+        if not t.ok:
+            return 1e3 + (30.0 - V)  # beyond the elevator bound: push towards higher speed
+        ff = t.outputs["fuel_flow"]
+        return -V / ff if objective == "max_range" else ff
+
+    masses = np.linspace(8.5, 13.5, 11)
+    best = np.array([minimize_scalar(cost, bounds=(15.0, 25.0), args=(mm,), method="bounded",
+                                     options={"xatol": 1e-7}).fun for mm in masses])
+    ref = simpson(-best if objective == "max_range" else 1.0 / best, x=masses)
+    r = solve_mission(Mission(fuel_model="engine", flap="zero", objective=objective,
+                              elevator_sign="negative"), engine_model)
+    assert r.status == "converged", r.message
+    value = r.range_m if objective == "max_range" else r.endurance_s
+    assert value == pytest.approx(ref, rel=2e-5)
