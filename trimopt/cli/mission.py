@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import argparse
 import sys
-from pathlib import Path
 from typing import Any
 
 from trimopt.cli.common import dump_json
@@ -105,10 +104,11 @@ def run_mission(args: argparse.Namespace) -> int:
     """
     from dataclasses import replace
 
-    from trimopt.io.catalog import load_model
+    from trimopt.cli.common import check_dir_files, load_model_for, prepare_outputs
     from trimopt.io.mission_problem_file import read_mission_problem
     from trimopt.optimal.mission import solve_mission
 
+    out = prepare_outputs(args, dirs=("out",))["out"]  # checked before any work
     pf = read_mission_problem(args.problem)
     prob, modes = pf.problem, pf.flap_modes
     over = {}
@@ -122,7 +122,10 @@ def run_mission(args: argparse.Namespace) -> int:
     if args.flap:
         modes = ("free", "zero", "law") if args.flap == "compare" else (args.flap,)
     prob = replace(prob, flap=modes[0], **over).validate()
-    model = load_model(prob.model, propulsion=prob.propulsion)
+    if out is not None:
+        check_dir_files(out, ("mission_summary.json", "mission.png")
+                        + tuple(f"mission_{m}.csv" for m in modes))
+    model = load_model_for(prob.model, "ocp", propulsion=prob.propulsion)
     quiet = args.json
 
     def log(line):
@@ -134,10 +137,9 @@ def run_mission(args: argparse.Namespace) -> int:
         log(f"flap {mode}:")
         runs[mode] = solve_mission(replace(prob, flap=mode), model, log=log)
     summary = mission_summary(prob, runs)
-    if args.out:
+    if out is not None:
         from trimopt.plots.mission import plot_mission
 
-        out = Path(args.out)
         for k, r in runs.items():
             r.to_csv(out / f"mission_{k}.csv")
         write_atomic(out / "mission_summary.json", dump_json(summary))

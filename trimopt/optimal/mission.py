@@ -51,7 +51,6 @@ import math
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
-from pathlib import Path
 
 import casadi as ca
 import numpy as np
@@ -61,7 +60,7 @@ from trimopt.model import Model
 from trimopt.optimal import mesh as meshmod
 from trimopt.physics.fuel import FUEL_MODELS, fuel_flow_sfc
 from trimopt.physics.thin_airfoil import cruise_flap_law
-from trimopt.results import Result, ipopt_status
+from trimopt.results import TabularResult, ipopt_status
 
 __all__ = [
     "MISSION_FLAP_MODES",
@@ -269,8 +268,9 @@ class Mission:
 # Result
 # ---------------------------------------------------------------------------------------
 @dataclass
-class MissionResult(Result):
-    """The optimal mission and its evidence.
+class MissionResult(TabularResult):
+    """The optimal mission and its evidence (a table of histories at the mesh breakpoints:
+    ``to_csv``, ``to_dataframe``, ``to_xarray``; ``to_dict`` the summary without them).
 
     Attributes
     ----------
@@ -372,23 +372,6 @@ class MissionResult(Result):
         if "fuel_flow" in H:
             cols["fuel_flow_g_h"] = H["fuel_flow"] * 3.6e6
         return cols
-
-    def to_csv(self, path: str | Path | None = None) -> str:
-        """The histories as CSV (see :meth:`table_columns`).
-
-        Parameters
-        ----------
-        path : str or Path, optional
-            Where to write it (atomically).
-
-        Returns
-        -------
-        str
-            The CSV text.
-        """
-        from trimopt.results import TabularResult
-
-        return TabularResult.to_csv(self, path)
 
 
 # ---------------------------------------------------------------------------------------
