@@ -75,7 +75,8 @@ def test_bad_input_is_one_line_exit_2(capsys, extra, words):
     else:
         args += extra
     code, out, err = run(capsys, args)
-    assert code == 2 and out == ""
+    # a condition that cannot be trimmed ran and did not converge: exit 1 (docs/cli.md)
+    assert code == (1 if extra[0] == "--speed" else 2) and out == ""
     assert len(err.strip().splitlines()) == 1
     for w in words:
         assert w in err
@@ -137,7 +138,8 @@ def test_step_problem_file(capsys, tmp_path):
 def test_step_bad_input(capsys, tmp_path, extra, words):
     args = ["step", "--speed", "30", "--out", str(tmp_path)] + extra
     code, out, err = run(capsys, args)
-    assert code == 2 and len(err.strip().splitlines()) == 1
+    expected = 1 if "cannot trim" in words else 2  # not converged vs bad input (docs/cli.md)
+    assert code == expected and len(err.strip().splitlines()) == 1
     for w in words:
         assert w in err
 

@@ -186,5 +186,7 @@ def test_every_embedded_problem_runs_through_its_command(name, tmp_path, capsys)
             "unsteady_loads": ["loads", name, "--out", str(tmp_path)]}[kind]
     rc = main(argv + _QUICK.get(cmd, []))
     out, err = capsys.readouterr()
-    assert rc == 0, err
+    # the embedded tables reach past the thrust bound at their corners: those points have
+    # status "bound", so the table exits 1 with their count (docs/cli.md)
+    assert rc == 0 or (kind == "trim_table" and rc == 1 and " bound)" in err), err
     assert "Traceback" not in err
