@@ -15,6 +15,7 @@ from trimopt.errors import ProblemFileError
 from trimopt.io.closed_loop_problem import ClosedLoopProblem
 from trimopt.io.condition_problem import ConditionProblem
 from trimopt.io.loads_problem import LoadsProblem, load_loads_problem
+from trimopt.io.mission_problem_file import MissionProblemFile
 from trimopt.io.ocp_problem_file import OCPProblemFile, read_ocp_problem
 from trimopt.io.problem_file import list_problems, read_problem
 from trimopt.io.schedule_problem import ScheduleProblem, read_schedule_problem
@@ -24,10 +25,10 @@ from trimopt.io.table_problem import TableProblem
 OLD = Path(__file__).parent / "data" / "old_grammar"
 TYPES = {"trim_table": TableProblem, "linearize": ConditionProblem, "step": ConditionProblem,
          "schedule": ScheduleProblem, "ocp": OCPProblemFile, "unsteady_loads": LoadsProblem,
-         "closed_loop": ClosedLoopProblem}
+         "closed_loop": ClosedLoopProblem, "mission": MissionProblemFile}
 COMMAND = {"trim_table": "table", "linearize": "linearize", "step": "step",
            "schedule": "schedule", "ocp": "ocp", "unsteady_loads": "loads",
-           "closed_loop": "simulate"}
+           "closed_loop": "simulate", "mission": "ocp"}
 
 
 @pytest.mark.parametrize("name", embedded_names("problems"))
@@ -173,7 +174,8 @@ def test_ranges_include_the_stop_and_lists_are_values(tmp_path):
 _QUICK = {"step": ["--duration", "10", "--samples", "21"],
           "schedule": ["--speed", "30", "--scan-points", "0"],
           "ocp": ["--intervals", "10", "--flap", "free"],
-          "simulate": ["--duration", "5"]}
+          "simulate": ["--duration", "5"],
+          "mission": ["--flap", "zero"]}  # by kind: the zero-flap mission is the quick one
 
 
 @pytest.mark.parametrize("name", embedded_names("problems"))
@@ -188,8 +190,11 @@ def test_every_embedded_problem_runs_through_its_command(name, tmp_path, capsys)
             "schedule": ["schedule", name, "--json"],
             "ocp": ["ocp", name, "--json"],
             "unsteady_loads": ["loads", name, "--out", str(tmp_path)],
-            "closed_loop": ["simulate", name, "--json"]}[kind]
-    rc = main(argv + _QUICK.get(cmd, []))
+            "closed_loop": ["simulate", name, "--json"],
+            "mission": ["ocp", name, "--json"]}[kind]
+    rc = main(argv + _QUICK.get(kind, _QUICK.get(cmd, [])))
     out, err = capsys.readouterr()
-    assert rc == 0, err
+    # the embedded tables reach past the thrust bound at their corners: those points have
+    # status "bound", so the table exits 1 with their count (docs/cli.md)
+    assert rc == 0 or (kind == "trim_table" and rc == 1 and " bound)" in err), err
     assert "Traceback" not in err

@@ -53,8 +53,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     sub : argparse._SubParsersAction
         The sub-parsers of the ``trimopt`` parser.
     """
-    p = sub.add_parser("ocp", help="optimal speed-change trajectories (direct collocation or "
-                                   "multiple shooting, Ipopt)",
+    p = sub.add_parser("ocp", help="optimal trajectories: speed changes (collocation or "
+                                   "multiple shooting) and range/endurance missions (Ipopt)",
                        description=__doc__.split("\n\n")[1], epilog=EPILOG)
     p.add_argument("problem", help="problem file of kind 'ocp' (embedded name or path)")
     p.add_argument("--out", default=None, metavar="DIR",
@@ -65,8 +65,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="refuse problems of more intervals than N")
     p.add_argument("--transcription", choices=["collocation", "multiple_shooting"],
                    default=None, help="override the transcription")
-    p.add_argument("--flap", choices=["free", "zero", "law", "compare"], default=None,
-                   help="override the flap mode: free, zero, law (Eq. 4.1) or compare")
+    p.add_argument("--flap", choices=["free", "zero", "law", "schedule", "compare"],
+                   default=None, help="override the flap mode: free, zero, law (Eq. 4.1), "
+                   "compare, or schedule (mission problems)")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.set_defaults(func=run)
 
@@ -115,6 +116,10 @@ def run(args: argparse.Namespace) -> int:
     int
         0 when every run converged, 1 otherwise.
     """
+    from trimopt.cli.mission import is_mission_problem, run_mission
+
+    if is_mission_problem(args.problem):  # range / endurance / fuel missions (issue 13)
+        return run_mission(args)
     out = prepare_outputs(args, dirs=("out",))["out"]
     if out is not None:
         check_dir_files(out, ("ocp_summary.json", "ocp_histories.png")

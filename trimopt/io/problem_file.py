@@ -50,7 +50,14 @@ _READERS = {
     "ocp": read_ocp_problem,
     "unsteady_loads": load_loads_problem,
     "closed_loop": read_closed_loop_problem,
+    "mission": lambda p: _read_mission(p),
 }
+
+
+def _read_mission(name_or_path):
+    from trimopt.io.mission_problem_file import read_mission_problem  # issue 13
+
+    return read_mission_problem(name_or_path)
 
 
 def problem_kind(name_or_path: str | Path) -> str:

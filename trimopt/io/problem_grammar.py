@@ -3,7 +3,7 @@
 Every problem file, whatever its kind, is written the same way::
 
     [problem]    kind = "trim_table" | "linearize" | "step" | "schedule" | "ocp"
-                        | "unsteady_loads";  name = "...";  description = "..."
+                        | "unsteady_loads" | "mission";  name = "...";  description = "..."
     [model]      name = "aerosonde-adaptive" (embedded name or path);
                  propulsion = "thrust" | "engine" (optional)
     [condition]  the flight (or flow) condition: speed_m_s, altitude_m, mass_kg, gamma_deg,
@@ -48,7 +48,7 @@ MAX_RANGE_VALUES = 10_000_000
 """Most values one ``{ start, stop, step }`` range may expand to (checked before expanding)."""
 
 KINDS = ("trim_table", "linearize", "step", "schedule", "ocp", "unsteady_loads",
-         "closed_loop")
+         "closed_loop", "mission")
 """The kinds of problem file, each read by its command (``trimopt table``, ...)."""
 
 REQUIRED = object()

@@ -16,7 +16,7 @@ from typing import Callable
 
 __all__ = ["Section", "build_report", "SECTIONS"]
 
-SECTIONS = ["trim", "stability", "loads", "schedule", "closed_loop"]
+SECTIONS = ["trim", "stability", "loads", "schedule", "mission", "closed_loop"]
 
 
 @dataclass

@@ -1,0 +1,168 @@
+"""``trimopt ocp PROBLEM`` for problem files of kind ``mission`` (range, endurance, fuel).
+
+Not a sub-command of its own: :mod:`trimopt.cli.ocp` dispatches here when the problem
+file's kind is ``mission``. With ``flap = "compare"`` (or ``--flap compare``) the mission is
+solved with the flap free, fixed at zero and on the Eq. 4.1 law, and the benefit of the free
+flap is reported in km / h and %. Writes ``mission_<mode>.csv`` (histories at the mesh
+breakpoints), ``mission_summary.json`` and ``mission.png`` to ``--out DIR``.
+
+JSON summary keys: ``problem``, ``objective``, ``status`` (the worst run's, from the shared
+vocabulary: ``acceptable`` is never ``converged``), ``range_km``, ``endurance_h``,
+``fuel_kg`` (of the free-flap run, or the only run), ``runs`` (per flap mode: the
+:class:`~trimopt.optimal.mission.MissionResult` dict without histories), and with several
+modes ``benefit_of_free_flap`` (per other mode: ``range_km``, ``range_pct``,
+``endurance_h``, ``endurance_pct``, ``fuel_kg``, ``fuel_pct``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from typing import Any
+
+from trimopt.cli.common import dump_json
+from trimopt.errors import InputError
+from trimopt.io.writers import write_atomic
+
+__all__ = ["is_mission_problem", "mission_summary", "run_mission"]
+
+
+def is_mission_problem(name_or_path: str) -> bool:
+    """Whether a problem file (embedded name or path) has ``kind = "mission"``.
+
+    Parameters
+    ----------
+    name_or_path : str
+        Embedded problem name or path.
+
+    Returns
+    -------
+    bool
+        ``True`` for kind ``mission``.
+    """
+    from trimopt.io.problem_file import problem_kind
+
+    return problem_kind(name_or_path) == "mission"
+
+
+def mission_summary(prob: Any, runs: dict) -> dict:
+    """The JSON summary of one or several flap modes of a mission.
+
+    Parameters
+    ----------
+    prob : trimopt.optimal.mission.Mission
+        The problem.
+    runs : dict
+        Flap mode -> :class:`~trimopt.optimal.mission.MissionResult`.
+
+    Returns
+    -------
+    dict
+        See the module docstring for the keys.
+    """
+    from trimopt.results import combine_status
+
+    main = runs.get("free") or next(iter(runs.values()))
+    dicts = {}
+    for k, r in runs.items():
+        d = r.to_dict()
+        d.pop("problem", None)
+        dicts[k] = d
+    out = {"problem": prob.describe(), "objective": prob.objective,
+           "status": combine_status([r.status for r in runs.values()]),
+           "range_km": main.range_m / 1000, "endurance_h": main.endurance_s / 3600,
+           "fuel_kg": main.fuel_kg, "flap": main.flap_mode, "runs": dicts}
+    if "free" in runs and len(runs) > 1:
+        ben = {}
+        for k, r in runs.items():
+            if k == "free":
+                continue
+            ben[k] = {
+                "range_km": (main.range_m - r.range_m) / 1000,
+                "range_pct": 100 * (main.range_m - r.range_m) / r.range_m,
+                "endurance_h": (main.endurance_s - r.endurance_s) / 3600,
+                "endurance_pct": 100 * (main.endurance_s - r.endurance_s) / r.endurance_s,
+                "fuel_kg": r.fuel_kg - main.fuel_kg,
+                "fuel_pct": 100 * (r.fuel_kg - main.fuel_kg) / r.fuel_kg}
+        out["benefit_of_free_flap"] = ben
+    return out
+
+
+def run_mission(args: argparse.Namespace) -> int:
+    """Run a mission problem for ``trimopt ocp`` (arguments of :mod:`trimopt.cli.ocp`).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        ``problem``, ``out``, ``intervals``, ``flap``, ``json`` (``transcription`` must be
+        unset or ``collocation``: missions are collocated).
+
+    Returns
+    -------
+    int
+        0 when every run converged, 1 otherwise.
+    """
+    from dataclasses import replace
+
+    from trimopt.cli.common import check_dir_files, load_model_for, prepare_outputs
+    from trimopt.io.mission_problem_file import read_mission_problem
+    from trimopt.optimal.mission import solve_mission
+
+    out = prepare_outputs(args, dirs=("out",))["out"]  # checked before any work
+    pf = read_mission_problem(args.problem)
+    prob, modes = pf.problem, pf.flap_modes
+    over = {}
+    if args.intervals is not None:
+        if args.intervals < 1:
+            raise InputError(f"--intervals {args.intervals}: must be >= 1")
+        over["intervals"] = args.intervals
+    if getattr(args, "transcription", None) not in (None, "collocation"):
+        raise InputError(f"--transcription {args.transcription}: mission problems use "
+                         "collocation on a refined mesh")
+    if args.flap:
+        modes = ("free", "zero", "law") if args.flap == "compare" else (args.flap,)
+    prob = replace(prob, flap=modes[0], **over).validate()
+    if out is not None:
+        check_dir_files(out, ("mission_summary.json", "mission.png")
+                        + tuple(f"mission_{m}.csv" for m in modes))
+    model = load_model_for(prob.model, "ocp", propulsion=prob.propulsion)
+    quiet = args.json
+
+    def log(line):
+        if not quiet:
+            print(line, file=sys.stderr)
+
+    runs = {}
+    for mode in modes:
+        log(f"flap {mode}:")
+        runs[mode] = solve_mission(replace(prob, flap=mode), model, log=log)
+    summary = mission_summary(prob, runs)
+    if out is not None:
+        from trimopt.plots.mission import plot_mission
+
+        for k, r in runs.items():
+            r.to_csv(out / f"mission_{k}.csv")
+        write_atomic(out / "mission_summary.json", dump_json(summary))
+        plot_mission(runs, out / "mission.png")
+    if args.json:
+        print(dump_json(summary))
+    else:
+        print(f"{model.name}: {prob.describe()}")
+        for k, r in runs.items():
+            print(f"  flap {k:<8} range {r.range_m / 1000:9.2f} km  endurance "
+                  f"{r.endurance_s / 3600:7.3f} h  fuel {r.fuel_kg:.4f} kg  {r.status} "
+                  f"({r.iterations} it, N = {r.intervals}, error {r.max_error:.1e}, build "
+                  f"{r.build_seconds:.2f} s, solve {r.solve_seconds:.2f} s)")
+            if r.status != "converged":
+                print(f"    {r.message}")
+        for k, b in summary.get("benefit_of_free_flap", {}).items():
+            if prob.objective == "min_fuel":
+                print(f"  free flap vs {k}: saves {b['fuel_kg']:.4f} kg of fuel "
+                      f"({b['fuel_pct']:.2f} %)")
+            else:
+                print(f"  free flap vs {k}: range {b['range_km']:+.2f} km "
+                      f"({b['range_pct']:+.2f} %), endurance {b['endurance_h']:+.3f} h "
+                      f"({b['endurance_pct']:+.2f} %)")
+        if args.out:
+            print(f"wrote {args.out}/mission_*.csv, mission_summary.json, mission.png")
+    return 0 if all(r.status == "converged" for r in runs.values()) else 1

@@ -1,0 +1,87 @@
+"""Report section of the mission problems (maximum range and endurance).
+
+``section(outdir)`` solves the embedded problems ``mission_max_range`` and
+``mission_max_endurance`` (Aerosonde with the engine, full tanks) with the flap free, zero
+and on the Eq. 4.1 law, tabulates range, endurance and the flap's benefit, and plots the
+histories against the time aloft (:func:`trimopt.plots.mission.plot_mission`).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from trimopt.plots.mission import plot_mission
+
+__all__ = ["mission_table", "section"]
+
+
+def mission_table(runs: dict) -> str:
+    """Markdown table of range, endurance, fuel and evidence per flap mode.
+
+    Parameters
+    ----------
+    runs : dict
+        Flap mode -> :class:`~trimopt.optimal.mission.MissionResult`.
+
+    Returns
+    -------
+    str
+        The table; the last columns give the free flap's benefit against each mode.
+    """
+    free = runs.get("free")
+    lines = [("| flap | range (km) | endurance (h) | fuel (kg) | free flap gains | status | "
+             "mesh N | max error | Ipopt it |"), "|---|---|---|---|---|---|---|---|---|"]
+    for k, r in runs.items():
+        gain = ""
+        if free is not None and k != "free":
+            if r.objective == "min_fuel":
+                gain = (f"{r.fuel_kg - free.fuel_kg:.3f} kg less fuel "
+                        f"({100 * (r.fuel_kg - free.fuel_kg) / r.fuel_kg:.2f} %)")
+            elif r.objective == "max_range":
+                gain = (f"{(free.range_m - r.range_m) / 1000:+.1f} km "
+                        f"({100 * (free.range_m - r.range_m) / r.range_m:+.2f} %)")
+            else:
+                gain = (f"{(free.endurance_s - r.endurance_s) / 3600:+.2f} h "
+                        f"({100 * (free.endurance_s - r.endurance_s) / r.endurance_s:+.2f} %)")
+        lines.append(f"| {k} | {r.range_m / 1000:.1f} | {r.endurance_s / 3600:.2f} | "
+                     f"{r.fuel_kg:.3f} | {gain} | {r.status} | {r.intervals} | "
+                     f"{r.max_error:.1e} | {r.iterations} |")
+    return "\n".join(lines)
+
+
+def section(outdir: Path) -> Any:
+    """Solve the embedded range and endurance missions and write their figures.
+
+    Parameters
+    ----------
+    outdir : Path
+        Report folder (figures go to ``outdir/figures``).
+
+    Returns
+    -------
+    trimopt.report.Section
+        Title, Markdown and figure paths.
+    """
+    from dataclasses import replace
+
+    from trimopt.io.catalog import load_model
+    from trimopt.io.mission_problem_file import read_mission_problem
+    from trimopt.optimal.mission import solve_mission
+    from trimopt.report import Section
+
+    md, figs = [], []
+    model = None
+    for name in ("mission_max_range", "mission_max_endurance"):
+        prob = read_mission_problem(name).problem
+        model = model or load_model(prob.model, propulsion=prob.propulsion)
+        runs = {m: solve_mission(replace(prob, flap=m), model) for m in ("free", "zero", "law")}
+        fig = Path(outdir) / "figures" / f"{name}.png"
+        plot_mission(runs, fig)
+        figs.append(str(fig))
+        md += [f"**{name}**: {prob.describe()}.", "", mission_table(runs), "",
+               f"![{name}](figures/{fig.name})", ""]
+    md.insert(0, "Quasi-steady mission optimal control (Radau collocation on a refined mesh, "
+                 "the fuel burned as the independent variable); see docs/ocp.md, section "
+                 "'Mission problems'. Run: `trimopt ocp mission_max_range --out DIR`.\n")
+    return Section("Mission optimal control: range and endurance", "\n".join(md), figs)
