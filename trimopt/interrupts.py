@@ -12,7 +12,8 @@ from __future__ import annotations
 
 import signal
 
-__all__ = ["Interrupted", "install", "restore", "interrupted", "check", "reset"]
+__all__ = ["Interrupted", "install", "restore", "interrupted", "check", "reset", "note",
+           "done_note"]
 
 
 class Interrupted(KeyboardInterrupt):
@@ -92,5 +93,31 @@ def check(status: str | None = None) -> None:
 
 
 def reset() -> None:
-    """Forget received signals (for tests that run several commands in one process)."""
+    """Forget received signals and the progress note (for several commands in one process)."""
     _RECEIVED.clear()
+    _NOTE.clear()
+
+
+_NOTE: list[str] = []
+
+
+def note(text: str) -> None:
+    """Record what the running command has finished, for the line an interrupt prints.
+
+    Parameters
+    ----------
+    text : str
+        E.g. ``"40,000 of 810,000 points trimmed"``.
+    """
+    _NOTE[:] = [text]
+
+
+def done_note() -> str:
+    """The last :func:`note` ('' when none).
+
+    Returns
+    -------
+    str
+        The note.
+    """
+    return _NOTE[0] if _NOTE else ""

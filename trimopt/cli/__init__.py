@@ -176,41 +176,64 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _run(argv, interrupts, written_files) -> int:
-    command = "trimopt"
+    where = ["trimopt"]
+    try:
+        return _command(argv, where, interrupts)
+    except KeyboardInterrupt as exc:
+        return _interrupted(where[0], getattr(exc, "signum", None) or interrupts.interrupted()
+                            or 2, written_files)
+    except Exception:
+        # A signal that arrives inside CasADi's C code comes out as whatever error CasADi
+        # wraps it in (NotImplementedError, SystemError, RuntimeError): still an interrupt.
+        sig = interrupts.interrupted()
+        if sig:
+            return _interrupted(where[0], sig, written_files)
+        raise
+
+
+def _command(argv, where: list, interrupts) -> int:
     try:
         parser = build_parser()
         args = parser.parse_args(argv)
-        command = f"trimopt {args.command}"
+        where[0] = f"trimopt {args.command}"
         return int(args.func(args) or 0)
     except (TrimError, SolverError) as exc:  # it ran; the answer did not converge
+        interrupts.check()  # a solver error caused by Ctrl-C is the interrupt
         msg = " ".join(str(exc).split())
-        print(f"{command}: not converged: {msg}", file=sys.stderr)
+        print(f"{where[0]}: not converged: {msg}", file=sys.stderr)
         return EXIT_NOT_CONVERGED
     except TrimoptError as exc:
+        interrupts.check()
         msg = " ".join(str(exc).split())
-        print(f"{command}: error: {msg}", file=sys.stderr)
+        print(f"{where[0]}: error: {msg}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except MemoryError:
-        print(f"{command}: error: out of memory (lower the size of the run)", file=sys.stderr)
+        print(f"{where[0]}: error: out of memory (lower the size of the run)", file=sys.stderr)
         return EXIT_BAD_INPUT
     except OSError as exc:  # a file could not be read or written (disk full, permissions)
+        interrupts.check()
         if isinstance(exc, BrokenPipeError):
             return EXIT_OK
-        where = f" {exc.filename!r}" if getattr(exc, "filename", None) else ""
-        print(f"{command}: error:{where} {exc.strerror or exc}", file=sys.stderr)
+        name = f" {exc.filename!r}" if getattr(exc, "filename", None) else ""
+        print(f"{where[0]}: error:{name} {exc.strerror or exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    except KeyboardInterrupt as exc:
-        import signal
 
-        for s in (signal.SIGINT, signal.SIGTERM):  # a second Ctrl-C must not break the line
-            signal.signal(s, signal.SIG_IGN)
-        signum = getattr(exc, "signum", None) or interrupts.interrupted() or 2
-        name = "terminated (SIGTERM)" if signum == 15 else "interrupted (SIGINT)"
-        files = written_files()
-        done = (f"files completed: {', '.join(map(str, files))}" if files
-                else "no file was written")
-        print(f"{command}: {name}; {done}", file=sys.stderr)
-        return 128 + int(signum)
+
+def _interrupted(command: str, signum: int, written_files) -> int:
+    """The one line of an interrupted command; exit 128 + signal number."""
+    import signal
+
+    for s in (signal.SIGINT, signal.SIGTERM):  # a second Ctrl-C must not break the line
+        signal.signal(s, signal.SIG_IGN)
+    name = "terminated (SIGTERM)" if signum == 15 else "interrupted (SIGINT)"
+    files = written_files()
+    done = (f"files completed: {', '.join(map(str, files))}" if files
+            else "no file was written")
+    from trimopt.interrupts import done_note
+
+    note = done_note()
+    print(f"{command}: {name}{'; ' + note if note else ''}; {done}", file=sys.stderr)
+    return 128 + int(signum)
 
 
 if __name__ == "__main__":

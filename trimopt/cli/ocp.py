@@ -12,6 +12,7 @@ from dataclasses import replace
 
 import sys
 
+import trimopt.interrupts as interrupts
 from trimopt.cli.common import (
     check_dir_files,
     count,
@@ -95,6 +96,7 @@ def _solve(args: argparse.Namespace) -> FlapModeComparison:
 
         def log(mode, r):
             done.append(mode)
+            interrupts.note(f"solved flap {', '.join(done)} ({len(done)} of {len(modes)})")
             print(f"trimopt ocp: [{len(done)}/{len(modes)}] flap {mode}: {r.status} "
                   f"({r.iterations} it, {r.build_seconds + r.solve_seconds:.1f} s)",
                   file=sys.stderr, flush=True)

@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import math
 
+import trimopt.interrupts as interrupts
 from trimopt.cli.common import (
     JSON_MAX_ROWS,
     add_condition_options,
@@ -130,7 +131,14 @@ def _solve(args: argparse.Namespace) -> FlapSchedule:
         raise InputError(f"--json: {n:,} speeds, more than {JSON_MAX_ROWS:,} in one JSON "
                          "document; use --out DIR (CSV)")
     model = load_model_for(kw.pop("model"), "schedule", propulsion=propulsion)
-    with progress_for(args, n, "schedule") as update:
+    solved = [0]
+
+    with progress_for(args, n, "schedule") as bar:
+        def update(k: int) -> None:
+            bar(k)
+            solved[0] += k
+            interrupts.note(f"{solved[0]:,} of {n:,} speeds solved")
+
         return flap_schedule(model, speeds, kw.pop("altitude"), progress=update, **kw)
 
 

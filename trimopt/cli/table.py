@@ -16,6 +16,7 @@ import time
 
 import numpy as np
 
+import trimopt.interrupts as interrupts
 from trimopt.cli.common import (
     JSON_MAX_ROWS,
     add_limit_options,
@@ -103,7 +104,7 @@ def run(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     csv_path, json_path = out / names[0], out / names[1]
     counts: dict[str, int] = {}
-    whole = None
+    whole, done = None, 0
     with progress_for(args, n, prob.name) as update, atomic_path(csv_path) as tmp, \
             open(tmp, "w", newline="") as fh:
         for k, grid in enumerate(_chunks(prob.grid, n)):
@@ -113,6 +114,8 @@ def run(args: argparse.Namespace) -> int:
                 counts[str(st)] = counts.get(str(st), 0) + int(c)
             whole = table if n <= CHUNK_POINTS else None
             update(table.n)
+            done += table.n
+            interrupts.note(f"{done:,} of {n:,} points trimmed")
     dt = time.perf_counter() - t0
     converged = counts.get("converged", 0)
     if whole is not None and n <= JSON_MAX_ROWS:

@@ -14,6 +14,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
 
+import trimopt.interrupts as interrupts
+
 __all__ = ["Section", "build_report", "SECTIONS"]
 
 SECTIONS = ["trim", "stability", "loads", "schedule"]
@@ -66,6 +68,7 @@ def build_report(outdir: str | Path, sections: list[str] | None = None,
         sec.seconds = time.perf_counter() - t0
         log(f"  {sec.title}: {sec.seconds:.1f} s, {len(sec.figures)} figure(s)")
         done.append(sec)
+        interrupts.note(f"report sections done: {', '.join(d.title for d in done)}")
         parts += [f"## {sec.title}", "", sec.markdown.strip(), ""]
     path = outdir / "report.md"
     write_atomic(path, "\n".join(parts))
