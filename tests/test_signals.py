@@ -166,6 +166,8 @@ def test_ocp_sigint_stops_every_solve(tmp_path, moment):
     time.sleep(0.2)  # inside the build or Ipopt of the next solve
     _, line = _finish(p, signal.SIGINT, tmp_path, out)
     assert "no file was written" in line
+    if moment == "second solve":  # the line names what was finished
+        assert "solved flap free (1 of 3)" in line
     assert not out.exists() or not any(out.iterdir())
 
 
@@ -183,7 +185,7 @@ def test_demo_sigint_after_a_section_names_the_finished_files(tmp_path):
     _wait(_stderr_line(p, " s, ", stream="stdout"), p, what="the first section's line")
     _, line = _finish(p, signal.SIGINT, tmp_path, out)
     assert not (out / "report.md").exists()
-    assert "files completed:" in line
+    assert "files completed:" in line and "report sections done: " in line
     named = [Path(s.strip()) for s in line.split("files completed:")[1].split(",")]
     for f in named:
         f = f if f.is_absolute() else tmp_path / f

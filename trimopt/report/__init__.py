@@ -66,9 +66,9 @@ def build_report(outdir: str | Path, sections: list[str] | None = None,
         t0 = time.perf_counter()
         sec = mod.section(outdir)
         sec.seconds = time.perf_counter() - t0
-        log(f"  {sec.title}: {sec.seconds:.1f} s, {len(sec.figures)} figure(s)")
         done.append(sec)
         interrupts.note(f"report sections done: {', '.join(d.title for d in done)}")
+        log(f"  {sec.title}: {sec.seconds:.1f} s, {len(sec.figures)} figure(s)")
         parts += [f"## {sec.title}", "", sec.markdown.strip(), ""]
     path = outdir / "report.md"
     write_atomic(path, "\n".join(parts))
