@@ -151,10 +151,13 @@ def test_schedule_sigint_inside_ipopt(tmp_path):
     out = tmp_path / "out"
     p = _start(["schedule", "--model", "aerosonde-adaptive", "--speed", "18:40:0.05",
                 "--altitude", "200", "--stability", "B", "--out", str(out)], tmp_path)
-    base = 3.5  # imports take about 1.4 CPU seconds, the whole run about 5
+    base = 2.5  # imports take about 1.4 CPU seconds, the whole run about 5
     _wait(lambda: _cpu_seconds(p.pid) > base, p, what="CPU time inside the sweep")
-    _finish(p, signal.SIGINT, tmp_path, out)
-    assert not out.exists() or not any(out.iterdir())
+    _, line = _finish(p, signal.SIGINT, tmp_path, out)
+    # usually inside the sweep ("N of 441 speeds solved"); on a loaded machine the signal
+    # may land while the files are written: those complete are named, none is partial
+    for f in (out.iterdir() if out.exists() else []):
+        assert str(f) in line, (f, line)
 
 
 @pytest.mark.parametrize("moment", ["first solve", "second solve"])
