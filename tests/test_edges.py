@@ -648,3 +648,11 @@ def test_schedule_progress_on_a_terminal_but_not_with_json():
     code, out, err = _run_on_terminal(argv + ["--json"])
     assert code == 0 and err == ""
     json.loads(out)
+
+
+def test_trim_table_refuses_a_grid_too_big_to_hold_before_allocating_it():
+    from trimopt import InputError, load_model, trim_table
+
+    with pytest.raises(InputError, match="25,000,000 points"):
+        trim_table(load_model("aerosonde"), speed=np.linspace(20.0, 40.0, 5000),
+                   altitude=np.linspace(0.0, 3000.0, 5000))

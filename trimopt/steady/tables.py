@@ -11,6 +11,8 @@ status logic as a single trim (:func:`trimopt.steady.evidence.trim_status`).
 
 from __future__ import annotations
 
+import math
+
 from dataclasses import dataclass, field
 from functools import lru_cache
 from itertools import product
@@ -28,6 +30,9 @@ from trimopt.steady.problem import TrimProblem, check_aircraft, validate_conditi
 __all__ = ["AXES", "TrimTable", "trim_table"]
 
 AXES = ("speed", "altitude", "gamma", "flap", "mass")
+
+MAX_TABLE_POINTS = 20_000_000
+"""Largest grid :func:`trim_table` holds at once (about 400 bytes a point, 8 GB)."""
 """The grid axes of a trim table, in grid (C) order."""
 _AXIS_UNITS = {"speed": "m/s", "altitude": "m", "gamma": "rad", "flap": "rad", "mass": "kg"}
 
@@ -225,6 +230,11 @@ def trim_table(model: Model, *, speed: ArrayLike, altitude: ArrayLike = 0.0,
     mass = model.nominal["mass"] if mass is None else mass
     given = {"speed": speed, "altitude": altitude, "gamma": gamma, "flap": flap, "mass": mass}
     arrays, axes, fixed, shape = _grid(model, given, load_factor)
+    n_points = math.prod(shape)
+    if n_points > MAX_TABLE_POINTS:
+        raise InputError(f"grid of {n_points:,} points ({' x '.join(map(str, shape))}): more "
+                         f"than {MAX_TABLE_POINTS:,} held in memory at once; trim it in "
+                         "parts along one axis (trimopt table does this and streams the CSV)")
     mesh = np.array(list(product(*[arrays[k] for k in AXES])), float)  # C order over AXES
     cols = {k: mesh[:, i] for i, k in enumerate(AXES)}
     N = mesh.shape[0]
