@@ -311,6 +311,32 @@ def test_models_command():
     assert code == 0 and "naca0012_flap" in out
 
 
+@FUZZ
+@given(edits=st.lists(st.tuples(
+    st.sampled_from(["geometry.chord", "geometry.pitch_axis_x_c", "geometry.hinge_x_c",
+                     "flow.speed_of_sound", "validity.alpha_deg", "validity.flap_deg",
+                     "validity.reduced_frequency_max", "model.kind"]),
+    st.sampled_from([0.0, -1.0, 1.5, 1e300, "x", [1.0], [5.0, -5.0], True, "<delete>",
+                     {"value": [-1.0, 1.0], "unit": "deg"}, {"value": 0.3, "unit": "ft"},
+                     {"value": 0.5}])), min_size=1, max_size=3))
+def test_mutated_airfoil_model_files(tmp_path_factory, edits):
+    table = tomllib.loads(embedded_path("models", "naca0012_flap").read_text())
+    for key, value in edits:
+        sec, k = key.split(".", 1)
+        if value == "<delete>":
+            table[sec].pop(k, None)
+        else:
+            table[sec][k] = value
+    folder = tmp_path_factory.mktemp("airfoil")
+    path = folder / "fuzzed_airfoil.toml"
+    path.write_text(_dump(table))
+    argv = ["loads", "--model", str(path), "--mach", "0.3", "--alpha0-deg", "4",
+            "--dalpha-deg", "2", "--f-alpha", "5", "--delta0-deg", "0", "--ddelta-deg", "2",
+            "--f-delta", "5", "--phase-deg", "0", "--csv", str(folder / "l.csv"), "--json"]
+    assert_clean(*run_cli(argv), argv)
+    no_partial_files(folder)
+
+
 # ---------------------------------------------------------------------- problem files
 
 
