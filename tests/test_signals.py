@@ -151,10 +151,13 @@ def test_schedule_sigint_inside_ipopt(tmp_path):
     out = tmp_path / "out"
     p = _start(["schedule", "--model", "aerosonde-adaptive", "--speed", "18:40:0.05",
                 "--altitude", "200", "--stability", "B", "--out", str(out)], tmp_path)
-    base = 3.5  # imports take about 1.4 CPU seconds, the whole run about 5
+    base = 2.5  # imports take about 1.4 CPU seconds, the whole run about 5
     _wait(lambda: _cpu_seconds(p.pid) > base, p, what="CPU time inside the sweep")
-    _finish(p, signal.SIGINT, tmp_path, out)
-    assert not out.exists() or not any(out.iterdir())
+    _, line = _finish(p, signal.SIGINT, tmp_path, out)
+    # usually inside the sweep ("N of 441 speeds solved"); on a loaded machine the signal
+    # may land while the files are written: those complete are named, none is partial
+    for f in (out.iterdir() if out.exists() else []):
+        assert str(f) in line, (f, line)
 
 
 @pytest.mark.parametrize("moment", ["first solve", "second solve"])
@@ -166,6 +169,8 @@ def test_ocp_sigint_stops_every_solve(tmp_path, moment):
     time.sleep(0.2)  # inside the build or Ipopt of the next solve
     _, line = _finish(p, signal.SIGINT, tmp_path, out)
     assert "no file was written" in line
+    if moment == "second solve":  # the line names what was finished
+        assert "solved flap free (1 of 3)" in line
     assert not out.exists() or not any(out.iterdir())
 
 
@@ -183,7 +188,7 @@ def test_demo_sigint_after_a_section_names_the_finished_files(tmp_path):
     _wait(_stderr_line(p, " s, ", stream="stdout"), p, what="the first section's line")
     _, line = _finish(p, signal.SIGINT, tmp_path, out)
     assert not (out / "report.md").exists()
-    assert "files completed:" in line
+    assert "files completed:" in line and "report sections done: " in line
     named = [Path(s.strip()) for s in line.split("files completed:")[1].split(",")]
     for f in named:
         f = f if f.is_absolute() else tmp_path / f
