@@ -1,0 +1,127 @@
+"""Sweep grids: the points of an N-dimensional grid, produced chunk by chunk.
+
+A grid never holds its points in memory: point ``i`` (C order over
+``speed, altitude, gamma, flap, mass``) is computed from its index, so a chunk of a
+million-point grid costs the chunk's memory only.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from dataclasses import dataclass
+
+import numpy as np
+
+from trimopt.errors import InputError
+
+__all__ = ["AXES", "Grid", "make_grid"]
+
+AXES = ("speed", "altitude", "gamma", "flap", "mass")
+
+
+@dataclass(frozen=True, eq=False)
+class Grid:
+    """An N-dimensional grid of flight conditions (SI units, radians).
+
+    Attributes
+    ----------
+    values : dict
+        ``name -> 1-D array`` for every name of :data:`AXES` (one entry when held).
+    axes : tuple of str
+        The names that vary (given as arrays), in :data:`AXES` order.
+    load_factor : float or None
+        Steady pull-up load factor at every point (None: straight flight).
+    """
+
+    values: dict
+    axes: tuple
+    load_factor: float | None = None
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        """Lengths of the varying axes."""
+        return tuple(len(self.values[k]) for k in self.axes)
+
+    @property
+    def size(self) -> int:
+        """Number of points."""
+        return int(np.prod([len(self.values[k]) for k in AXES]))
+
+    @property
+    def fixed(self) -> dict:
+        """The held conditions, ``name -> float``."""
+        return {k: float(self.values[k][0]) for k in AXES if k not in self.axes}
+
+    def columns(self, start: int, stop: int) -> dict[str, np.ndarray]:
+        """The conditions of points ``start .. stop - 1``.
+
+        Parameters
+        ----------
+        start, stop : int
+            Flat index range (C order over :data:`AXES`).
+
+        Returns
+        -------
+        dict
+            ``name -> (stop - start,)`` array for every name in :data:`AXES`.
+        """
+        dims = [len(self.values[k]) for k in AXES]
+        idx = np.unravel_index(np.arange(start, stop), dims)
+        return {k: np.asarray(self.values[k], float)[i] for k, i in zip(AXES, idx)}
+
+    def digest(self) -> str:
+        """SHA-256 of the axis values, which axes vary and the load factor.
+
+        Returns
+        -------
+        str
+            64 hexadecimal digits (the same grid gives the same digest in any process).
+        """
+        h = hashlib.sha256()
+        for k in AXES:
+            h.update(k.encode())
+            h.update(np.ascontiguousarray(self.values[k], dtype="<f8").tobytes())
+        h.update(json.dumps({"axes": list(self.axes), "load_factor": self.load_factor}).encode())
+        return h.hexdigest()
+
+
+def make_grid(speed, altitude=0.0, gamma=0.0, flap=0.0, mass=None, *,
+              load_factor: float | None = None, model=None) -> Grid:
+    """A :class:`Grid` from numbers (held) and 1-D arrays (axes).
+
+    Parameters
+    ----------
+    speed, altitude, gamma, flap, mass : float or array_like
+        As for :func:`trimopt.trim_table` (SI units, radians); ``mass`` defaults to the
+        model's nominal mass.
+    load_factor : float, optional
+        Steady pull-up at this load factor.
+    model : Model, optional
+        Gives the default mass.
+
+    Returns
+    -------
+    Grid
+
+    Raises
+    ------
+    InputError
+        An axis that is empty, not 1-D or not finite.
+    """
+    if mass is None:
+        if model is None:
+            raise InputError("mass: give a mass or a model with a nominal mass")
+        mass = model.nominal["mass"]
+    given = {"speed": speed, "altitude": altitude, "gamma": gamma, "flap": flap, "mass": mass}
+    values = {}
+    for k, v in given.items():
+        arr = np.atleast_1d(np.asarray(v, float))
+        if arr.ndim != 1 or arr.size == 0:
+            raise InputError(f"{k}: give a number or a non-empty 1-D list of numbers")
+        if not np.all(np.isfinite(arr)):
+            raise InputError(f"{k}: {v!r} contains non-finite values")
+        values[k] = arr
+    axes = tuple(k for k in AXES if np.ndim(given[k]) > 0)
+    return Grid(values=values, axes=axes,
+                load_factor=None if load_factor is None else float(load_factor))

@@ -1,0 +1,361 @@
+"""Run a sweep: chunks through the fused Function, an executor and (optionally) a store.
+
+:func:`run_sweep` is the engine behind ``trim_table(..., executor=, chunk_size=,
+store=)``, ``linearize_table(...)`` with the same keywords and ``trimopt table --workers
+/--scheduler/--store/--resume``. The parent process builds each chunk's conditions and
+Newton starts from the chunk's index range (never the whole grid), ships them to the
+executor, checks the answers, sends failed points to the single-point solver, and commits
+the chunk to the store or keeps it. Chunk boundaries depend only on ``chunk_size``, so
+the table is the same whichever executor ran it.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from trimopt.errors import InputError
+from trimopt.model import Model
+from trimopt.sweeps.batch import BatchPlan, ChunkResult, finish_chunk
+from trimopt.sweeps.executors import map_chunks
+from trimopt.sweeps.grid import AXES, Grid
+from trimopt.sweeps.store import SweepStore
+
+__all__ = ["Sweep", "run_sweep", "chunk_arrays", "table_from_arrays", "linear_from_arrays",
+           "csv_rows", "concat_chunks", "grid_from_meta", "STATUS_CODES",
+           "CHUNK_SIZE"]
+
+CHUNK_SIZE = 4096
+STATUS_CODES = ("converged", "bound", "not converged", "failed")
+_CONDITIONS = (*AXES, "load_factor")
+_LINEAR = ("A", "B", "C", "D", "xdot0", "y0")
+
+
+@dataclass
+class Sweep:
+    """What a sweep did, and its results when they were kept in memory.
+
+    Attributes
+    ----------
+    table : TrimTable or None
+        The whole table (None with ``collect=False``).
+    linear : LinearizationBatch or None
+        A, B, C, D at every point when the sweep linearised (and collected).
+    store : str
+        The store file ('' without one).
+    chunks, computed, skipped : int
+        Chunks of the grid, chunks computed now, chunks already in the store.
+    fallback : int
+        Points computed now that needed the single-point solver.
+    seconds : float
+        Wall time.
+    model_hash : str
+        SHA-256 of the fused Function (the model's equations and data).
+    """
+
+    table: object = None
+    linear: object = None
+    store: str = ""
+    chunks: int = 0
+    computed: int = 0
+    skipped: int = 0
+    fallback: int = 0
+    seconds: float = 0.0
+    model_hash: str = ""
+    extra: dict = field(default_factory=dict)
+
+
+def chunk_arrays(res: ChunkResult) -> dict[str, np.ndarray]:
+    """A finished chunk as plain arrays (what the store keeps).
+
+    Parameters
+    ----------
+    res : ChunkResult
+
+    Returns
+    -------
+    dict
+        Conditions, ``x, u, p, y, residual, iterations``, ``status`` as codes into
+        :data:`STATUS_CODES`, ``reason_index`` / ``reason_text`` for the points that have
+        a reason, and the linearisation arrays.
+    """
+    t = res.table
+    out = {k: np.asarray(t.conditions[k], float) for k in _CONDITIONS}
+    out.update(x=t.x, u=t.u, p=t.p, y=t.y, residual=t.residual,
+               iterations=np.asarray(t.iterations, np.int64))
+    status = np.asarray(t.status).astype(str)
+    unknown = set(status) - set(STATUS_CODES)
+    if unknown:
+        raise InputError(f"status {sorted(unknown)[0]!r} is not one a store keeps")
+    out["status"] = np.array([STATUS_CODES.index(s) for s in status], np.int8)
+    reason = np.asarray(t.reason).astype(str)
+    idx = np.flatnonzero(reason != "")
+    out["reason_index"] = idx.astype(np.int64)
+    out["reason_text"] = reason[idx] if idx.size else np.zeros(0, "<U1")
+    out.update({k: v for k, v in res.linear.items()})
+    return out
+
+
+def _status_reason(arr: dict) -> tuple[np.ndarray, np.ndarray]:
+    status = np.array(STATUS_CODES, dtype=object)[arr["status"].astype(int)]
+    reason = np.full(len(status), "", dtype=object)
+    reason[arr["reason_index"]] = arr["reason_text"]
+    return status.astype(str), reason.astype(str)
+
+
+def table_from_arrays(info: dict, arr: dict, grid: Grid | None = None):
+    """A ``TrimTable`` from stored arrays (one chunk, or a whole sweep with ``grid``).
+
+    Parameters
+    ----------
+    info : dict
+        ``model, states, inputs, params, outputs, units`` (a store's ``meta["names"]``).
+    arr : dict
+        Arrays as from :func:`chunk_arrays`.
+    grid : Grid, optional
+        Gives the table its axes and shape (else one-dimensional).
+
+    Returns
+    -------
+    trimopt.steady.tables.TrimTable
+    """
+    from trimopt.steady.tables import TrimTable
+
+    status, reason = _status_reason(arr)
+    n = len(status)
+    return TrimTable(model=info["model"], axes={k: grid.values[k] for k in grid.axes}
+                     if grid is not None else {}, fixed=grid.fixed if grid is not None else {},
+                     shape=grid.shape if grid is not None else (n,),
+                     states=tuple(info["states"]), inputs=tuple(info["inputs"]),
+                     params=tuple(info["params"]), outputs=tuple(info["outputs"]),
+                     x=arr["x"], u=arr["u"], p=arr["p"], y=arr["y"],
+                     conditions={k: arr[k] for k in _CONDITIONS}, residual=arr["residual"],
+                     iterations=arr["iterations"], status=status, reason=reason,
+                     units=dict(info["units"]))
+
+
+def linear_from_arrays(info: dict, arr: dict, model: Model | None = None, grid=None):
+    """A ``LinearizationBatch`` from stored arrays of a linearising sweep.
+
+    Parameters
+    ----------
+    info : dict
+        As for :func:`table_from_arrays`, plus ``lin_states, lin_inputs, lin_outputs,
+        residualized, lin_units``.
+    arr : dict
+    model : Model, optional
+        Attached as the batch's source (for ``.point(i)``).
+    grid : Grid, optional
+
+    Returns
+    -------
+    trimopt.linear.linearization.LinearizationBatch
+    """
+    from trimopt.linear.linearization import LinearizationBatch
+
+    status, _ = _status_reason(arr)
+    ok = status == "converged"
+    return LinearizationBatch(
+        model=info["model"], axes="wind", A=arr["A"], B=arr["B"], C=arr["C"], D=arr["D"],
+        states=tuple(info["lin_states"]), inputs=tuple(info["lin_inputs"]),
+        outputs=tuple(info["lin_outputs"]), residualized=tuple(info["residualized"]),
+        units=dict(info["lin_units"]), x0=arr["x"], u0=arr["u"], p0=arr["p"],
+        xdot0=arr["xdot0"], y0=arr["y0"], ok=ok,
+        status=np.where(ok, "trimmed", status).astype(object),
+        axes_values={k: grid.values[k] for k in grid.axes} if grid is not None else {},
+        source=model)
+
+
+def csv_rows(info: dict, arr: dict, header: bool) -> str:
+    """The CSV text of one chunk, with the columns of ``TrimTable.to_csv``.
+
+    Parameters
+    ----------
+    info : dict
+    arr : dict
+    header : bool
+        Include the header line.
+
+    Returns
+    -------
+    str
+    """
+    text = table_from_arrays(info, arr).to_csv()
+    return text if header else text.split("\n", 1)[1]
+
+
+def _names(plan: BatchPlan) -> dict:
+    m = plan.model
+    units = dict(m.units)
+    units.update({"speed": "m/s", "altitude": "m", "gamma": "rad", "flap": "rad",
+                  "mass": "kg"})
+    st, ins, outs, res = plan.sel
+    lin_units = {k: units.get(k, "-") for k in (*m.states, *m.inputs, *m.outputs)}
+    return {"model": m.name, "states": list(m.states), "inputs": list(m.inputs),
+            "params": list(m.params), "outputs": list(m.outputs), "units": units,
+            "lin_states": list(st), "lin_inputs": list(ins), "lin_outputs": list(outs),
+            "residualized": list(res), "lin_units": lin_units}
+
+
+def _grid_meta(grid: Grid) -> dict:
+    return {"values": {k: np.asarray(v).tolist() for k, v in grid.values.items()},
+            "axes": list(grid.axes), "load_factor": grid.load_factor}
+
+
+def grid_from_meta(meta: dict) -> Grid:
+    """The :class:`Grid` recorded in a store's metadata.
+
+    Parameters
+    ----------
+    meta : dict
+        ``SweepStore.meta``.
+
+    Returns
+    -------
+    Grid
+    """
+    g = meta["grid"]
+    return Grid(values={k: np.asarray(v, float) for k, v in g["values"].items()},
+                axes=tuple(g["axes"]), load_factor=g["load_factor"])
+
+
+def run_sweep(model: Model, grid: Grid, *, linearize: bool = True,
+              chunk_size: int = CHUNK_SIZE, executor=None, store=None, resume: bool = False,
+              collect: bool = True, progress: Callable[[int, int], None] | None = None,
+              compile: bool | None = None, tol: float = 1e-10, max_iter: int = 30,
+              states=None, inputs=None, outputs=None, residualize=None,
+              max_pending: int | None = None) -> Sweep:
+    """Trim (and linearise) every point of ``grid`` in chunks.
+
+    Parameters
+    ----------
+    model : Model
+    grid : Grid
+        From :func:`trimopt.sweeps.grid.make_grid`.
+    linearize : bool
+        Also A, B, C, D at every converged point.
+    chunk_size : int
+        Points per chunk (memory is bounded by a few chunks).
+    executor : concurrent.futures.Executor, optional
+        Process pool, Dask client executor, ... (None: this process).
+    store : path, optional
+        SQLite file committing each chunk (see :mod:`trimopt.sweeps.store`).
+    resume : bool
+        Continue the chunks missing from ``store`` (refused if it holds another sweep).
+    collect : bool
+        Return the whole table (from memory, or read back from the store); False keeps
+        memory bounded for very large grids (read the store instead).
+    progress : callable, optional
+        ``progress(chunks_done, chunks_total)`` after each committed chunk.
+    compile : bool or None
+        Native code through the compiled-Function cache (None: when a compiler exists).
+    tol : float
+        Largest accepted trim residual.
+    max_iter : int
+        Iterations of the single-point fallback.
+    states, inputs, outputs, residualize : optional
+        Linearisation selection (as for :func:`trimopt.linearize`).
+    max_pending : int, optional
+        Chunks in flight on the executor.
+
+    Returns
+    -------
+    Sweep
+    """
+    t0 = time.perf_counter()
+    plan = BatchPlan(model, load_factor=grid.load_factor, linearize=linearize, states=states,
+                     inputs=inputs, outputs=outputs, residualize=residualize, tol=tol,
+                     max_iter=max_iter, chunk_size=chunk_size, compile=compile)
+    N = grid.size
+    n_chunks = -(-N // plan.chunk_size)
+    info = _names(plan)
+    db = None
+    done: set = set()
+    if store is not None:
+        meta = {"model": model.name, "model_hash": plan.model_hash,
+                "grid_digest": grid.digest(), "grid": _grid_meta(grid),
+                "options": plan.options(), "n_points": N, "chunk_size": plan.chunk_size,
+                "n_chunks": n_chunks, "names": info}
+        db = SweepStore(store, meta, resume=resume)
+        done = db.done()
+    todo = [k for k in range(n_chunks) if k not in done]
+    kept: dict[int, dict] = {}
+    fallback = 0
+    # the single-point fallback runs here, in the parent; each chunk is finished as it
+    # arrives and then committed (or kept)
+    conds: dict[int, tuple] = {}
+
+    def items():
+        for k in todo:
+            start, stop = k * plan.chunk_size, min((k + 1) * plan.chunk_size, N)
+            cols = grid.columns(start, stop)
+            z0, c = plan.inputs(cols)
+            conds[k] = (start, cols, c)
+            yield k, (z0, c)
+
+    task = plan.task() if executor is not None else _LocalTask(plan)
+    n_done = len(done)
+    try:
+        for k, ev in map_chunks(task, items(), executor, max_pending=max_pending):
+            start, cols, c = conds.pop(k)
+            res = finish_chunk(plan, k, start, cols, c, ev)
+            fallback += res.fallback
+            arr = chunk_arrays(res)
+            if db is not None:
+                db.put(k, res.start, res.stop, arr)
+            elif collect:
+                kept[k] = arr
+            n_done += 1
+            if progress is not None:
+                progress(n_done, n_chunks)
+        table = lin = None
+        if collect:
+            if db is not None:
+                db.require_complete()
+                whole = concat_chunks(db.chunks())
+            else:
+                whole = concat_chunks((k * plan.chunk_size, None, kept[k])
+                                      for k in range(n_chunks))
+            table = table_from_arrays(info, whole, grid)
+            if linearize:
+                lin = linear_from_arrays(info, whole, model, grid)
+    finally:
+        if db is not None:
+            db.close()
+    return Sweep(table=table, linear=lin, store=str(store or ""), chunks=n_chunks,
+                 computed=len(todo), skipped=len(done), fallback=fallback,
+                 seconds=time.perf_counter() - t0, model_hash=plan.model_hash)
+
+
+def concat_chunks(chunks) -> dict[str, np.ndarray]:
+    """Concatenate chunks' arrays (``reason_index`` made global).
+
+    Parameters
+    ----------
+    chunks : iterable of (start, stop, arrays)
+        In grid order (as ``SweepStore.chunks()`` yields them).
+
+    Returns
+    -------
+    dict
+    """
+    parts: dict[str, list] = {}
+    for start, _, arr in chunks:
+        for k, v in arr.items():
+            parts.setdefault(k, []).append(v + start if k == "reason_index" else v)
+    return {k: np.concatenate(v) for k, v in parts.items()}
+
+
+class _LocalTask:
+    """Evaluates chunks in this process with the plan's (compiled) Function."""
+
+    def __init__(self, plan: BatchPlan):
+        self.plan = plan
+
+    def __call__(self, z0, c):
+        from trimopt.sweeps.batch import evaluate
+
+        return evaluate(self.plan.function(), z0, c)
