@@ -821,14 +821,24 @@ def _safe_point(model: Model, x):
 
 def linearize_table(model: Model, table, *, states=None, inputs=None, outputs=None,
                     axes: str = "wind", residualize=None,
-                    chunk: int | None = CHUNK) -> LinearizationBatch:
+                    chunk: int | None = CHUNK, executor=None,
+                    chunk_size: int | None = None) -> LinearizationBatch:
     """Linearise every point of a trim table (``trimopt.steady.tables.TrimTable``) in one batch:
     one mapped CasADi Function over all points (``chunk`` as for :func:`linearize_batch`).
 
-    Points the table marks as not ``ok`` get NaN matrices and keep their status.
+    Points the table marks as not ``ok`` get NaN matrices and keep their status. With
+    ``executor`` (any ``concurrent.futures.Executor``) the points are split into chunks
+    of ``chunk_size`` (default 4096) linearised on the executor's workers
+    (:func:`trimopt.sweeps.runner.linearize_chunks`); the matrices are the same.
     """
     ok = np.asarray(getattr(table, "ok", np.ones(len(table.x), bool)), bool)
     status = getattr(table, "status", None)
+    if executor is not None or chunk_size is not None:
+        from trimopt.sweeps.runner import linearize_chunks
+
+        return linearize_chunks(model, table, executor=executor, chunk_size=chunk_size,
+                                states=states, inputs=inputs, outputs=outputs, axes=axes,
+                                residualize=residualize, chunk=chunk)
     return linearize_batch(model, table.x, table.u, getattr(table, "p", None), states=states,
                            inputs=inputs, outputs=outputs, axes=axes, residualize=residualize,
                            ok=ok, status=status, axes_values=getattr(table, "axes", {}),

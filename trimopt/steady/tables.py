@@ -178,7 +178,8 @@ def _as_axis(name, value):
 
 def trim_table(model: Model, *, speed, altitude=0.0, gamma=0.0, flap=0.0, mass=None,
                load_factor: float | None = None, tol: float = 1e-10, max_iter: int = 30,
-               parallel: int = 1) -> TrimTable:
+               parallel: int = 1, executor=None, chunk_size: int | None = None,
+               store=None, resume: bool = False) -> TrimTable:
     """Trim every point of the grid ``speed x altitude x gamma x flap x mass``.
 
     Parameters
@@ -195,6 +196,16 @@ def trim_table(model: Model, *, speed, altitude=0.0, gamma=0.0, flap=0.0, mass=N
         Newton iterations per attempt.
     parallel : int
         Threads for the mapped CasADi evaluation (1: serial).
+    executor : concurrent.futures.Executor, optional
+        Evaluate the grid in chunks on this executor (a process pool, a Dask client's
+        executor); see :mod:`trimopt.sweeps`.
+    chunk_size : int, optional
+        Points per chunk of a chunked sweep (default 4096 when ``executor`` or ``store``
+        is given).
+    store : path, optional
+        SQLite file committing each finished chunk (:mod:`trimopt.sweeps.store`).
+    resume : bool
+        Continue an interrupted sweep in ``store``.
 
     Returns
     -------
@@ -220,6 +231,14 @@ def trim_table(model: Model, *, speed, altitude=0.0, gamma=0.0, flap=0.0, mass=N
         _validate_conditions(model, 1.0, 0.0, gm, load_factor, float(arrays["mass"][0]))
     for m in arrays["mass"]:
         _validate_conditions(model, 1.0, 0.0, 0.0, load_factor, m)
+    if executor is not None or chunk_size is not None or store is not None:
+        from trimopt.sweeps.runner import CHUNK_SIZE, run_sweep
+        from trimopt.sweeps.grid import make_grid
+
+        grid = make_grid(**given, load_factor=load_factor)
+        return run_sweep(model, grid, linearize=False, chunk_size=chunk_size or CHUNK_SIZE,
+                         executor=executor, store=store, resume=resume, tol=tol,
+                         max_iter=max_iter).table
     shape = tuple(len(arrays[k]) for k in AXES if k in axes)
     mesh = np.array(list(product(*[arrays[k] for k in AXES])), float)  # C order over AXES
     cols = {k: mesh[:, i] for i, k in enumerate(AXES)}

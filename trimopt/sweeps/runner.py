@@ -359,3 +359,52 @@ class _LocalTask:
         from trimopt.sweeps.batch import evaluate
 
         return evaluate(self.plan.function(), z0, c)
+
+
+def _linearize_part(model, x, u, p, ok, status, kw):
+    from trimopt.linear.linearization import linearize_batch
+
+    return linearize_batch(model, x, u, p, ok=ok, status=status, **kw)
+
+
+def linearize_chunks(model: Model, table, *, executor=None, chunk_size: int | None = None,
+                     **kw):
+    """Linearise a trim table's points in chunks, on an executor's workers.
+
+    Parameters
+    ----------
+    model : Model
+        Shipped to the workers (a Model pickles through CasADi's serialisation).
+    table : TrimTable
+        Points ``x, u, p`` with ``status``.
+    executor : concurrent.futures.Executor, optional
+    chunk_size : int, optional
+        Points per chunk (default :data:`CHUNK_SIZE`).
+    **kw
+        Keywords of :func:`trimopt.linear.linearization.linearize_batch`.
+
+    Returns
+    -------
+    LinearizationBatch
+        Equal to ``linearize_table(model, table)``.
+    """
+    from functools import partial
+
+    cs = int(chunk_size or CHUNK_SIZE)
+    N = len(table.x)
+    ok = np.asarray(table.ok, bool)
+    status = np.asarray(table.status).astype(object)
+    p = getattr(table, "p", None)
+    p = np.zeros((N, model.np)) if p is None else np.asarray(p)
+    task = partial(_linearize_part, model, kw=kw)
+    items = ((k, (table.x[s:s + cs], table.u[s:s + cs], p[s:s + cs], ok[s:s + cs],
+                  status[s:s + cs])) for k, s in enumerate(range(0, N, cs)))
+    parts = dict(map_chunks(task, items, executor))
+    order = [parts[k] for k in sorted(parts)]
+    first = order[0]
+    cat = {k: np.concatenate([getattr(b, k) for b in order])
+           for k in ("A", "B", "C", "D", "x0", "u0", "p0", "xdot0", "y0", "ok", "status")}
+    from dataclasses import replace
+
+    return replace(first, **cat, axes_values=dict(getattr(table, "axes", {})),
+                   source=model)
