@@ -1,0 +1,192 @@
+"""Sweeps at scale: the fused trim + linearisation batch against the single-point solver,
+the same table from every executor (this process, a process pool, a local Dask cluster),
+stores (resume, refusal, exports) and the chunked linearisation of a table."""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import multiprocessing
+import sqlite3
+
+import numpy as np
+import pytest
+
+from trimopt import linearize, load_model, trim
+from trimopt.errors import InputError, SolverError
+from trimopt.sweeps import batch
+from trimopt.sweeps.grid import make_grid
+from trimopt.sweeps.runner import run_sweep
+from trimopt.sweeps.store import SweepStore
+
+
+@pytest.fixture(autouse=True)
+def _private_cache(tmp_path_factory, monkeypatch):
+    monkeypatch.setenv("TRIMOPT_CACHE_DIR", str(tmp_path_factory.getbasetemp() / "cache"))
+
+
+@pytest.fixture(scope="module")
+def model():
+    return load_model("aerosonde")
+
+
+def _grid(model, n_speed=12):
+    return make_grid(np.linspace(18, 40, n_speed), [0.0, 1500.0, 3000.0],
+                     flap=np.radians([-10.0, 0.0, 10.0]), mass=[9.0, 13.0], model=model)
+
+
+def _single(model, cond):
+    return trim(model, float(cond["speed"]), float(cond["altitude"]),
+                gamma=float(cond["gamma"]), flap=float(cond["flap"]), mass=float(cond["mass"]),
+                raise_on_failure=False)
+
+
+def test_batch_equals_single_point_solver(model):
+    grid = _grid(model)
+    sw = run_sweep(model, grid, chunk_size=50)
+    t, lin = sw.table, sw.linear
+    assert t.shape == grid.shape and t.n == grid.size
+    ok = t.status == "converged"
+    assert ok.sum() > 0.8 * t.n  # the grid's corners need more than 25 deg of elevator
+    rng = np.random.default_rng(1)
+    for i in rng.choice(t.n, 25, replace=False):
+        cond = {k: t.conditions[k][i] for k in ("speed", "altitude", "gamma", "flap", "mass")}
+        r = _single(model, cond)
+        assert r.status == t.status[i]
+        np.testing.assert_allclose(t.x[i], r.x, rtol=0, atol=1e-9)
+        np.testing.assert_allclose(t.u[i], r.u, rtol=0, atol=1e-9)
+        if r.ok:
+            ref = linearize(model, r)
+            for name in "ABCD":
+                M, R = getattr(lin, name)[i], getattr(ref, name)
+                assert np.max(np.abs(M - R)) <= 1e-9 * max(1.0, np.max(np.abs(R)))
+        else:
+            assert np.isnan(lin.A[i]).all()
+
+
+def test_failed_points_fall_back_to_single_point_solver(model, monkeypatch):
+    # one fused Newton step leaves almost every point unconverged: all of them must then
+    # come from trimopt.trim and agree with it
+    monkeypatch.setattr(batch, "NEWTON_STEPS", 1)
+    grid = make_grid(np.linspace(20, 36, 9), [0.0, 2000.0], model=model)
+    sw = run_sweep(model, grid, chunk_size=8)
+    assert sw.fallback > 0.8 * grid.size
+    for i in range(grid.size):
+        cond = {k: sw.table.conditions[k][i] for k in ("speed", "altitude", "gamma", "flap",
+                                                         "mass")}
+        r = _single(model, cond)
+        assert sw.table.status[i] == r.status
+        np.testing.assert_allclose(sw.table.x[i], r.x, rtol=0, atol=1e-9)
+        np.testing.assert_allclose(sw.linear.A[i], linearize(model, r).A, rtol=1e-9,
+                                   atol=1e-9)
+
+
+def test_trim_table_chunked_equals_trim_table(model):
+    from trimopt.steady.tables import trim_table
+
+    axes = dict(speed=np.linspace(18, 40, 12), altitude=[0.0, 3000.0],
+                flap=np.radians([-10.0, 0.0, 10.0]))
+    a = trim_table(model, **axes)
+    b = trim_table(model, **axes, chunk_size=7)
+    assert b.shape == a.shape
+    assert list(b.status) == list(a.status)
+    np.testing.assert_allclose(b.x, a.x, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(b.u, a.u, rtol=0, atol=1e-12)
+
+
+def test_same_table_local_process_pool_and_dask(model):
+    distributed = pytest.importorskip("distributed")
+    grid = _grid(model, n_speed=8)
+    local = run_sweep(model, grid, chunk_size=40)
+    ctx = multiprocessing.get_context("spawn")
+    with cf.ProcessPoolExecutor(max_workers=2, mp_context=ctx) as pool:
+        pooled = run_sweep(model, grid, chunk_size=40, executor=pool)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  host="127.0.0.1", dashboard_address=None) as cluster, \
+            distributed.Client(cluster) as client:
+        dasked = run_sweep(model, grid, chunk_size=40, executor=client.get_executor())
+    for other in (pooled, dasked):
+        assert list(other.table.status) == list(local.table.status)
+        for name in ("x", "u", "y", "residual"):
+            np.testing.assert_allclose(getattr(other.table, name), getattr(local.table, name),
+                                       rtol=0, atol=1e-12)
+        for name in "ABCD":
+            a, b = getattr(other.linear, name), getattr(local.linear, name)
+            assert np.array_equal(np.isnan(a), np.isnan(b))
+            np.testing.assert_allclose(a, b, rtol=0, atol=1e-12, equal_nan=True)
+
+
+def test_worker_with_other_casadi_version_is_refused(model):
+    plan = batch.BatchPlan(model, chunk_size=4, linearize=False)
+    task = plan.task()
+    task.casadi_version = "0.0.1"
+    z0, c = plan.inputs(make_grid([25.0, 30.0], model=model).columns(0, 2))
+    with pytest.raises(SolverError, match="CasADi"):
+        task(z0, c)
+
+
+def test_store_resume_refuse_and_export(model, tmp_path):
+    pytest.importorskip("xarray")
+    grid = _grid(model, n_speed=6)
+    ref = run_sweep(model, grid, chunk_size=20)
+    db = tmp_path / "s.sqlite"
+    done = []
+    with pytest.raises(KeyboardInterrupt):
+        def stop_after_two(k, n):
+            done.append(k)
+            if k == 2:
+                raise KeyboardInterrupt
+        run_sweep(model, grid, chunk_size=20, store=db, progress=stop_after_two)
+    with SweepStore(db) as st:
+        assert st.done() == {0, 1}
+        assert not st.complete
+    with pytest.raises(InputError, match="resume"):
+        run_sweep(model, grid, chunk_size=20, store=db)  # an existing store needs resume
+    with pytest.raises(InputError, match="another grid"):
+        run_sweep(model, _grid(model, n_speed=7), chunk_size=20, store=db, resume=True)
+    with pytest.raises(InputError, match="chunk_size"):
+        run_sweep(model, grid, chunk_size=21, store=db, resume=True)
+    other = load_model("aerosonde-adaptive")
+    with pytest.raises(InputError, match="another model"):
+        run_sweep(other, grid, chunk_size=20, store=db, resume=True)
+    sw = run_sweep(model, grid, chunk_size=20, store=db, resume=True)
+    assert sw.skipped == 2 and sw.computed == sw.chunks - 2
+    assert sw.table.to_csv() == ref.table.to_csv()
+    np.testing.assert_array_equal(sw.linear.A, ref.linear.A)
+    # one row per chunk, chunks tile the grid exactly once
+    con = sqlite3.connect(db)
+    rows = con.execute("SELECT idx, start, stop FROM chunks ORDER BY idx").fetchall()
+    con.close()
+    assert [r[0] for r in rows] == list(range(sw.chunks))
+    assert all(rows[k][2] == rows[k + 1][1] for k in range(len(rows) - 1))
+    assert rows[0][1] == 0 and rows[-1][2] == grid.size
+    from trimopt.sweeps.exports import store_dataset
+
+    ds = store_dataset(db)
+    assert ds["A"].shape == (*grid.shape, 4, 4)
+    np.testing.assert_array_equal(ds["A"].values.reshape(-1, 4, 4), ref.linear.A)
+    np.testing.assert_array_equal(ds["alpha"].values.ravel(), ref.table.x[:, 1])
+
+
+def test_chunked_linearize_table_on_executor(model):
+    from trimopt.linear.linearization import linearize_table
+    from trimopt.steady.tables import trim_table
+
+    t = trim_table(model, speed=np.linspace(18, 40, 23), altitude=[0.0, 3000.0])
+    a = linearize_table(model, t)
+    ctx = multiprocessing.get_context("spawn")
+    with cf.ProcessPoolExecutor(max_workers=2, mp_context=ctx) as pool:
+        b = linearize_table(model, t, executor=pool, chunk_size=10)
+    np.testing.assert_allclose(b.A, a.A, rtol=0, atol=1e-12, equal_nan=True)
+    assert list(b.status) == list(a.status)
+
+
+def test_bad_inputs(model):
+    with pytest.raises(InputError, match="chunk_size"):
+        batch.BatchPlan(model, chunk_size=0)
+    with pytest.raises(InputError, match="speed"):
+        make_grid([], model=model)
+    with pytest.raises(InputError, match="not both"):
+        from trimopt.sweeps.executors import open_executor
+
+        with open_executor(workers=2, scheduler="tcp://127.0.0.1:1"):
+            pass
