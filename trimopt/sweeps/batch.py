@@ -199,14 +199,17 @@ _WORKER_FUNCTIONS: dict = {}
 
 def _ready_function(point: ca.Function, key: str, options: dict, compile: bool | None,
                     chunk_size: int):
-    hit = _WORKER_FUNCTIONS.get((key, compile))
+    from trimopt.sweeps.cache import compiler
+
+    memo = (key, compile, chunk_size, compiler())
+    hit = _WORKER_FUNCTIONS.get(memo)
     if hit is not None:
         return hit
     if compile is False:
         fn = point.map(chunk_size) if chunk_size > 1 else point
     else:
         fn = compile_cached(point, options, map_size=chunk_size).function
-    _WORKER_FUNCTIONS[(key, compile)] = fn
+    _WORKER_FUNCTIONS[memo] = fn
     return fn
 
 
@@ -255,7 +258,9 @@ class ChunkTask:
             raise SolverError(f"worker runs CasADi {ca.__version__} but the client "
                               f"{self.casadi_version}: install the same version on every "
                               "worker")
-        fn = _WORKER_FUNCTIONS.get((self.key, self.compile))
+        from trimopt.sweeps.cache import compiler
+
+        fn = _WORKER_FUNCTIONS.get((self.key, self.compile, self.chunk_size, compiler()))
         if fn is None:
             fn = _ready_function(ca.Function.deserialize(self.serialized), self.key,
                                  self.options, self.compile, self.chunk_size)

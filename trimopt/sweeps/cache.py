@@ -230,12 +230,12 @@ def compile_cached(fn: ca.Function, options: dict | None = None, *,
     """
     t0 = time.perf_counter()
     key = function_key(fn, {"options": options or {}, "map_size": map_size})
-    if key in _LOADED:
-        return _LOADED[key]
     cc = compiler()
     vm = fn.map(int(map_size)) if map_size and map_size > 1 else fn
     if cc is None:
         return CompiledFunction(vm, key, False, False, reason="no C compiler found")
+    if key in _LOADED:
+        return _LOADED[key]
     folder = Path(directory) if directory is not None else cache_dir()
     why = _private_dir(folder)
     if why:
