@@ -16,6 +16,7 @@ so a table's answers do not depend on which path a point took.
 from __future__ import annotations
 
 import hashlib
+import threading
 from dataclasses import dataclass, field
 
 import casadi as ca
@@ -25,7 +26,8 @@ from trimopt.errors import InputError
 from trimopt.model import Model
 from trimopt.sweeps.cache import compile_cached, function_key
 
-__all__ = ["BatchPlan", "ChunkResult", "evaluate", "finish_chunk", "NEWTON_STEPS"]
+__all__ = ["BatchPlan", "ChunkResult", "evaluate", "finish_chunk", "NEWTON_STEPS",
+           "STATUS_CODES"]
 
 NEWTON_STEPS = 6  # fused steps; from the lift-balance start 4 reach ~1e-16 (measured)
 _TRIM_NAMES = ("z", "F", "x", "u", "p", "xdot", "y", "norms")
@@ -35,10 +37,10 @@ _LIN_NAMES = ("fc", "ysel", "A", "B", "C", "D")
 def _steady():
     # the few internals of steady/ and linear/ used here, imported in one place
     from trimopt.linear.linearization import _reduce, _select, _selected_function, linearize_batch
-    from trimopt.steady.tables import _assemble_table, _problem
+    from trimopt.steady.tables import _problem
     from trimopt.steady.trimming import trim
 
-    return {"problem": _problem, "assemble": _assemble_table, "trim": trim,
+    return {"problem": _problem, "trim": trim,
             "select": _select, "selected": _selected_function, "reduce": _reduce,
             "linearize_batch": linearize_batch}
 
@@ -53,11 +55,9 @@ class ChunkResult:
         Chunk number (points ``index * chunk_size`` onwards).
     start, stop : int
         Flat point range.
-    table : trimopt.steady.tables.TrimTable
-        The chunk's points as a one-dimensional table.
-    linear : dict
-        ``A, B, C, D, xdot0, y0`` arrays with a leading point axis (empty when the sweep
-        does not linearise); NaN where the point is not a converged trim.
+    arrays : dict
+        Point-major arrays of the chunk (see :func:`finish_chunk`); ``A, B, C, D`` are
+        NaN where the point is not a converged trim.
     fallback : int
         Points that needed the single-point solver.
     """
@@ -65,8 +65,7 @@ class ChunkResult:
     index: int
     start: int
     stop: int
-    table: object
-    linear: dict = field(default_factory=dict)
+    arrays: dict = field(default_factory=dict)
     fallback: int = 0
 
 
@@ -267,6 +266,9 @@ class ChunkTask:
         return evaluate(fn, z0, c)
 
 
+_LOCAL = threading.local()  # per thread: id(fn) -> (fn, buffer, eval); ~1 ms to create
+
+
 def evaluate(fn: ca.Function, z0: np.ndarray, c: np.ndarray) -> dict:
     """Evaluate a mapped fused Function on ``M`` points (padded to its size).
 
@@ -291,7 +293,14 @@ def evaluate(fn: ca.Function, z0: np.ndarray, c: np.ndarray) -> dict:
     if M < K:  # pad with repeats of the first point (discarded)
         z0 = np.hstack([z0, np.repeat(z0[:, :1], K - M, axis=1)])
         c = np.hstack([c, np.repeat(c[:, :1], K - M, axis=1)])
-    buf, f_eval = fn.buffer()
+    buffers = _LOCAL.__dict__.setdefault("buffers", {})
+    hit = buffers.get(id(fn))
+    if hit is None or hit[0] is not fn:
+        if len(buffers) > 8:
+            buffers.clear()
+        hit = (fn, *fn.buffer())
+        buffers[id(fn)] = hit
+    _, buf, f_eval = hit
     args = [np.ascontiguousarray(z0.T), np.ascontiguousarray(c.T)]
     for i, a in enumerate(args):
         buf.set_arg(i, memoryview(a))
@@ -304,9 +313,19 @@ def evaluate(fn: ca.Function, z0: np.ndarray, c: np.ndarray) -> dict:
     return {fn.name_out(i): res[i][:M].T for i in range(fn.n_out())}
 
 
+STATUS_CODES = ("converged", "bound", "not converged", "failed")
+_CONDITIONS = ("speed", "altitude", "gamma", "flap", "mass", "load_factor")
+
+
 def finish_chunk(plan: BatchPlan, index: int, start: int, cols: dict, c: np.ndarray,
                  ev: dict) -> ChunkResult:
     """Check a chunk's points, send failures to the single-point solver, assemble.
+
+    Status per point (codes into :data:`STATUS_CODES`): ``converged``; ``bound`` when a
+    state or input is outside the model's bounds (the reason names it, as for
+    ``trim_table``); ``not converged`` when neither the fused Newton steps nor the
+    single-point solver brought every trim equation below ``tol`` (the reason names the
+    worst equation). The residual is re-evaluated from ``f`` (the rates that must vanish).
 
     Parameters
     ----------
@@ -323,16 +342,23 @@ def finish_chunk(plan: BatchPlan, index: int, start: int, cols: dict, c: np.ndar
     Returns
     -------
     ChunkResult
+        ``.arrays``: point-major arrays (conditions, ``x, u, p, y, residual,
+        iterations, status`` codes, ``reason_index``/``reason_text``, and ``A, B, C, D,
+        xdot0, y0`` when linearising).
     """
+    from trimopt.steady.trimming import _nan_hint, bound_message, outside_bounds
+
     s = _steady()
     model, pr, tol = plan.model, plan.problem, plan.tol
     M = c.shape[1]
-    ev = {k: np.array(v) for k, v in ev.items()}
+    P = {k: v.T for k, v in ev.items()}  # point-major (M, rows) views, no copies
     norms = ev["norms"]
     with np.errstate(invalid="ignore"):
         conv = np.isfinite(norms[-1]) & (norms[-1] < tol)
     iters = np.where(conv, np.argmax(norms < tol, axis=0), NEWTON_STEPS + 1)
     failed = np.flatnonzero(~conv)
+    if failed.size:
+        P = {k: np.array(v) for k, v in P.items()}
     for i in failed:
         r = s["trim"](model, float(cols["speed"][i]), float(cols["altitude"][i]),
                       gamma=float(cols["gamma"][i]), load_factor=plan.load_factor,
@@ -340,43 +366,76 @@ def finish_chunk(plan: BatchPlan, index: int, start: int, cols: dict, c: np.ndar
                       max_iter=plan.max_iter, raise_on_failure=False)
         if not np.isfinite(r.residual) or r.residual > tol:
             continue  # stays as the batch left it, marked "not converged"
-        ev["x"][:, i], ev["u"][:, i] = r.x, r.u
+        P["x"][i], P["u"][i] = r.x, r.u
         if model.np:
-            ev["p"][:, i] = r.p
-        ev["xdot"][:, i] = model.xdot(r.x, r.u, r.p)
-        ev["y"][:, i] = model.y(r.x, r.u, r.p)
-        ev["F"][:, i] = [r.residuals[e] for e in pr.equations]
-        ev["z"][:, i] = [r.states.get(k, r.inputs.get(k, np.nan)) for k in pr.unknowns]
+            P["p"][i] = r.p
+        P["xdot"][i] = model.xdot(r.x, r.u, r.p)
+        P["y"][i] = model.y(r.x, r.u, r.p)
+        P["F"][i] = [r.residuals[e] for e in pr.equations]
         iters[i] = NEWTON_STEPS + 1 + r.iterations
-    table = s["assemble"](model, pr, ev, c, iters, {}, {}, (M,), cols, plan.n, tol)
-    linear = {}
+    x, u, F, xdot = P["x"], P["u"], P["F"], P["xdot"]
+    si = {n: i for i, n in enumerate(model.states)}
+    rate_idx = [si[v] for v in ("V", "alpha", "q", "omega") if v in si]
+    with np.errstate(invalid="ignore"):
+        residual = np.maximum(np.max(np.abs(F), axis=1), np.max(np.abs(xdot[:, rate_idx]),
+                                                                 axis=1))
+    residual[~np.isfinite(residual)] = np.inf
+    status = np.zeros(M, np.int8)
+    reasons: dict[int, str] = {}
+    bad = residual > tol
+    status[bad] = STATUS_CODES.index("not converged")
+    for i in np.flatnonzero(bad):
+        Fi = np.where(np.isfinite(F[i]), F[i], np.inf)
+        k = int(np.argmax(np.abs(Fi)))
+        reasons[i] = (f"Newton did not converge (fused batch steps, then the single-point "
+                      f"solver): residual of {pr.equations[k]} is {F[i, k]:.3g}"
+                      f"{_nan_hint(pr, F[i])}")
+    values = {n_: x[:, j] for j, n_ in enumerate(model.states)}
+    values.update({n_: u[:, j] for j, n_ in enumerate(model.inputs)})
+    values["mass"] = cols["mass"]
+    for name, mask in outside_bounds(model, values).items():
+        lo, hi = model.bounds[name]
+        for i in np.flatnonzero(mask & ~bad):
+            msg = bound_message(name, values[name][i], lo, hi, model.units.get(name, "-"))
+            status[i] = STATUS_CODES.index("bound")
+            reasons[i] = msg if i not in reasons else reasons[i] + "; " + msg
+    arrays = {k: np.asarray(cols[k], float) for k in _CONDITIONS[:-1]}
+    arrays["load_factor"] = np.full(M, plan.n)
+    arrays.update(x=x, u=u, p=P["p"] if model.np else np.zeros((M, 0)), y=P["y"],
+                  residual=residual, iterations=iters.astype(np.int64), status=status)
+    idx = np.array(sorted(reasons), np.int64)
+    arrays["reason_index"] = idx
+    arrays["reason_text"] = np.array([reasons[i] for i in idx]) if idx.size \
+        else np.zeros(0, "<U1")
     if plan.linearize:
-        linear = _linear_part(plan, s, ev, table, failed)
-    return ChunkResult(index=index, start=start, stop=start + M, table=table, linear=linear,
+        arrays.update(_linear_part(plan, s, P, status == 0, failed, x, u, arrays["p"]))
+    return ChunkResult(index=index, start=start, stop=start + M, arrays=arrays,
                        fallback=int(failed.size))
 
 
-def _linear_part(plan: BatchPlan, s, ev, table, failed) -> dict:
+def _linear_part(plan: BatchPlan, s, P, ok, failed, x, u, p) -> dict:
     nk, nr = len(plan.ik), len(plan.ir)
     n, m, q = nk + nr, len(plan.iu), len(plan.iy)
-    M = ev["fc"].shape[1]
+    M = P["fc"].shape[0]
 
     def mat(name, r, k):  # column-major vec per point -> (M, r, k)
-        return ev[name].T.reshape(M, k, r).transpose(0, 2, 1)
+        return P[name].reshape(M, k, r).transpose(0, 2, 1)
 
     Af, Bf, Cf, Df = mat("A", n, n), mat("B", n, m), mat("C", q, n), mat("D", q, m)
-    fc, y0 = ev["fc"].T[:, :nk].copy(), ev["ysel"].T.copy()
-    ok = table.status == "converged"
+    fc, y0 = np.array(P["fc"][:, :nk]), np.array(P["ysel"])
     redo = np.intersect1d(failed, np.flatnonzero(ok))
     if redo.size:  # points solved by the fallback: their matrices at the new answer
         st, ins, outs, res = plan.sel
-        lb = s["linearize_batch"](plan.model, table.x[redo], table.u[redo],
-                                  table.p[redo] if plan.model.np else None, states=st,
+        lb = s["linearize_batch"](plan.model, x[redo], u[redo],
+                                  p[redo] if plan.model.np else None, states=st,
                                   inputs=ins, outputs=outs, residualize=res, chunk=None)
-    good = np.isfinite(Af).all(axis=(1, 2)) & ok
-    Af = np.where(good[:, None, None], Af, np.eye(n))  # invertible stand-ins, NaN below
-    A, B, C, D = s["reduce"](Af, Bf, Cf, Df, list(range(nk)), list(range(nk, n)),
-                             list(range(m)), list(range(q)))
+    if nr:
+        good = np.isfinite(Af).all(axis=(1, 2)) & ok
+        Af = np.where(good[:, None, None], Af, np.eye(n))  # invertible stand-ins, NaN below
+        A, B, C, D = s["reduce"](Af, Bf, Cf, Df, list(range(nk)), list(range(nk, n)),
+                                 list(range(m)), list(range(q)))
+    else:
+        A, B, C, D = (np.array(Mx) for Mx in (Af, Bf, Cf, Df))
     if redo.size:
         A[redo], B[redo], C[redo], D[redo] = lb.A, lb.B, lb.C, lb.D
         fc[redo], y0[redo] = lb.xdot0, lb.y0

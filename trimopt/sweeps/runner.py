@@ -17,19 +17,17 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from trimopt.errors import InputError
 from trimopt.model import Model
-from trimopt.sweeps.batch import BatchPlan, ChunkResult, finish_chunk
+from trimopt.sweeps.batch import STATUS_CODES, BatchPlan, finish_chunk
 from trimopt.sweeps.executors import map_chunks
 from trimopt.sweeps.grid import AXES, Grid
 from trimopt.sweeps.store import SweepStore
 
-__all__ = ["Sweep", "run_sweep", "chunk_arrays", "table_from_arrays", "linear_from_arrays",
+__all__ = ["Sweep", "run_sweep", "table_from_arrays", "linear_from_arrays",
            "csv_rows", "concat_chunks", "grid_from_meta", "STATUS_CODES",
            "CHUNK_SIZE"]
 
 CHUNK_SIZE = 4096
-STATUS_CODES = ("converged", "bound", "not converged", "failed")
 _CONDITIONS = (*AXES, "load_factor")
 _LINEAR = ("A", "B", "C", "D", "xdot0", "y0")
 
@@ -68,42 +66,12 @@ class Sweep:
     extra: dict = field(default_factory=dict)
 
 
-def chunk_arrays(res: ChunkResult) -> dict[str, np.ndarray]:
-    """A finished chunk as plain arrays (what the store keeps).
-
-    Parameters
-    ----------
-    res : ChunkResult
-
-    Returns
-    -------
-    dict
-        Conditions, ``x, u, p, y, residual, iterations``, ``status`` as codes into
-        :data:`STATUS_CODES`, ``reason_index`` / ``reason_text`` for the points that have
-        a reason, and the linearisation arrays.
-    """
-    t = res.table
-    out = {k: np.asarray(t.conditions[k], float) for k in _CONDITIONS}
-    out.update(x=t.x, u=t.u, p=t.p, y=t.y, residual=t.residual,
-               iterations=np.asarray(t.iterations, np.int64))
-    status = np.asarray(t.status).astype(str)
-    unknown = set(status) - set(STATUS_CODES)
-    if unknown:
-        raise InputError(f"status {sorted(unknown)[0]!r} is not one a store keeps")
-    out["status"] = np.array([STATUS_CODES.index(s) for s in status], np.int8)
-    reason = np.asarray(t.reason).astype(str)
-    idx = np.flatnonzero(reason != "")
-    out["reason_index"] = idx.astype(np.int64)
-    out["reason_text"] = reason[idx] if idx.size else np.zeros(0, "<U1")
-    out.update({k: v for k, v in res.linear.items()})
-    return out
-
-
 def _status_reason(arr: dict) -> tuple[np.ndarray, np.ndarray]:
-    status = np.array(STATUS_CODES, dtype=object)[arr["status"].astype(int)]
-    reason = np.full(len(status), "", dtype=object)
-    reason[arr["reason_index"]] = arr["reason_text"]
-    return status.astype(str), reason.astype(str)
+    status = np.array(STATUS_CODES)[arr["status"].astype(np.intp)]
+    text = arr["reason_text"]
+    reason = np.zeros(len(status), dtype=text.dtype if text.size else "<U1")
+    reason[arr["reason_index"]] = text
+    return status, reason
 
 
 def table_from_arrays(info: dict, arr: dict, grid: Grid | None = None):
@@ -114,7 +82,7 @@ def table_from_arrays(info: dict, arr: dict, grid: Grid | None = None):
     info : dict
         ``model, states, inputs, params, outputs, units`` (a store's ``meta["names"]``).
     arr : dict
-        Arrays as from :func:`chunk_arrays`.
+        Arrays as from :func:`trimopt.sweeps.batch.finish_chunk` (``ChunkResult.arrays``).
     grid : Grid, optional
         Gives the table its axes and shape (else one-dimensional).
 
@@ -303,11 +271,11 @@ def run_sweep(model: Model, grid: Grid, *, linearize: bool = True,
             start, cols, c = conds.pop(k)
             res = finish_chunk(plan, k, start, cols, c, ev)
             fallback += res.fallback
-            arr = chunk_arrays(res)
+            arr = res.arrays
             if db is not None:
                 db.put(k, res.start, res.stop, arr)
             elif collect:
-                kept[k] = arr
+                _fill(kept, arr, start, N)
             n_done += 1
             if progress is not None:
                 progress(n_done, n_chunks)
@@ -317,8 +285,7 @@ def run_sweep(model: Model, grid: Grid, *, linearize: bool = True,
                 db.require_complete()
                 whole = concat_chunks(db.chunks())
             else:
-                whole = concat_chunks((k * plan.chunk_size, None, kept[k])
-                                      for k in range(n_chunks))
+                whole = _filled(kept)
             table = table_from_arrays(info, whole, grid)
             if linearize:
                 lin = linear_from_arrays(info, whole, model, grid)
@@ -328,6 +295,27 @@ def run_sweep(model: Model, grid: Grid, *, linearize: bool = True,
     return Sweep(table=table, linear=lin, store=str(store or ""), chunks=n_chunks,
                  computed=len(todo), skipped=len(done), fallback=fallback,
                  seconds=time.perf_counter() - t0, model_hash=plan.model_hash)
+
+
+def _fill(kept: dict, arr: dict, start: int, N: int) -> None:
+    """Write a chunk's arrays into preallocated whole-grid arrays (no concatenation)."""
+    n = len(arr["status"])
+    for k, v in arr.items():
+        if k in ("reason_index", "reason_text"):
+            kept.setdefault(k, []).append(v + start if k == "reason_index" else v)
+            continue
+        if k not in kept:
+            kept[k] = np.empty((N, *v.shape[1:]), v.dtype)
+        kept[k][start:start + n] = v
+
+
+def _filled(kept: dict) -> dict:
+    out = {k: v for k, v in kept.items() if k not in ("reason_index", "reason_text")}
+    for k in ("reason_index", "reason_text"):
+        parts = [p for p in kept.get(k, []) if p.size]
+        out[k] = np.concatenate(parts) if parts else np.zeros(0, np.int64 if k ==
+                                                             "reason_index" else "<U1")
+    return out
 
 
 def concat_chunks(chunks) -> dict[str, np.ndarray]:
