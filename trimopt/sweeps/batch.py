@@ -29,7 +29,7 @@ from trimopt.sweeps.cache import compile_cached, function_key
 __all__ = ["BatchPlan", "ChunkResult", "evaluate", "finish_chunk", "NEWTON_STEPS",
            "STATUS_CODES"]
 
-NEWTON_STEPS = 6  # fused steps; from the lift-balance start 4 reach ~1e-16 (measured)
+NEWTON_STEPS = 5  # fused steps; from the lift-balance start 4 reach ~1e-16 (measured)
 _TRIM_NAMES = ("z", "F", "x", "u", "p", "xdot", "y", "norms")
 _LIN_NAMES = ("fc", "ysel", "A", "B", "C", "D")
 
@@ -149,6 +149,8 @@ class BatchPlan:
             fc, ys, A, B, C, D = sel(x, u, p, 0)
             outs += [fc, ys] + [ca.vec(M) for M in (A, B, C, D)]
         names = list(_TRIM_NAMES) + (list(_LIN_NAMES) if self.linearize else [])
+        if hasattr(ca, "cse"):  # common subexpressions of Newton steps and Jacobians: once
+            outs = ca.cse(outs)
         return ca.Function("trimopt_sweep_point", [z0, c], outs, ["z0", "c"], names)
 
     # -- evaluation ---------------------------------------------------------------------
