@@ -821,7 +821,7 @@ def _safe_point(model: Model, x):
 
 def linearize_table(model: Model, table, *, states=None, inputs=None, outputs=None,
                     axes: str = "wind", residualize=None,
-                    chunk: int | None = CHUNK, executor=None,
+                    chunk: int | None = CHUNK, executor: Any = None,
                     chunk_size: int | None = None) -> LinearizationBatch:
     """Linearise every point of a trim table (``trimopt.steady.tables.TrimTable``) in one batch:
     one mapped CasADi Function over all points (``chunk`` as for :func:`linearize_batch`).

@@ -178,8 +178,9 @@ def _as_axis(name, value):
 
 def trim_table(model: Model, *, speed, altitude=0.0, gamma=0.0, flap=0.0, mass=None,
                load_factor: float | None = None, tol: float = 1e-10, max_iter: int = 30,
-               parallel: int = 1, executor=None, chunk_size: int | None = None,
-               store=None, resume: bool = False) -> TrimTable:
+               parallel: int = 1, executor: object | None = None,
+               chunk_size: int | None = None, store: object | None = None,
+               resume: bool = False) -> TrimTable:
     """Trim every point of the grid ``speed x altitude x gamma x flap x mass``.
 
     Parameters

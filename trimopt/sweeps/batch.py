@@ -425,7 +425,7 @@ def _linear_part(plan: BatchPlan, s, P, ok, failed, x, u, p) -> dict:
 
     Af, Bf, Cf, Df = mat("A", n, n), mat("B", n, m), mat("C", q, n), mat("D", q, m)
     fc, y0 = np.array(P["fc"][:, :nk]), np.array(P["ysel"])
-    redo = np.intersect1d(failed, np.flatnonzero(ok))
+    redo = failed[ok[failed]] if failed.size else failed
     if redo.size:  # points solved by the fallback: their matrices at the new answer
         st, ins, outs, res = plan.sel
         lb = s["linearize_batch"](plan.model, x[redo], u[redo],

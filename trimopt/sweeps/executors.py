@@ -71,7 +71,8 @@ def map_chunks(task: Callable, items: Iterable, executor: cf.Executor | None = N
 
 
 @contextlib.contextmanager
-def open_executor(workers: int | None = None, scheduler: str | None = None):
+def open_executor(workers: int | None = None,
+                  scheduler: str | None = None) -> Iterator[cf.Executor | None]:
     """An executor for ``--workers N`` or ``--scheduler ADDRESS`` (None for neither).
 
     Parameters

@@ -9,6 +9,7 @@ exports hold the whole sweep in memory (use them for what fits, or read chunks w
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 
 from trimopt.errors import InputError
@@ -18,7 +19,7 @@ from trimopt.sweeps.store import SweepStore
 __all__ = ["store_csv", "store_dataframe", "store_dataset", "store_netcdf"]
 
 
-def store_csv(store, path) -> int:
+def store_csv(store: str | Path, path: str | Path) -> int:
     """Write a complete store as CSV (``TrimTable.to_csv`` columns), chunk by chunk.
 
     Parameters
@@ -46,7 +47,7 @@ def _load(store):
     return meta, arr
 
 
-def store_dataframe(store):
+def store_dataframe(store: str | Path) -> Any:
     """A complete store as a ``pandas.DataFrame`` (one row per point, CSV's columns).
 
     Parameters
@@ -65,7 +66,7 @@ def store_dataframe(store):
     return pd.DataFrame(table_from_arrays(meta["names"], arr).records())
 
 
-def store_dataset(store):
+def store_dataset(store: str | Path) -> Any:
     """A complete store as an ``xarray.Dataset`` on the grid's axes.
 
     Trim columns (conditions, states, inputs, outputs by name, SI units, radians),
@@ -105,7 +106,7 @@ def store_dataset(store):
     return ds
 
 
-def store_netcdf(store, path) -> Path:
+def store_netcdf(store: str | Path, path: str | Path) -> Path:
     """Write a complete store as netCDF (through xarray).
 
     Parameters

@@ -10,6 +10,7 @@ from __future__ import annotations
 import hashlib
 import json
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -86,8 +87,9 @@ class Grid:
         return h.hexdigest()
 
 
-def make_grid(speed, altitude=0.0, gamma=0.0, flap=0.0, mass=None, *,
-              load_factor: float | None = None, model=None) -> Grid:
+def make_grid(speed: Any, altitude: Any = 0.0, gamma: Any = 0.0, flap: Any = 0.0,
+              mass: Any = None, *, load_factor: float | None = None,
+              model: Any = None) -> Grid:
     """A :class:`Grid` from numbers (held) and 1-D arrays (axes).
 
     Parameters

@@ -14,6 +14,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -74,7 +75,7 @@ def _status_reason(arr: dict) -> tuple[np.ndarray, np.ndarray]:
     return status, reason
 
 
-def table_from_arrays(info: dict, arr: dict, grid: Grid | None = None):
+def table_from_arrays(info: dict, arr: dict, grid: Grid | None = None) -> Any:
     """A ``TrimTable`` from stored arrays (one chunk, or a whole sweep with ``grid``).
 
     Parameters
@@ -105,7 +106,8 @@ def table_from_arrays(info: dict, arr: dict, grid: Grid | None = None):
                      units=dict(info["units"]))
 
 
-def linear_from_arrays(info: dict, arr: dict, model: Model | None = None, grid=None):
+def linear_from_arrays(info: dict, arr: dict, model: Model | None = None,
+                       grid: Grid | None = None) -> Any:
     """A ``LinearizationBatch`` from stored arrays of a linearising sweep.
 
     Parameters
@@ -191,11 +193,12 @@ def grid_from_meta(meta: dict) -> Grid:
 
 
 def run_sweep(model: Model, grid: Grid, *, linearize: bool = True,
-              chunk_size: int = CHUNK_SIZE, executor=None, store=None, resume: bool = False,
+              chunk_size: int = CHUNK_SIZE, executor: Any = None, store: Any = None,
+              resume: bool = False,
               collect: bool = True, progress: Callable[[int, int], None] | None = None,
               compile: bool | None = None, tol: float = 1e-10, max_iter: int = 30,
-              states=None, inputs=None, outputs=None, residualize=None,
-              max_pending: int | None = None) -> Sweep:
+              states: Any = None, inputs: Any = None, outputs: Any = None,
+              residualize: Any = None, max_pending: int | None = None) -> Sweep:
     """Trim (and linearise) every point of ``grid`` in chunks.
 
     Parameters
@@ -318,7 +321,7 @@ def _filled(kept: dict) -> dict:
     return out
 
 
-def concat_chunks(chunks) -> dict[str, np.ndarray]:
+def concat_chunks(chunks: Any) -> dict[str, np.ndarray]:
     """Concatenate chunks' arrays (``reason_index`` made global).
 
     Parameters
@@ -355,8 +358,8 @@ def _linearize_part(model, x, u, p, ok, status, kw):
     return linearize_batch(model, x, u, p, ok=ok, status=status, **kw)
 
 
-def linearize_chunks(model: Model, table, *, executor=None, chunk_size: int | None = None,
-                     **kw):
+def linearize_chunks(model: Model, table: Any, *, executor: Any = None,
+                     chunk_size: int | None = None, **kw: Any) -> Any:
     """Linearise a trim table's points in chunks, on an executor's workers.
 
     Parameters

@@ -20,6 +20,7 @@ states / inputs that vary over the grid (e.g. the speed ``V`` and the ``flap``).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -64,7 +65,7 @@ class ScheduledModel:
                 raise InputError(f"{a} = {v:g} is outside the table's range [{lo:g}, {hi:g}]")
         return ds.interp({a: float(conditions[a]) for a in self.axes}, method="linear")
 
-    def at(self, **conditions: float):
+    def at(self, **conditions: float) -> Any:
         """The interpolated linear model at a condition inside the grid.
 
         Parameters
@@ -125,7 +126,7 @@ class ScheduledModel:
         return est
 
 
-def scheduled_model(linear, table=None) -> ScheduledModel:
+def scheduled_model(linear: Any, table: Any = None) -> ScheduledModel:
     """A :class:`ScheduledModel` from a linearisation table.
 
     Parameters
@@ -177,8 +178,9 @@ def scheduled_model(linear, table=None) -> ScheduledModel:
     return ScheduledModel(ds)
 
 
-def gain_scheduled_lqr(sched: ScheduledModel, Q, R, *, schedule: list[str] | None = None,
-                       name: str = "lqr_scheduled"):
+def gain_scheduled_lqr(sched: ScheduledModel, Q: Any, R: Any, *,
+                       schedule: list[str] | None = None,
+                       name: str = "lqr_scheduled") -> tuple[Any, np.ndarray, np.ndarray]:
     """A gain-scheduled LQR state-feedback controller from LQR designs at the grid points.
 
     ``u = u_d - K(mu) (x - x_d)`` with ``K`` from ``control.lqr(A, B, Q, R)`` at every

@@ -27,7 +27,7 @@ import io
 import json
 import os
 import sqlite3
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import numpy as np
@@ -178,7 +178,7 @@ class SweepStore:
             raise InputError(f"store {self.path}: {n} of {self.meta['n_chunks']} chunks are "
                              "done; resume the sweep first")
 
-    def write_csv(self, path, row_writer) -> int:
+    def write_csv(self, path: str | Path, row_writer: Callable[[dict, bool], str]) -> int:
         """Write a CSV chunk by chunk (memory bounded by the chunk size), atomically.
 
         Parameters
