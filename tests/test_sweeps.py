@@ -190,3 +190,37 @@ def test_bad_inputs(model):
 
         with open_executor(workers=2, scheduler="tcp://127.0.0.1:1"):
             pass
+
+
+def test_flap_schedule_on_a_process_pool_equals_serial():
+    from trimopt import flap_schedule
+
+    m = load_model("aerosonde-adaptive")
+    speeds = [22.0, 26.0, 30.0, 34.0]
+    serial = flap_schedule(m, speeds, 200.0, mass=11.0, scan=0)
+    ctx = multiprocessing.get_context("spawn")
+    with cf.ProcessPoolExecutor(max_workers=2, mp_context=ctx) as pool:
+        pooled = flap_schedule(m, speeds, 200.0, mass=11.0, scan=0, executor=pool,
+                               chunk_size=2)
+    assert pooled.status == serial.status
+    np.testing.assert_array_equal(pooled.speed, serial.speed)
+    # the same KKT points (warm starts differ at each chunk's first speed): Ipopt's tol
+    np.testing.assert_allclose(pooled.flap, serial.flap, rtol=0, atol=1e-7)
+    np.testing.assert_allclose(pooled.value, serial.value, rtol=1e-9)
+
+
+def test_schedule_cli_workers(tmp_path, capsys):
+    import json
+
+    from trimopt.cli import main
+
+    assert main(["schedule", "--model", "aerosonde-adaptive", "--speed", "24:30:3",
+                 "--altitude", "200", "--mass", "11", "--scan-points", "0", "--json"]) == 0
+    serial = json.loads(capsys.readouterr().out)
+    assert main(["schedule", "--model", "aerosonde-adaptive", "--speed", "24:30:3",
+                 "--altitude", "200", "--mass", "11", "--scan-points", "0", "--json",
+                 "--workers", "2"]) == 0
+    pooled = json.loads(capsys.readouterr().out)
+    assert [p["speed_m_s"] for p in pooled["points"]] == [24, 27, 30]
+    for a, b in zip(pooled["points"], serial["points"]):
+        assert abs(a["flap_deg"] - b["flap_deg"]) < 1e-5

@@ -35,6 +35,10 @@ def register(sub) -> None:
                    help="flap angles of the dense cross-check scan (default 81, 0 = none)")
     p.add_argument("--json", action="store_true", help="print one JSON object with 'points'")
     p.add_argument("--out", default=None, help="folder for schedule.csv, .json and the plot")
+    p.add_argument("--workers", type=int, metavar="N",
+                   help="solve chunks of the speeds in N local processes")
+    p.add_argument("--scheduler", metavar="ADDRESS",
+                   help="solve chunks on a Dask scheduler (needs trimopt[dask])")
     p.set_defaults(func=run)
 
 
@@ -83,7 +87,18 @@ def run(args) -> int:
     if kw["objective"] == "fuel" and propulsion is None:
         propulsion = "engine"  # fuel flow exists only with the engine model
     model = load_model(kw.pop("model"), propulsion=propulsion)
-    sched = flap_schedule(model, kw.pop("speed"), kw.pop("altitude"), **kw)
+    workers = getattr(args, "workers", None)
+    scheduler = getattr(args, "scheduler", None)
+    if workers is None and scheduler is None:
+        sched = flap_schedule(model, kw.pop("speed"), kw.pop("altitude"), **kw)
+    else:
+        from trimopt.sweeps.executors import open_executor
+
+        n = len(kw["speed"])
+        chunk = -(-n // (workers or 4))
+        with open_executor(workers, scheduler) as ex:
+            sched = flap_schedule(model, kw.pop("speed"), kw.pop("altitude"), **kw,
+                                  executor=ex, chunk_size=chunk)
     d = sched.to_dict()
     if args.out:
         from pathlib import Path

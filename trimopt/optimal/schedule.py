@@ -508,7 +508,9 @@ def flap_schedule(model: Model, speed: Sequence[float] | float, altitude: float 
                   mass: float | Sequence[float] | None = None, gamma: float = 0.0,
                   objective: str = "drag", stability: dict | str | None = None,
                   flap_bounds: tuple[float, float] | None = None, scan: int = 81,
-                  tol: float = 1e-10, nlp: ScheduleNLP | None = None) -> FlapSchedule:
+                  tol: float = 1e-10, nlp: ScheduleNLP | None = None,
+                  executor: object | None = None,
+                  chunk_size: int | None = None) -> FlapSchedule:
     """Optimal flap schedule over a range of conditions, one NLP built once.
 
     Parameters
@@ -536,6 +538,12 @@ def flap_schedule(model: Model, speed: Sequence[float] | float, altitude: float 
         Ipopt tolerance.
     nlp : ScheduleNLP, optional
         A compiled NLP to reuse (must match model, objective, stability and flap bounds).
+    executor : concurrent.futures.Executor, optional
+        Solve chunks of ``chunk_size`` speeds on this executor's workers (a process pool:
+        Ipopt is not thread-safe; a Dask client's executor); each chunk builds its NLP
+        and warm-starts along its own speeds (:func:`trimopt.sweeps.runner.schedule_chunks`).
+    chunk_size : int, optional
+        Speeds per chunk (default: the speeds split evenly over four chunks).
 
     Returns
     -------
@@ -550,6 +558,15 @@ def flap_schedule(model: Model, speed: Sequence[float] | float, altitude: float 
     """
     from trimopt.physics.atmosphere import ALTITUDE_RANGE
 
+    if executor is not None or chunk_size is not None:
+        from trimopt.sweeps.runner import schedule_chunks
+
+        if nlp is not None:
+            raise InputError("nlp: a compiled NLP cannot be shipped to workers; leave it out")
+        return schedule_chunks(model, speed, altitude, executor=executor,
+                               chunk_size=chunk_size, mass=mass, gamma=gamma,
+                               objective=objective, stability=stability,
+                               flap_bounds=flap_bounds, scan=scan, tol=tol)
     V = np.atleast_1d(np.asarray(speed, float))
     if V.size == 0:
         raise InputError("speed: give at least one airspeed")
