@@ -1,0 +1,104 @@
+"""``trimopt table`` sweeping flags: --workers, --scheduler (a local Dask cluster), --store,
+--resume, --chunk-size; bad combinations exit 2 with one line; exports of a store."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from trimopt.cli import main
+
+PROBLEM = """\
+[problem]
+kind = "trim_table"
+name = "t"
+
+[model]
+name = "aerosonde"
+
+[grid]
+speed_m_s = { start = 18, stop = 40, step = 2 }
+altitude_m = [0, 1500, 3000]
+flap_deg = [-10, 0, 10]
+"""
+
+
+@pytest.fixture
+def problem(tmp_path, monkeypatch):
+    monkeypatch.setenv("TRIMOPT_CACHE_DIR", str(tmp_path / "cache"))
+    p = tmp_path / "t.toml"
+    p.write_text(PROBLEM)
+    return p
+
+
+def _rows(path):
+    lines = path.read_text().splitlines()
+    return lines[0], [np.array([float(v) for v in line.split(",")[:27]]) for line in lines[1:]]
+
+
+def test_workers_and_scheduler_give_the_local_table(problem, tmp_path, capsys):
+    distributed = pytest.importorskip("distributed")
+    assert main(["table", str(problem), "--out", str(tmp_path / "local"), "--no-plot",
+                 "--chunk-size", "25"]) == 0
+    assert main(["table", str(problem), "--out", str(tmp_path / "pool"), "--no-plot",
+                 "--chunk-size", "25", "--workers", "2"]) == 0
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  host="127.0.0.1", dashboard_address=None) as cluster:
+        assert main(["table", str(problem), "--out", str(tmp_path / "dask"), "--no-plot",
+                     "--chunk-size", "25", "--scheduler", cluster.scheduler_address]) == 0
+    capsys.readouterr()
+    local = (tmp_path / "local" / "t.csv").read_bytes()
+    assert (tmp_path / "pool" / "t.csv").read_bytes() == local
+    assert (tmp_path / "dask" / "t.csv").read_bytes() == local
+    # and the chunked table is the in-memory table (to round-off in the last digits)
+    assert main(["table", str(problem), "--out", str(tmp_path / "plain"), "--no-plot"]) == 0
+    h1, a = _rows(tmp_path / "local" / "t.csv")
+    h2, b = _rows(tmp_path / "plain" / "t.csv")
+    assert h1 == h2 and len(a) == len(b) == 12 * 3 * 3
+    for ra, rb in zip(a, b):
+        np.testing.assert_allclose(ra, rb, rtol=1e-9, atol=1e-12)
+
+
+@pytest.mark.parametrize("flags, message", [
+    (["--resume"], "--resume needs --store"),
+    (["--workers", "0"], "--workers 0"),
+    (["--chunk-size", "0"], "--chunk-size 0"),
+    (["--workers", "2", "--scheduler", "tcp://127.0.0.1:9"], "not both"),
+])
+def test_bad_flags_exit_2(problem, tmp_path, capsys, flags, message):
+    assert main(["table", str(problem), "--out", str(tmp_path / "o"), *flags]) == 2
+    err = capsys.readouterr().err
+    assert message in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "o" / "t.csv").exists()
+
+
+def test_store_refusals_and_exports(problem, tmp_path, capsys):
+    pytest.importorskip("xarray")
+    db = tmp_path / "s.sqlite"
+    assert main(["table", str(problem), "--out", str(tmp_path / "a"), "--store", str(db),
+                 "--no-plot"]) == 0
+    assert main(["table", str(problem), "--out", str(tmp_path / "b"), "--store",
+                 str(db)]) == 2
+    assert "--resume" in capsys.readouterr().err
+    other = tmp_path / "u.toml"
+    other.write_text(PROBLEM.replace("step = 2", "step = 4"))
+    assert main(["table", str(other), "--out", str(tmp_path / "b"), "--store", str(db),
+                 "--resume"]) == 2
+    assert "another grid" in capsys.readouterr().err
+    assert main(["table", str(problem), "--out", str(tmp_path / "b"), "--store", str(db),
+                 "--resume", "--chunk-size", "10"]) == 2
+    assert "chunk_size" in capsys.readouterr().err
+    from trimopt.sweeps.exports import store_csv, store_dataframe, store_netcdf
+
+    assert store_csv(db, tmp_path / "e.csv") == 108
+    assert (tmp_path / "e.csv").read_bytes() == (tmp_path / "a" / "t.csv").read_bytes()
+    df = store_dataframe(db)
+    assert len(df) == 108 and list(df["status"]).count("converged") > 90
+    import xarray as xr
+
+    with xr.open_dataset(store_netcdf(db, tmp_path / "e.nc")) as ds:
+        assert ds["alpha"].shape == (12, 3, 3)
+        np.testing.assert_allclose(ds["speed_m_s" if "speed_m_s" in ds else "speed"].values,
+                                   np.arange(18, 41, 2))
+        np.testing.assert_allclose(ds["alpha"].values.ravel(),
+                                   np.radians(df["alpha_deg"].values), rtol=1e-12)
