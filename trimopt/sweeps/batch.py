@@ -271,7 +271,8 @@ class ChunkTask:
 _LOCAL = threading.local()  # per thread: id(fn) -> (fn, buffer, eval); ~1 ms to create
 
 
-def evaluate(fn: ca.Function, z0: np.ndarray, c: np.ndarray) -> dict:
+def evaluate(fn: ca.Function, z0: np.ndarray, c: np.ndarray,
+             out: dict | None = None) -> dict:
     """Evaluate a mapped fused Function on ``M`` points (padded to its size).
 
     Parameters
@@ -280,6 +281,9 @@ def evaluate(fn: ca.Function, z0: np.ndarray, c: np.ndarray) -> dict:
         A mapped Function of inputs ``(z0, c)``.
     z0, c : ndarray
         ``(n_z, M)`` and ``(n_c, M)``.
+    out : dict, optional
+        Output name -> C-contiguous ``(M, rows)`` float array to write the results into
+        (used only when the chunk is full, ``M`` equal to the map size).
 
     Returns
     -------
@@ -308,7 +312,9 @@ def evaluate(fn: ca.Function, z0: np.ndarray, c: np.ndarray) -> dict:
         buf.set_arg(i, memoryview(a))
     res = []
     for i in range(fn.n_out()):
-        r = np.empty((K, fn.size1_out(i) * fn.size2_out(i) // K))
+        r = out.get(fn.name_out(i)) if out is not None and M == K else None
+        if r is None:
+            r = np.empty((K, fn.size1_out(i) * fn.size2_out(i) // K))
         buf.set_res(i, memoryview(r))
         res.append(r)
     f_eval()
@@ -424,7 +430,7 @@ def _linear_part(plan: BatchPlan, s, P, ok, failed, x, u, p) -> dict:
         return P[name].reshape(M, k, r).transpose(0, 2, 1)
 
     Af, Bf, Cf, Df = mat("A", n, n), mat("B", n, m), mat("C", q, n), mat("D", q, m)
-    fc, y0 = np.array(P["fc"][:, :nk]), np.array(P["ysel"])
+    fc, y0 = P["fc"][:, :nk], P["ysel"]  # views into this chunk's own output buffers
     redo = failed[ok[failed]] if failed.size else failed
     if redo.size:  # points solved by the fallback: their matrices at the new answer
         st, ins, outs, res = plan.sel
@@ -437,10 +443,12 @@ def _linear_part(plan: BatchPlan, s, P, ok, failed, x, u, p) -> dict:
         A, B, C, D = s["reduce"](Af, Bf, Cf, Df, list(range(nk)), list(range(nk, n)),
                                  list(range(m)), list(range(q)))
     else:
-        A, B, C, D = (np.array(Mx) for Mx in (Af, Bf, Cf, Df))
+        A, B, C, D = Af, Bf, Cf, Df
     if redo.size:
         A[redo], B[redo], C[redo], D[redo] = lb.A, lb.B, lb.C, lb.D
         fc[redo], y0[redo] = lb.xdot0, lb.y0
-    for arr in (A, B, C, D, fc, y0):
-        arr[~ok] = np.nan
+    if not ok.all():
+        bad = ~ok
+        for arr in (A, B, C, D, fc, y0):
+            arr[bad] = np.nan
     return {"A": A, "B": B, "C": C, "D": D, "xdot0": fc, "y0": y0}

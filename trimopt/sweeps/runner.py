@@ -266,9 +266,10 @@ def run_sweep(model: Model, grid: Grid, *, linearize: bool = True,
             cols = grid.columns(start, stop)
             z0, c = plan.inputs(cols)
             conds[k] = (start, cols, c)
-            yield k, (z0, c)
+            yield k, ((z0, c) if executor is not None else (z0, c, start))
 
-    task = plan.task() if executor is not None else _LocalTask(plan)
+    direct = {} if executor is None and db is None and collect else None
+    task = plan.task() if executor is not None else _LocalTask(plan, direct, N)
     n_done = len(done)
     try:
         for k, ev in map_chunks(task, items(), executor, max_pending=max_pending):
@@ -279,6 +280,8 @@ def run_sweep(model: Model, grid: Grid, *, linearize: bool = True,
             if db is not None:
                 db.put(k, res.start, res.stop, arr)
             elif collect:
+                if direct is not None and not kept:
+                    kept.update(direct.get("views", {}))
                 _fill(kept, arr, start, N)
             n_done += 1
             if progress is not None:
@@ -310,7 +313,9 @@ def _fill(kept: dict, arr: dict, start: int, N: int) -> None:
             continue
         if k not in kept:
             kept[k] = np.empty((N, *v.shape[1:]), v.dtype)
-        kept[k][start:start + n] = v
+        dest = kept[k][start:start + n]
+        if not np.may_share_memory(dest, v):  # else: evaluated in place already
+            dest[...] = v
 
 
 def _filled(kept: dict) -> dict:
@@ -342,15 +347,50 @@ def concat_chunks(chunks: Any) -> dict[str, np.ndarray]:
 
 
 class _LocalTask:
-    """Evaluates chunks in this process with the plan's (compiled) Function."""
+    """Evaluates chunks in this process with the plan's (compiled) Function.
 
-    def __init__(self, plan: BatchPlan):
+    With ``direct`` (a dict, when the whole table is collected in memory) the outputs
+    that end up in the table are written by the Function straight into whole-grid
+    arrays (no copy); ``direct["views"]`` then holds those arrays as the table sees them.
+    """
+
+    _KEEP = {"x": "x", "u": "u", "p": "p", "y": "y", "A": "A", "B": "B", "C": "C",
+             "D": "D", "ysel": "y0"}
+
+    def __init__(self, plan: BatchPlan, direct: dict | None = None, N: int = 0):
         self.plan = plan
+        self.direct = direct
+        self.N = N
 
-    def __call__(self, z0, c):
+    def _buffers(self, fn) -> dict:
+        if "full" not in self.direct:
+            K = fn.size2_in(1)
+            full, views = {}, {}
+            lin = {"A": (len(self.plan.ik) + len(self.plan.ir),) * 2}
+            for i in range(fn.n_out()):
+                name = fn.name_out(i)
+                if name not in self._KEEP or (name in ("A", "B", "C", "D") and self.plan.ir):
+                    continue  # residualised matrices are computed, not evaluated in place
+                rows = fn.size1_out(i) * fn.size2_out(i) // K
+                full[name] = np.empty((self.N, rows))
+                views[self._KEEP[name]] = full[name]
+            if self.plan.linearize and not self.plan.ir:
+                n, m, q = lin["A"][0], len(self.plan.iu), len(self.plan.iy)
+                for name, (r, k) in {"A": (n, n), "B": (n, m), "C": (q, n),
+                                     "D": (q, m)}.items():
+                    views[name] = full[name].reshape(self.N, k, r).transpose(0, 2, 1)
+            self.direct["full"], self.direct["views"] = full, views
+        return self.direct["full"]
+
+    def __call__(self, z0, c, start=None):
         from trimopt.sweeps.batch import evaluate
 
-        return evaluate(self.plan.function(), z0, c)
+        fn = self.plan.function()
+        out = None
+        if self.direct is not None and start is not None:
+            M = c.shape[1]
+            out = {k: v[start:start + M] for k, v in self._buffers(fn).items()}
+        return evaluate(fn, z0, c, out)
 
 
 def _linearize_part(model, x, u, p, ok, status, kw):
