@@ -224,3 +224,31 @@ def test_schedule_cli_workers(tmp_path, capsys):
     assert [p["speed_m_s"] for p in pooled["points"]] == [24, 27, 30]
     for a, b in zip(pooled["points"], serial["points"]):
         assert abs(a["flap_deg"] - b["flap_deg"]) < 1e-5
+
+
+def test_engine_model_residualised_shaft_speed():
+    # the engine model: omega residualised (quasi-steady) in the matrices, and points the
+    # five fused steps do not finish go to the single-point solver
+    from trimopt.linear.linearization import linearize_table
+    from trimopt.steady.tables import trim_table
+
+    m = load_model("aerosonde", propulsion="engine")
+    grid = make_grid(np.linspace(22, 34, 5), [0.0, 300.0], flap=np.radians([-5.0, 5.0]),
+                     model=m)
+    sw = run_sweep(m, grid, chunk_size=8)
+    t = trim_table(m, speed=grid.values["speed"], altitude=grid.values["altitude"],
+                   flap=grid.values["flap"])
+    assert list(sw.table.status) == list(t.status)
+    ok = sw.table.status == "converged"
+    assert ok.sum() >= 16 and sw.linear.residualized == ("omega",)
+    np.testing.assert_allclose(sw.table.x[ok], t.x[ok], rtol=1e-11, atol=1e-9)
+    ref = linearize_table(m, t)
+    np.testing.assert_allclose(sw.linear.A[ok], ref.A[ok], rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(sw.linear.B[ok], ref.B[ok], rtol=1e-9, atol=1e-9)
+
+
+def test_not_a_store_is_refused(tmp_path):
+    bad = tmp_path / "x.sqlite"
+    bad.write_bytes(b"this is not a database" * 100)
+    with pytest.raises(InputError, match="not a trimopt sweep store"):
+        SweepStore(bad)
