@@ -126,6 +126,11 @@ class SpeedChange:
         infeasibility); 0.05 m/s removes that and changes the fuel by < 0.1 %.
     expand : bool
         Expand the NLP's MX graph into SX (faster evaluations, much slower build).
+    compiled : bool
+        Compile the interval Function and the derivatives the NLP needs to C once and
+        reuse them from the user cache (:mod:`trimopt.sweeps.cache`, docs/scaling.md):
+        the first solve per model, grid and N pays the compilation, later ones (in any
+        process) load the library; without a C compiler the Function runs as before.
     ipopt_options : tuple of (key, value)
         Extra Ipopt options, e.g. ``(("print_level", 5),)``.
     """
@@ -151,6 +156,7 @@ class SpeedChange:
     speed_margin: float = 0.05
     expand: bool = False
     ipopt_options: tuple = ()
+    compiled: bool = False
 
     def validate(self) -> SpeedChange:
         """Raise :class:`InputError` naming the first field outside what is allowed."""
@@ -710,8 +716,8 @@ class Collocation(_Transcription):
         # quadratures (distance, running cost): the collocation polynomial's exact
         # integral, i.e. the Radau weights B_j applied to the rates at the points
         qinc = self.h * sum(B[j - 1] * ocp.Q(pts[j] * sx, uk * su) for j in range(1, d + 1))
-        interval = ca.Function("radau_interval", [xk, xc, uk],
-                               [ca.horzcat(*defects), xend, qinc])
+        interval = _compiled(ca.Function("radau_interval", [xk, xc, uk],
+                                         [ca.horzcat(*defects), xend, qinc]), ocp.prob)
         Xc = ca.MX.sym("Xc", nX, d * N)
         fmap = interval.map(N, _MAP_MODE, _MAP_THREADS)
         defs, xends, qincs = fmap(Xs[:, :N], Xc, Us)
@@ -759,12 +765,21 @@ class MultipleShooting(_Transcription):
             k4, l4 = ocp.F(x4, u), ocp.Q(x4, u)
             x = x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
             q = q + dt / 6 * (l1 + 2 * l2 + 2 * l3 + l4)
-        step = ca.Function("rk4_interval", [xk, uk], [x / sx, q])
+        step = _compiled(ca.Function("rk4_interval", [xk, uk], [x / sx, q]), ocp.prob)
         xends, qincs = step.map(self.N, _MAP_MODE, _MAP_THREADS)(Xs[:, :self.N], Us)
         return [], [Xs[:, 1:] - xends], ["continuity (RK4 shooting)"], qincs
 
 
 TRANSCRIPTIONS = {"collocation": Collocation, "multiple_shooting": MultipleShooting}
+
+
+def _compiled(fn: ca.Function, prob: SpeedChange) -> ca.Function:
+    """The interval Function, compiled with its derivatives through the cache if asked."""
+    if not prob.compiled:
+        return fn
+    from trimopt.sweeps.cache import compile_cached
+
+    return compile_cached(fn, {"interval": fn.name()}, derivatives=True).function
 
 
 def solve_ocp(prob: SpeedChange, model: Model | None = None) -> OCPResult:

@@ -195,9 +195,9 @@ def _clean_function(fn: ca.Function, cname: str) -> ca.Function:
     return ca.Function(cname, args, fn.call(args), ins, outs)
 
 
-def _check_source(src: str, fn: ca.Function) -> None:
+def _check_source(src: str, fn: ca.Function, names: list[str] | None = None) -> None:
     """Refuse generated C with a string literal that is not one of our safe names."""
-    allowed = set(fn.name_in()) | set(fn.name_out()) | {fn.name()}
+    allowed = set(fn.name_in()) | set(fn.name_out()) | {fn.name()} | set(names or [])
     for lit in re.findall(r'"((?:[^"\\\n]|\\.)*)"', src):
         if lit and not _IDENT.match(lit) and lit not in allowed and not lit.startswith("#"):
             # CasADi's own literals (e.g. printf formats) are fixed strings of its runtime
@@ -206,7 +206,7 @@ def _check_source(src: str, fn: ca.Function) -> None:
 
 
 def compile_cached(fn: ca.Function, options: dict | None = None, *,
-                   map_size: int | None = None,
+                   map_size: int | None = None, derivatives: bool = False,
                    directory: str | os.PathLike | None = None) -> CompiledFunction:
     """Compile ``fn`` to native code once and reuse the library from the disk cache.
 
@@ -219,6 +219,10 @@ def compile_cached(fn: ca.Function, options: dict | None = None, *,
     map_size : int, optional
         Compile ``fn`` mapped (serially) over this many points: the generated code is a
         loop around one copy of ``fn``, so its size does not depend on ``map_size``.
+    derivatives : bool
+        Also compile the Jacobian, the reverse derivative and the Jacobian of that
+        (``jac_f``, ``adj1_f``, ``jac_adj1_f``): what an NLP needs for its constraint
+        Jacobian and Lagrangian Hessian when ``fn`` is called (or mapped) inside it.
     directory : path, optional
         Cache folder (default :func:`cache_dir`).
 
@@ -229,7 +233,8 @@ def compile_cached(fn: ca.Function, options: dict | None = None, *,
         ``.compiled`` whether it is native code at all.
     """
     t0 = time.perf_counter()
-    key = function_key(fn, {"options": options or {}, "map_size": map_size})
+    key = function_key(fn, {"options": options or {}, "map_size": map_size,
+                            "derivatives": bool(derivatives)})
     cc = compiler()
     vm = fn.map(int(map_size)) if map_size and map_size > 1 else fn
     if cc is None:
@@ -258,7 +263,7 @@ def compile_cached(fn: ca.Function, options: dict | None = None, *,
             log.warning("cache entry %s does not match its recorded hash: recompiling", key[:12])
     if not hit:
         try:
-            _compile(fn, map_size, cname, cc, folder, lib, side, key)
+            _compile(fn, map_size, cname, cc, folder, lib, side, key, derivatives)
         except (OSError, ValueError, subprocess.SubprocessError, RuntimeError) as exc:
             log.warning("compilation failed (%s): using the CasADi virtual machine", exc)
             return CompiledFunction(vm, key, False, False, reason=f"compilation failed: {exc}")
@@ -270,18 +275,24 @@ def compile_cached(fn: ca.Function, options: dict | None = None, *,
     return out
 
 
-def _compile(fn, map_size, cname, cc, folder: Path, lib: Path, side: Path, key: str) -> None:
+def _compile(fn, map_size, cname, cc, folder: Path, lib: Path, side: Path, key: str,
+             derivatives: bool = False) -> None:
     if map_size and map_size > 1:
         inner = _clean_function(fn, cname + "_point")
         clean = inner.map(cname, "serial", int(map_size), [], [])
     else:
         clean = _clean_function(fn, cname)
+    parts = [clean]
+    if derivatives:  # named by CasADi's convention, found by casadi.external
+        adj = clean.reverse(1)
+        parts += [clean.jacobian(), adj, adj.jacobian()]
     with tempfile.TemporaryDirectory(prefix="build-", dir=folder) as tmp:
         src = Path(tmp) / f"{cname}.c"
         cg = ca.CodeGenerator(src.name, {"with_header": False, "with_mem": False})
-        cg.add(clean)
+        for part in parts:
+            cg.add(part)
         cg.generate(tmp + os.sep)
-        _check_source(src.read_text(), clean)
+        _check_source(src.read_text(), clean, [p.name() for p in parts])
         so = Path(tmp) / f"{cname}.so"
         proc = subprocess.run([cc, *CFLAGS, str(src), "-o", str(so), "-lm"],
                               capture_output=True, text=True, timeout=900)

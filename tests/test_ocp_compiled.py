@@ -1,0 +1,39 @@
+"""The OCP with its interval Function compiled through the cache (``compiled=True``): the
+same solution as the virtual machine's, and the library reused from the disk cache."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import pytest
+
+from trimopt.optimal.ocp import read_ocp_problem, solve_ocp
+from trimopt.sweeps import cache
+
+pytestmark = pytest.mark.skipif(cache.compiler() is None, reason="needs a C compiler")
+
+
+def test_compiled_interval_gives_the_same_ocp_solution(tmp_path, monkeypatch):
+    monkeypatch.setenv("TRIMOPT_CACHE_DIR", str(tmp_path / "c"))
+    prob = replace(read_ocp_problem("ocp_speed_change_drag"), intervals=12)
+    plain = solve_ocp(prob)
+    fast = solve_ocp(replace(prob, compiled=True))
+    assert plain.success and fast.success
+    assert fast.iterations == plain.iterations
+    assert abs(fast.objective_value - plain.objective_value) <= 1e-9 * abs(plain.objective_value)
+    libs = list((tmp_path / "c").glob("*.so"))
+    assert len(libs) == 1  # the radau interval with jac, adj1 and jac_adj1
+    # a new process finds it: forget what this one loaded and ask again
+    monkeypatch.setattr(cache, "_LOADED", {})
+    loaded = []
+    orig = cache.compile_cached
+
+    def spy(fn, options=None, **kw):
+        r = orig(fn, options, **kw)
+        loaded.append(r)
+        return r
+
+    monkeypatch.setattr(cache, "compile_cached", spy)
+    again = solve_ocp(replace(prob, compiled=True))
+    assert [r.hit for r in loaded] == [True]
+    assert again.objective_value == fast.objective_value
