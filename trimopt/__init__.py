@@ -30,6 +30,7 @@ from trimopt.optimal.schedule import flap_schedule
 from trimopt.steady.statics import static_stability
 from trimopt.steady.tables import trim_table
 from trimopt.steady.trimming import trim
+from trimopt.sweeps import runner as _sweeps  # noqa: F401 - trim_table's chunked engine
 
 __version__ = "0.1.0"
 

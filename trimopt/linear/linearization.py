@@ -829,14 +829,15 @@ def linearize_table(model: Model, table, *, states=None, inputs=None, outputs=No
     Points the table marks as not ``ok`` get NaN matrices and keep their status. With
     ``executor`` (any ``concurrent.futures.Executor``) the points are split into chunks
     of ``chunk_size`` (default 4096) linearised on the executor's workers
-    (:func:`trimopt.sweeps.runner.linearize_chunks`); the matrices are the same.
+    (:func:`trimopt.sweeps.chunked.linearize_chunks`); the matrices are the same.
     """
     ok = np.asarray(getattr(table, "ok", np.ones(len(table.x), bool)), bool)
     status = getattr(table, "status", None)
     if executor is not None or chunk_size is not None:
-        from trimopt.sweeps.runner import linearize_chunks
+        from trimopt.sweeps.chunked import linearize_chunks
 
-        return linearize_chunks(model, table, executor=executor, chunk_size=chunk_size,
+        return linearize_chunks(linearize_batch, model, table, executor=executor,
+                                chunk_size=chunk_size,
                                 states=states, inputs=inputs, outputs=outputs, axes=axes,
                                 residualize=residualize, chunk=chunk)
     return linearize_batch(model, table.x, table.u, getattr(table, "p", None), states=states,

@@ -541,7 +541,7 @@ def flap_schedule(model: Model, speed: Sequence[float] | float, altitude: float 
     executor : concurrent.futures.Executor, optional
         Solve chunks of ``chunk_size`` speeds on this executor's workers (a process pool:
         Ipopt is not thread-safe; a Dask client's executor); each chunk builds its NLP
-        and warm-starts along its own speeds (:func:`trimopt.sweeps.runner.schedule_chunks`).
+        and warm-starts along its own speeds (:func:`trimopt.sweeps.chunked.schedule_chunks`).
     chunk_size : int, optional
         Speeds per chunk (default: the speeds split evenly over four chunks).
 
@@ -559,11 +559,11 @@ def flap_schedule(model: Model, speed: Sequence[float] | float, altitude: float 
     from trimopt.physics.atmosphere import ALTITUDE_RANGE
 
     if executor is not None or chunk_size is not None:
-        from trimopt.sweeps.runner import schedule_chunks
+        from trimopt.sweeps.chunked import schedule_chunks
 
         if nlp is not None:
             raise InputError("nlp: a compiled NLP cannot be shipped to workers; leave it out")
-        return schedule_chunks(model, speed, altitude, executor=executor,
+        return schedule_chunks(flap_schedule, model, speed, altitude, executor=executor,
                                chunk_size=chunk_size, mass=mass, gamma=gamma,
                                objective=objective, stability=stability,
                                flap_bounds=flap_bounds, scan=scan, tol=tol)

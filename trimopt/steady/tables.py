@@ -29,6 +29,10 @@ __all__ = ["TrimTable", "trim_table", "AXES"]
 
 AXES = ("speed", "altitude", "gamma", "flap", "mass")
 _AXIS_UNITS = {"speed": "m/s", "altitude": "m", "gamma": "rad", "flap": "rad", "mass": "kg"}
+# The chunked engine of trim_table(executor=, chunk_size=, store=): trimopt.sweeps.runner
+# (a layer above this one, imported with the package) registers itself here, so steady/
+# does not import sweeps/ (docs/scaling.md).
+CHUNKED: list = []
 
 
 @dataclass
@@ -233,13 +237,12 @@ def trim_table(model: Model, *, speed, altitude=0.0, gamma=0.0, flap=0.0, mass=N
     for m in arrays["mass"]:
         _validate_conditions(model, 1.0, 0.0, 0.0, load_factor, m)
     if executor is not None or chunk_size is not None or store is not None:
-        from trimopt.sweeps.runner import CHUNK_SIZE, run_sweep
-        from trimopt.sweeps.grid import make_grid
-
-        grid = make_grid(**given, load_factor=load_factor)
-        return run_sweep(model, grid, linearize=False, chunk_size=chunk_size or CHUNK_SIZE,
-                         executor=executor, store=store, resume=resume, tol=tol,
-                         max_iter=max_iter).table
+        if not CHUNKED:
+            raise InputError("executor=, chunk_size= and store= need trimopt.sweeps "
+                             "(import trimopt.sweeps.runner)")
+        return CHUNKED[0](model, given, load_factor=load_factor, tol=tol, max_iter=max_iter,
+                          executor=executor, chunk_size=chunk_size, store=store,
+                          resume=resume)
     shape = tuple(len(arrays[k]) for k in AXES if k in axes)
     mesh = np.array(list(product(*[arrays[k] for k in AXES])), float)  # C order over AXES
     cols = {k: mesh[:, i] for i, k in enumerate(AXES)}
