@@ -123,7 +123,7 @@ def part_warm(args) -> dict:
     trim_times = []
     for _ in range(args.repeats):
         t1 = time.perf_counter()
-        tt = run_sweep(model, grid, chunk_size=args.chunk_size, linearize=False)
+        run_sweep(model, grid, chunk_size=args.chunk_size, linearize=False)
         trim_times.append(time.perf_counter() - t1)
     t_trim = statistics.median(trim_times)
     table, lin = sw.table, sw.linear
@@ -157,7 +157,7 @@ def part_warm(args) -> dict:
     ik = [model.states.index(s) for s in ("V", "alpha", "q", "theta")]
     t1 = time.perf_counter()
     sols = []
-    for k, i in enumerate(pick):
+    for i in pick:
         s = root(ref.trim_residual, z0[order, i],
                  args=(P, cols["speed"][i], cols["altitude"][i], cols["flap"][i],
                        cols["mass"][i]), method="hybr", tol=1e-12)
