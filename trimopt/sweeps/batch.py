@@ -119,7 +119,6 @@ class BatchPlan:
         self.names = _TRIM_NAMES + (_LIN_NAMES if self.linearize else ())
         self.model_hash = hashlib.sha256(self.point_fn.serialize().encode()).hexdigest()
         self.key = function_key(self.point_fn, self.options())
-        self._function = None
 
     def options(self) -> dict:
         """Everything besides the equations that the results depend on (JSON-ready).
@@ -161,10 +160,10 @@ class BatchPlan:
         -------
         casadi.Function
         """
-        if self._function is None:
-            self._function = _ready_function(self.point_fn, self.key, self.options(),
-                                             self.compile, self.chunk_size)
-        return self._function
+        # memoised per process by key and compiler availability (not on the plan: a
+        # compiler that disappears, TRIMOPT_NO_COMPILE, gives the virtual machine)
+        return _ready_function(self.point_fn, self.key, self.options(), self.compile,
+                               self.chunk_size)
 
     def inputs(self, cols: dict) -> tuple[np.ndarray, np.ndarray]:
         """Condition vectors and Newton starts for a chunk's conditions.

@@ -192,6 +192,22 @@ def grid_from_meta(meta: dict) -> Grid:
                 axes=tuple(g["axes"]), load_factor=g["load_factor"])
 
 
+_PLANS: dict = {}
+
+
+def _plan(model: Model, **kw: Any) -> BatchPlan:
+    """One :class:`BatchPlan` per model and options, reused by later sweeps (building the
+    fused Function and its key costs ~10 ms)."""
+    key = (id(model), repr(sorted(kw.items())))
+    hit = _PLANS.get(key)
+    if hit is None or hit[0] is not model:
+        if len(_PLANS) > 16:
+            _PLANS.clear()
+        hit = (model, BatchPlan(model, **kw))
+        _PLANS[key] = hit
+    return hit[1]
+
+
 def run_sweep(model: Model, grid: Grid, *, linearize: bool = True,
               chunk_size: int = CHUNK_SIZE, executor: Any = None, store: Any = None,
               resume: bool = False,
@@ -237,9 +253,9 @@ def run_sweep(model: Model, grid: Grid, *, linearize: bool = True,
     Sweep
     """
     t0 = time.perf_counter()
-    plan = BatchPlan(model, load_factor=grid.load_factor, linearize=linearize, states=states,
-                     inputs=inputs, outputs=outputs, residualize=residualize, tol=tol,
-                     max_iter=max_iter, chunk_size=chunk_size, compile=compile)
+    plan = _plan(model, load_factor=grid.load_factor, linearize=linearize, states=states,
+                 inputs=inputs, outputs=outputs, residualize=residualize, tol=tol,
+                 max_iter=max_iter, chunk_size=chunk_size, compile=compile)
     N = grid.size
     n_chunks = -(-N // plan.chunk_size)
     info = _names(plan)
