@@ -68,7 +68,7 @@ def part_cold(args) -> dict:
     total = time.perf_counter() - t0
     return {"points": grid.size, "cold_total_s": total, "compile_s": t_compile,
             "cache_hit": r.hit, "compiled": r.compiled,
-            "converged": int(sw.table.ok.sum()), "peak_mb": _peak_mb()}
+            "converged": int((sw.table.status == "converged").sum()), "peak_mb": _peak_mb()}
 
 
 def _numpy_newton(P, V, h, df, mass, z0, tol=1e-10, max_iter=30):
@@ -190,7 +190,7 @@ def part_warm(args) -> dict:
         "ratio_trim_vs_numpy_newton": t_np / t_trim,
         "scipy_root_control_linearize_us_per_point": t_base * 1e6,
         "ratio_trim_lin_vs_scipy_control": t_base / (t_lin / N),
-        "baseline_points": int(pick.size), "converged": int(table.ok.sum()),
+        "baseline_points": int(pick.size), "converged": int((table.status == "converged").sum()),
         "fallback_points": sw.fallback,
         "max_abs_diff_x_u_vs_single_point": worst_x,
         "max_rel_diff_A_B_vs_single_point": worst_AB,

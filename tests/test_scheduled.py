@@ -34,7 +34,7 @@ def sweep(model):
     grid = make_grid(np.arange(29.0, 39.1, 2.0), 1000.0, flap=np.radians([2.0, 5.0, 8.0]),
                      model=model)
     sw = run_sweep(model, grid, chunk_size=64)
-    assert sw.table.ok.all()
+    assert (sw.table.status == "converged").all()
     return sw
 
 

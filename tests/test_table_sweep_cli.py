@@ -32,8 +32,12 @@ def problem(tmp_path, monkeypatch):
 
 
 def _rows(path):
-    lines = path.read_text().splitlines()
-    return lines[0], [np.array([float(v) for v in line.split(",")[:27]]) for line in lines[1:]]
+    import csv
+
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    numeric = [k for k in rows[0] if k not in ("status", "reason", "message")]
+    return list(rows[0]), [np.array([float(r[k]) for k in numeric]) for r in rows]
 
 
 def test_workers_and_scheduler_give_the_local_table(problem, tmp_path, capsys):

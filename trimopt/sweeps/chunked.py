@@ -54,7 +54,7 @@ def linearize_chunks(linearize_batch: Callable, model: Any, table: Any, *,
 
     cs = int(chunk_size or CHUNK_SIZE)
     N = len(table.x)
-    ok = np.asarray(table.ok, bool)
+    ok = np.asarray(table.status).astype(str) == "converged"
     status = np.asarray(table.status).astype(object)
     p = getattr(table, "p", None)
     p = np.zeros((N, model.np)) if p is None else np.asarray(p)
@@ -64,12 +64,14 @@ def linearize_chunks(linearize_batch: Callable, model: Any, table: Any, *,
     parts = dict(map_chunks(task, items, executor))
     order = [parts[k] for k in sorted(parts)]
     first = order[0]
-    cat = {k: np.concatenate([getattr(b, k) for b in order])
-           for k in ("A", "B", "C", "D", "x0", "u0", "p0", "xdot0", "y0", "ok", "status")}
-    from dataclasses import replace
+    import dataclasses
 
-    return replace(first, **cat, axes_values=dict(getattr(table, "axes", {})),
-                   source=model)
+    fields = {f.name for f in dataclasses.fields(first)}
+    mask = "valid" if "valid" in fields else "ok"  # the per-point mask's field
+    cat = {k: np.concatenate([getattr(b, k) for b in order])
+           for k in ("A", "B", "C", "D", "x0", "u0", "p0", "xdot0", "y0", mask, "status")}
+    return dataclasses.replace(first, **cat, axes_values=dict(getattr(table, "axes", {})),
+                               source=model)
 
 
 def _schedule_part(flap_schedule, model, speed, mass, kw):

@@ -124,17 +124,21 @@ def linear_from_arrays(info: dict, arr: dict, model: Model | None = None,
     -------
     trimopt.linear.linearization.LinearizationBatch
     """
+    import dataclasses
+
     from trimopt.linear.linearization import LinearizationBatch
 
     status, _ = _status_reason(arr)
     ok = status == "converged"
+    names = {f.name for f in dataclasses.fields(LinearizationBatch)}
+    mask = {"valid" if "valid" in names else "ok": ok}  # the per-point mask's field
+    # the trim status per point, as linearize_table gives it
     return LinearizationBatch(
         model=info["model"], axes="wind", A=arr["A"], B=arr["B"], C=arr["C"], D=arr["D"],
         states=tuple(info["lin_states"]), inputs=tuple(info["lin_inputs"]),
         outputs=tuple(info["lin_outputs"]), residualized=tuple(info["residualized"]),
         units=dict(info["lin_units"]), x0=arr["x"], u0=arr["u"], p0=arr["p"],
-        xdot0=arr["xdot0"], y0=arr["y0"], ok=ok,
-        status=np.where(ok, "trimmed", status).astype(object),
+        xdot0=arr["xdot0"], y0=arr["y0"], status=status.astype(object), **mask,
         axes_values={k: grid.values[k] for k in grid.axes} if grid is not None else {},
         source=model)
 

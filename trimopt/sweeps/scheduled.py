@@ -126,6 +126,12 @@ class ScheduledModel:
         return est
 
 
+def _valid(linear: Any) -> np.ndarray:
+    """Per-point mask of the points with matrices (``valid``; ``ok`` in older batches)."""
+    v = getattr(linear, "valid", None)
+    return np.asarray(linear.ok if v is None else v, bool).ravel()
+
+
 def scheduled_model(linear: Any, table: Any = None) -> ScheduledModel:
     """A :class:`ScheduledModel` from a linearisation table.
 
@@ -168,7 +174,7 @@ def scheduled_model(linear: Any, table: Any = None) -> ScheduledModel:
         "D": (dims + ["output", "input"], linear.D.reshape(*shape, *linear.D.shape[1:])),
         "x0": (dims + ["model_state"], np.asarray(linear.x0, float).reshape(*shape, -1)),
         "u0": (dims + ["model_input"], np.asarray(linear.u0, float).reshape(*shape, -1)),
-        "ok": (dims, np.asarray(linear.ok, bool).reshape(shape)),
+        "ok": (dims, _valid(linear).reshape(shape)),
     }
     coords = {k: np.asarray(v, float) for k, v in axes.items()}
     coords.update(state=list(linear.states), state_in=list(linear.states),
