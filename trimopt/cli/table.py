@@ -7,6 +7,7 @@ ADDRESS`` (a Dask scheduler), ``--store FILE.sqlite`` (commit each finished chun
 
 from __future__ import annotations
 
+import argparse
 import time
 from pathlib import Path
 
@@ -17,10 +18,19 @@ from trimopt.io.writers import write_atomic
 from trimopt.plots.steady import plot_trim_table
 from trimopt.steady.tables import trim_table
 
+__all__ = ["register", "run", "add_sweep_options", "JSON_LIMIT"]
+
 JSON_LIMIT = 200_000  # points; larger tables get CSV only (JSON only for small results)
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``table`` sub-command.
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        The sub-parsers of the ``trimopt`` parser.
+    """
     p = sub.add_parser("table", help="trim table from a problem file (CSV, JSON, plot)")
     p.add_argument("problem", help="problem file (kind trim_table) or embedded problem name")
     p.add_argument("--out", required=True, help="output folder")
@@ -29,8 +39,14 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def add_sweep_options(p) -> None:
-    """``--workers``, ``--scheduler``, ``--store``, ``--resume``, ``--chunk-size``."""
+def add_sweep_options(p: argparse.ArgumentParser) -> None:
+    """Add ``--workers``, ``--scheduler``, ``--store``, ``--resume``, ``--chunk-size``.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The sub-command's parser.
+    """
     g = p.add_argument_group("sweeping (docs/scaling.md)")
     g.add_argument("--workers", type=int, metavar="N", help="local worker processes")
     g.add_argument("--scheduler", metavar="ADDRESS",
@@ -42,7 +58,24 @@ def add_sweep_options(p) -> None:
     g.add_argument("--chunk-size", type=int, metavar="N", help="points per chunk (4096)")
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
+    """Trim the problem's grid and write CSV, JSON and (unless ``--no-plot``) a PNG.
+
+    With ``--workers``/``--scheduler``/``--store``/``--chunk-size`` the grid is swept in
+    chunks (:func:`trimopt.sweeps.runner.run_sweep`); with ``--store`` the CSV is
+    written from the store chunk by chunk, JSON and the plot only up to
+    :data:`JSON_LIMIT` points.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed options.
+
+    Returns
+    -------
+    int
+        Exit status 0.
+    """
     prob = read_table_problem(args.problem)
     model = load_model(prob.model, propulsion=prob.propulsion)
     if args.resume and not args.store:
