@@ -90,7 +90,7 @@ def store_dataset(store: str | Path) -> Any:
     grid = grid_from_meta(meta)
     table = table_from_arrays(info, arr, grid)
     ds = table.to_xarray()
-    dims = list(grid.axes)
+    dims = list(ds["residual"].dims)  # the grid's dimensions as the table names them
     shape = grid.shape
     if "A" in arr:
         st, ins, outs = info["lin_states"], info["lin_inputs"], info["lin_outputs"]
