@@ -24,9 +24,11 @@ CHILD = """
 import json, sys, time
 t0 = time.perf_counter()
 from dataclasses import replace
-from trimopt.optimal.ocp import OCP, TRANSCRIPTIONS, read_ocp_problem
 from trimopt.io.catalog import load_model
-prob = replace(read_ocp_problem("ocp_speed_change"), intervals=int(sys.argv[1]),
+from trimopt.io.ocp_problem_file import read_ocp_problem
+from trimopt.optimal.ocp_problem import OCP
+from trimopt.optimal.transcription import TRANSCRIPTIONS
+prob = replace(read_ocp_problem("ocp_speed_change").problem, intervals=int(sys.argv[1]),
                compiled=sys.argv[2] == "1")
 model = load_model(prob.model, propulsion=prob.propulsion)
 tr = TRANSCRIPTIONS[prob.transcription](OCP(prob, model))
@@ -36,7 +38,7 @@ st = tr.solver.stats()
 ev = sum(v for k, v in st.items() if k.startswith("t_wall_nlp_"))
 print(json.dumps({"total_s": total, "solve_s": r.solve_seconds, "build_s": r.build_seconds,
                   "evaluations_s": ev, "iterations": r.iterations,
-                  "objective": r.objective_value, "success": bool(r.success)}))
+                  "objective": r.objective_value, "success": bool(r.ok)}))
 """
 
 

@@ -7,7 +7,8 @@ from dataclasses import replace
 
 import pytest
 
-from trimopt.optimal.ocp import read_ocp_problem, solve_ocp
+from trimopt.io.ocp_problem_file import read_ocp_problem
+from trimopt.optimal.ocp_solver import solve_ocp
 from trimopt.sweeps import cache
 
 pytestmark = pytest.mark.skipif(cache.compiler() is None, reason="needs a C compiler")
@@ -15,10 +16,10 @@ pytestmark = pytest.mark.skipif(cache.compiler() is None, reason="needs a C comp
 
 def test_compiled_interval_gives_the_same_ocp_solution(tmp_path, monkeypatch):
     monkeypatch.setenv("TRIMOPT_CACHE_DIR", str(tmp_path / "c"))
-    prob = replace(read_ocp_problem("ocp_speed_change_drag"), intervals=12)
+    prob = replace(read_ocp_problem("ocp_speed_change_drag").problem, intervals=12)
     plain = solve_ocp(prob)
     fast = solve_ocp(replace(prob, compiled=True))
-    assert plain.success and fast.success
+    assert plain.ok and fast.ok
     assert fast.iterations == plain.iterations
     assert abs(fast.objective_value - plain.objective_value) <= 1e-9 * abs(plain.objective_value)
     libs = list((tmp_path / "c").glob("*.so"))

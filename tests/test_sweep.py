@@ -1,15 +1,13 @@
 """Trim tables: point-by-point agreement with single trims, residuals, marking, export."""
 
 import json
-import math
 
 import numpy as np
 import pytest
 
+from trimopt.results import RAD_TO_DEG
 from trimopt.steady.tables import _evaluate, _problem, _warm_start_from_neighbours, trim_table
 from trimopt.steady.trimming import trim
-
-DEG = math.pi / 180
 
 
 @pytest.fixture(scope="module")
@@ -31,19 +29,19 @@ def test_table_agrees_point_by_point_with_single_trims(aerosonde, table):
 
 
 def test_every_trimmed_point_has_residual_below_1e9_in_every_equation(aerosonde, table):
-    assert table.ok.sum() > 0.8 * table.n
+    assert table.converged.sum() > 0.8 * table.n
     # re-evaluate f at every trimmed point: each rate that must vanish, separately
-    for i in np.flatnonzero(table.ok):
+    for i in np.flatnonzero(table.converged):
         xdot = aerosonde.xdot(table.x[i], table.u[i], table.p[i])
         assert np.all(np.abs(xdot[:3]) < 1e-9)
         assert table.x[i, 2] == 0.0 and table.x[i, 3] == table.x[i, 1]  # q = 0, theta = alpha
 
 
 def test_infeasible_points_stay_marked_with_their_reason(table):
-    bad = ~table.ok
+    bad = ~table.converged
     assert bad.any()
     assert all("outside its bound" in r for r in table.reason[bad])
-    assert all(r == "" for r in table.reason[table.ok])
+    assert all(r == "" for r in table.reason[table.converged])
     # the slow, heavy, high corner needs more than the elevator can give
     i = np.flatnonzero((table.columns["speed"] == 16) & (table.columns["flap"] < 0))
     assert set(table.status[i]) == {"bound"}
@@ -73,21 +71,23 @@ def test_exports(table, tmp_path):
     assert len(csv) == table.n + 1
     doc = json.loads(table.to_json())
     assert doc["shape"] == list(table.shape) and len(doc["points"]) == table.n
+    assert doc["status"] != "converged" and doc["ok"] is False  # the table has bound points
+    assert not table.ok and table.message
     assert table.grid("alpha").shape == table.shape
 
 
 def test_pandas_and_xarray_when_installed(table):
     pd = pytest.importorskip("pandas")
-    df = table.to_pandas()
+    df = table.to_dataframe()
     assert isinstance(df, pd.DataFrame) and len(df) == table.n
     xr = pytest.importorskip("xarray")
     ds = table.to_xarray()
-    assert isinstance(ds, xr.Dataset) and ds["alpha"].shape == table.shape
+    assert isinstance(ds, xr.Dataset) and ds["alpha_rad"].shape == table.shape
 
 
 def test_engine_table_and_pullup_table(aerosonde_engine, aerosonde):
     t = trim_table(aerosonde_engine, speed=[22.0, 26.0, 30.0], altitude=[0.0, 600.0])
-    assert t.ok.all()
+    assert t.ok and t.converged.all()
     for i in range(t.n):
         r = trim(aerosonde_engine, t.columns["speed"][i], t.columns["altitude"][i])
         assert t.u[i, 2] == pytest.approx(r.inputs["throttle"], rel=1e-9)
@@ -105,3 +105,16 @@ def test_bad_table_input(aerosonde):
         trim_table(aerosonde, speed=[20.0], mass=[11.0, 20.0])
     with pytest.raises(InputError, match="non-finite"):
         trim_table(aerosonde, speed=[20.0, float("nan")])
+
+
+def test_small_table_to_dict_and_ok_flag(aerosonde):
+    """A small table: .ok True when every point converged, .converged the mask, to_dict
+    with one record per point carrying the same numbers as the columns."""
+    t = trim_table(aerosonde, speed=[22.0, 30.0], mass=11.0)
+    d = t.to_dict()
+    assert t.ok is True and t.converged.tolist() == [True, True] and t.message == ""
+    assert d["status"] == "converged" and d["summary"] == {"points": 2, "converged": 2}
+    assert list(d["axes"]) == ["speed_m_s"] and d["fixed"]["mass_kg"] == 11.0
+    for i, rec in enumerate(d["points"]):
+        assert rec["alpha_rad"] == t.x[i, 1] and rec["status"] == "converged"
+        assert rec["alpha_deg"] == pytest.approx(t.x[i, 1] * RAD_TO_DEG, rel=1e-14)

@@ -164,7 +164,7 @@ def test_store_resume_refuse_and_export(model, tmp_path):
     ds = store_dataset(db)
     assert ds["A"].shape == (*grid.shape, 4, 4)
     np.testing.assert_array_equal(ds["A"].values.reshape(-1, 4, 4), ref.linear.A)
-    np.testing.assert_array_equal(ds["alpha"].values.ravel(), ref.table.x[:, 1])
+    np.testing.assert_array_equal(ds["alpha_rad"].values.ravel(), ref.table.x[:, 1])
 
 
 def test_chunked_linearize_table_on_executor(model):

@@ -101,8 +101,7 @@ def test_store_refusals_and_exports(problem, tmp_path, capsys):
     import xarray as xr
 
     with xr.open_dataset(store_netcdf(db, tmp_path / "e.nc")) as ds:
-        assert ds["alpha"].shape == (12, 3, 3)
-        np.testing.assert_allclose(ds["speed_m_s" if "speed_m_s" in ds else "speed"].values,
-                                   np.arange(18, 41, 2))
-        np.testing.assert_allclose(ds["alpha"].values.ravel(),
+        assert ds["alpha_rad"].shape == (12, 3, 3)
+        np.testing.assert_allclose(ds[ds["alpha_rad"].dims[0]].values, np.arange(18, 41, 2))
+        np.testing.assert_allclose(ds["alpha_rad"].values.ravel(),
                                    np.radians(df["alpha_deg"].values), rtol=1e-12)

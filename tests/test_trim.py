@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from trimopt import InputError, TrimError
-from trimopt.steady.trimming import TrimProblem, trim
-
-DEG = math.pi / 180
+from trimopt.results import DEG_TO_RAD, RAD_TO_DEG
+from trimopt.steady.problem import TrimProblem
+from trimopt.steady.trimming import trim
 
 
 @pytest.mark.parametrize("fixture", ["aerosonde", "aerosonde_engine", "adaptive"])
@@ -18,7 +18,7 @@ def test_thesis_trim_is_reproduced(request, fixture):
     model = request.getfixturevalue(fixture)
     r = trim(model, 30.0, 200.0, mass=11.0)
     assert r.outputs["rho"] == pytest.approx(1.2017, abs=5e-5)
-    assert r.states["alpha"] / DEG == pytest.approx(1.31, abs=0.05)
+    assert r.states["alpha"] * RAD_TO_DEG == pytest.approx(1.31, abs=0.05)
     assert r.inputs["elevator"] == pytest.approx(0.0404, abs=0.002)
     assert r.residual < 1e-9
     assert r.ok and r.status == "converged"
@@ -86,16 +86,17 @@ def test_best_glide_is_at_the_closed_form_max_L_over_D(tmp_path):
                 raise_on_failure=False)
     assert best.residual < 1e-9
     assert best.outputs["CL"] == pytest.approx(CLstar, rel=1e-3)
-    assert best.outputs["L_D"] == pytest.approx(CLstar / (a["CDmin"] + k * (CLstar - a["CLmind"]) ** 2), rel=1e-6)
+    LD_star = CLstar / (a["CDmin"] + k * (CLstar - a["CLmind"]) ** 2)
+    assert best.outputs["L_D"] == pytest.approx(LD_star, rel=1e-6)
 
 
 def test_climb_and_pullup_satisfy_their_kinematics(aerosonde):
-    r = trim(aerosonde, 28.0, 300.0, gamma=3 * DEG, mass=11.0)
+    r = trim(aerosonde, 28.0, 300.0, gamma=3 * DEG_TO_RAD, mass=11.0)
     g = aerosonde.data.sections["environment"]["g"]
-    assert r.states["theta"] - r.states["alpha"] == pytest.approx(3 * DEG, abs=1e-14)
+    assert r.states["theta"] - r.states["alpha"] == pytest.approx(3 * DEG_TO_RAD, abs=1e-14)
     T, D = r.outputs["thrust"], r.outputs["drag"]
     # T cos(alpha) - D - W sin(gamma) = 0 (steady climb)
-    assert T * math.cos(r.states["alpha"]) - D == pytest.approx(11 * g * math.sin(3 * DEG),
+    assert T * math.cos(r.states["alpha"]) - D == pytest.approx(11 * g * math.sin(3 * DEG_TO_RAD),
                                                                 abs=1e-9)
     p = trim(aerosonde, 30.0, 200.0, load_factor=2.5, mass=11.0)
     assert p.outputs["load_factor"] == pytest.approx(2.5, abs=1e-12)
@@ -114,16 +115,16 @@ def test_engine_and_thrust_models_agree_when_thrust_agrees(aerosonde, aerosonde_
 
 def test_untrimmable_condition_names_the_bound(aerosonde):
     with pytest.raises(TrimError) as exc:
-        trim(aerosonde, 16.0, 3000.0, mass=13.5, flap=-20 * DEG)
+        trim(aerosonde, 16.0, 3000.0, mass=13.5, flap=-20 * DEG_TO_RAD)
     assert "elevator" in str(exc.value) and "outside its bound" in str(exc.value)
     assert exc.value.result.status == "bound"
-    r = trim(aerosonde, 16.0, 3000.0, mass=13.5, flap=-20 * DEG, raise_on_failure=False)
+    r = trim(aerosonde, 16.0, 3000.0, mass=13.5, flap=-20 * DEG_TO_RAD, raise_on_failure=False)
     assert not r.ok and r.residual < 1e-9  # solved, but not admissible
 
 
 def test_thrust_bound_is_reported(aerosonde):
     with pytest.raises(TrimError, match="thrust = .* outside its bound"):
-        trim(aerosonde, 30.0, 0.0, gamma=25 * DEG)
+        trim(aerosonde, 30.0, 0.0, gamma=25 * DEG_TO_RAD)
 
 
 @pytest.mark.parametrize("kw,pattern", [
@@ -145,7 +146,7 @@ def test_free_flap_minimum_drag_is_no_worse_than_a_dense_scan(adaptive):
     """Ipopt with the flap free against trims on a 0.1 deg flap grid (adaptive model)."""
     opt = trim(adaptive, 22.0, 200.0, mass=11.0, flap=None, objective="drag")
     assert opt.ok and opt.solver == "ipopt"
-    flaps = np.arange(-20, 20.01, 0.1) * DEG
+    flaps = np.arange(-20, 20.01, 0.1) * DEG_TO_RAD
     drags = []
     for f in flaps:
         r = trim(adaptive, 22.0, 200.0, mass=11.0, flap=f, raise_on_failure=False)
@@ -157,7 +158,7 @@ def test_free_flap_minimum_drag_is_no_worse_than_a_dense_scan(adaptive):
 
 
 def test_newton_batch_matches_single_trims(aerosonde):
-    from trimopt.steady.trimming import solve_newton_batch
+    from trimopt.steady.newton import solve_newton_batch
 
     prob = TrimProblem(aerosonde)
     V = np.array([20.0, 30.0, 38.0])
@@ -179,8 +180,105 @@ def test_free_flap_trim_converges_across_the_kinks(request, fixture, V):
     model = request.getfixturevalue(fixture)
     opt = trim(model, V, 200.0, mass=11.0, flap=None, objective="drag")
     assert opt.ok and opt.residual < 1e-9
-    scan = [trim(model, V, 200.0, mass=11.0, flap=f * DEG, raise_on_failure=False)
+    scan = [trim(model, V, 200.0, mass=11.0, flap=f * DEG_TO_RAD, raise_on_failure=False)
             for f in np.arange(-20, 20.01, 0.5)]
     assert opt.outputs["drag"] <= min(r.outputs["drag"] for r in scan if r.ok) + 1e-9
     if fixture == "aerosonde":  # CDdf |flap| costs drag and the flap buys none
         assert abs(opt.inputs["flap"]) < 1e-6
+
+
+def test_the_one_newton_on_closed_forms():
+    """steady.newton on z^2 = c (root sqrt(c)) for several c at once, one point, damping
+    and a non-finite step: the answers against the closed form, the iteration counts
+    against Newton's quadratic convergence."""
+    import casadi as ca
+
+    from trimopt.steady.newton import newton_functions, solve_newton
+
+    z, c = ca.SX.sym("z"), ca.SX.sym("c")
+    step, res = newton_functions(z**2 - c, z, c)
+    cs = np.array([[0.25, 2.0, 9.0, 1e4]])
+    sol = solve_newton(step, res, np.ones((1, 4)), cs, tol=1e-12)
+    np.testing.assert_allclose(sol.z[0], np.sqrt(cs[0]), rtol=1e-13)
+    assert np.all(np.abs(sol.F) < 1e-12) and np.all(sol.iterations <= 12)
+    one = solve_newton(step, res, np.array([3.0]), np.array([2.0]), tol=1e-12)
+    assert one.z[0] == pytest.approx(math.sqrt(2.0), rel=1e-14) and isinstance(one.iterations, int)
+    # damped: no step longer than 0.5, so from 1 to 100 (root of z^2 = 1e4) needs >= 198
+    # steps, and the first iterate is exactly 1.5
+    damped = solve_newton(step, res, np.array([1.0]), np.array([1e4]), tol=1e-9,
+                          max_step={0: 0.5}, max_iter=400)
+    assert damped.z[0] == pytest.approx(100.0, rel=1e-12) and damped.iterations >= 198
+    first = solve_newton(step, res, np.array([1.0]), np.array([1e4]), max_step={0: 0.5},
+                         max_iter=0)
+    assert first.z[0] == 1.5
+    # z = 0 gives a singular Jacobian: without stop_nonfinite the point carries NaN on,
+    # with it the point stops at its last finite iterate
+    bad = solve_newton(step, res, np.array([0.0]), np.array([2.0]))
+    assert not np.isfinite(bad.z[0]) and bad.iterations == 31
+    kept = solve_newton(step, res, np.array([0.0]), np.array([2.0]), stop_nonfinite=True)
+    assert kept.z[0] == 0.0 and kept.F[0] == -2.0
+    with pytest.raises(InputError, match="square"):
+        newton_functions(ca.vertcat(z, z), z)
+
+
+def test_ipopt_acceptable_level_is_acceptable_not_converged(adaptive, monkeypatch):
+    """A point Ipopt solved only to its acceptable level keeps that status (the shared
+    vocabulary's 'acceptable'), is not .ok, and does not raise; the same solution with
+    Solve_Succeeded is 'converged'."""
+    from trimopt.steady import optimum
+
+    real = optimum._nlp_solver
+
+    class Acceptable:
+        def __init__(self, solver):
+            self.solver = solver
+
+        def __call__(self, **kw):
+            return self.solver(**kw)
+
+        def stats(self):
+            st = dict(self.solver.stats())
+            if st.get("success"):
+                st["return_status"] = "Solved_To_Acceptable_Level"
+            return st
+
+    ref = trim(adaptive, 25.0, 200.0, mass=11.0, flap=None, objective="drag")
+    monkeypatch.setattr(optimum, "_nlp_solver",
+                        lambda *a: (lambda s, sc: (Acceptable(s), sc))(*real(*a)))
+    r = trim(adaptive, 25.0, 200.0, mass=11.0, flap=None, objective="drag")
+    assert ref.status == "converged" and ref.ok
+    assert r.status == "acceptable" and not r.ok and "Solved_To_Acceptable_Level" in r.message
+    assert r.inputs["flap"] == pytest.approx(ref.inputs["flap"], abs=1e-12)
+
+
+def test_trim_result_to_dict_keys_and_objective_names(adaptive):
+    """to_dict: units in the keys (alpha_rad and alpha_deg agree), JSON-ready; the
+    objectives are named as in flap_schedule ('fuel' maps to fuel_flow)."""
+    import json
+
+    r = trim(adaptive, 30.0, 200.0, mass=11.0)
+    d = json.loads(r.to_json())
+    for k in ("alpha_deg", "elevator_rad", "elevator_deg", "thrust_N", "theta_deg", "CL", "CD",
+              "residual", "status", "ok", "message"):
+        assert k in d
+    assert d["alpha_deg"] == pytest.approx(d["alpha_rad"] * RAD_TO_DEG, rel=1e-14)
+    assert d["ok"] is True and d["status"] == "converged"
+    t = trim(adaptive, 30.0, 200.0, mass=11.0, flap=None, objective="thrust")
+    dr = trim(adaptive, 30.0, 200.0, mass=11.0, flap=None, objective="drag")
+    # level flight: T cos(alpha) = D, so minimum thrust and minimum drag differ only through
+    # cos(alpha) = 1 - 3e-4 here: the optimal flaps agree to well within 1e-4 rad
+    assert t.inputs["flap"] == pytest.approx(dr.inputs["flap"], abs=1e-4)
+    with pytest.raises(InputError, match="fuel_flow|objective"):
+        trim(adaptive, 30.0, 200.0, mass=11.0, flap=None, objective="no_such_output")
+
+
+def test_a_model_that_is_not_an_aircraft_is_refused():
+    """The NACA 0012 wind-tunnel airfoil is a model of the catalog, but not an aircraft:
+    trim, trim_table and static_stability say so (found by tests/test_fuzz.py)."""
+    from trimopt import load_model, static_stability, trim_table
+
+    foil = load_model("naca0012_flap")
+    for call in (lambda: trim(foil, 30.0), lambda: trim_table(foil, speed=[30.0]),
+                 lambda: static_stability(foil, 30.0)):
+        with pytest.raises(InputError, match="not a longitudinal aircraft model"):
+            call()

@@ -37,10 +37,12 @@ _LIN_NAMES = ("fc", "ysel", "A", "B", "C", "D")
 def _steady():
     # the few internals of steady/ and linear/ used here, imported in one place
     from trimopt.linear.linearization import _reduce, _select, _selected_function, linearize_batch
+    from trimopt.steady.evidence import outside_bounds, recheck_residual, trim_status
     from trimopt.steady.tables import _problem
     from trimopt.steady.trimming import trim
 
-    return {"problem": _problem, "trim": trim,
+    return {"problem": _problem, "trim": trim, "recheck": recheck_residual,
+            "outside": outside_bounds, "status": trim_status,
             "select": _select, "selected": _selected_function, "reduce": _reduce,
             "linearize_batch": linearize_batch}
 
@@ -353,8 +355,6 @@ def finish_chunk(plan: BatchPlan, index: int, start: int, cols: dict, c: np.ndar
         iterations, status`` codes, ``reason_index``/``reason_text``, and ``A, B, C, D,
         xdot0, y0`` when linearising).
     """
-    from trimopt.steady.trimming import _nan_hint, bound_message, outside_bounds
-
     s = _steady()
     model, pr, tol = plan.model, plan.problem, plan.tol
     M = c.shape[1]
@@ -381,31 +381,26 @@ def finish_chunk(plan: BatchPlan, index: int, start: int, cols: dict, c: np.ndar
         P["F"][i] = [r.residuals[e] for e in pr.equations]
         iters[i] = NEWTON_STEPS + 1 + r.iterations
     x, u, F, xdot = P["x"], P["u"], P["F"], P["xdot"]
-    si = {n: i for i, n in enumerate(model.states)}
-    rate_idx = [si[v] for v in ("V", "alpha", "q", "omega") if v in si]
-    with np.errstate(invalid="ignore"):
-        residual = np.maximum(np.max(np.abs(F), axis=1), np.max(np.abs(xdot[:, rate_idx]),
-                                                                 axis=1))
-    residual[~np.isfinite(residual)] = np.inf
-    status = np.zeros(M, np.int8)
-    reasons: dict[int, str] = {}
-    bad = residual > tol
-    status[bad] = STATUS_CODES.index("not converged")
-    for i in np.flatnonzero(bad):
-        Fi = np.where(np.isfinite(F[i]), F[i], np.inf)
-        k = int(np.argmax(np.abs(Fi)))
-        reasons[i] = (f"Newton did not converge (fused batch steps, then the single-point "
-                      f"solver): residual of {pr.equations[k]} is {F[i, k]:.3g}"
-                      f"{_nan_hint(pr, F[i])}")
+    residual = s["recheck"](model, F.T, xdot.T)
     values = {n_: x[:, j] for j, n_ in enumerate(model.states)}
     values.update({n_: u[:, j] for j, n_ in enumerate(model.inputs)})
     values["mass"] = cols["mass"]
-    for name, mask in outside_bounds(model, values).items():
-        lo, hi = model.bounds[name]
-        for i in np.flatnonzero(mask & ~bad):
-            msg = bound_message(name, values[name][i], lo, hi, model.units.get(name, "-"))
-            status[i] = STATUS_CODES.index("bound")
-            reasons[i] = msg if i not in reasons else reasons[i] + "; " + msg
+    # THE status logic of trim and tables (steady.evidence.trim_status), run only on the
+    # points that are not plainly converged (a residual above tol or outside a bound)
+    suspect = ~(residual <= tol)
+    for mask in s["outside"](model, values).values():
+        suspect |= np.broadcast_to(mask, (M,))
+    status = np.zeros(M, np.int8)
+    reasons: dict[int, str] = {}
+    idx = np.flatnonzero(suspect)
+    if idx.size:
+        st, why = s["status"](pr, residual[idx], F[idx].T,
+                              {k: np.broadcast_to(v, (M,))[idx] for k, v in values.items()},
+                              tol, context=" (fused batch steps, then the single-point solver)")
+        for i, a, b in zip(idx, st, why):
+            status[i] = STATUS_CODES.index(str(a))
+            if b:
+                reasons[int(i)] = str(b)
     arrays = {k: np.asarray(cols[k], float) for k in _CONDITIONS[:-1]}
     arrays["load_factor"] = np.full(M, plan.n)
     arrays.update(x=x, u=u, p=P["p"] if model.np else np.zeros((M, 0)), y=P["y"],
