@@ -97,8 +97,9 @@ def run(args: argparse.Namespace) -> int:
     if table is not None:
         write_atomic(out / f"{prob.name}.json", table.to_json())
         msg = [f"{prob.name}: {table.n} points {table.shape} in {dt:.2f} s: "
-               f"{int(table.converged.sum())} trimmed, {int((table.status == 'bound').sum())} outside "
-               f"a bound, {int((table.status == 'not converged').sum())} not converged"]
+               f"{int(table.converged.sum())} trimmed, "
+               f"{int((table.status == 'bound').sum())} outside a bound, "
+               f"{int((table.status == 'not converged').sum())} not converged"]
         msg.append(f"  wrote {out / (prob.name + '.csv')} and {out / (prob.name + '.json')}")
     else:
         msg = [f"{prob.name}: {n} points in {dt:.2f} s",
