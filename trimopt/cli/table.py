@@ -118,12 +118,16 @@ def _sweep(args, prob, model, out: Path):
     from trimopt.sweeps.runner import CHUNK_SIZE, csv_rows, run_sweep
     from trimopt.sweeps.store import SweepStore
 
+    from trimopt.cli.progress import progress_bar
+
     grid = make_grid(**prob.grid, load_factor=prob.load_factor, model=model)
     small = grid.size <= JSON_LIMIT
-    with open_executor(args.workers, args.scheduler) as ex:
-        sw = run_sweep(model, grid, linearize=False, chunk_size=args.chunk_size or CHUNK_SIZE,
-                       executor=ex, store=args.store, resume=args.resume,
-                       collect=small or not args.store)
+    cs = args.chunk_size or CHUNK_SIZE
+    with open_executor(args.workers, args.scheduler) as ex, \
+            progress_bar(-(-grid.size // cs), prob.name, unit="chunk") as update:
+        sw = run_sweep(model, grid, linearize=False, chunk_size=cs, executor=ex,
+                       store=args.store, resume=args.resume, collect=small or not args.store,
+                       progress=lambda done, total: update(1))
     extra = []
     if args.store:
         extra.append(f"  store {args.store}: {sw.chunks} chunks, {sw.computed} computed now, "
