@@ -39,27 +39,41 @@ def _probe(folder):
     return json.loads(out.strip().splitlines()[-1])
 
 
-def test_second_process_hits_and_tampering_recompiles(tmp_path):
+def test_second_process_hits_and_tampering_recompiles(tmp_path, monkeypatch):
     folder = tmp_path / "cache"
     first = _probe(folder)
     assert first["compiled"] and not first["hit"]
     assert stat.S_IMODE(folder.stat().st_mode) == 0o700
     second = _probe(folder)
     assert second["compiled"] and second["hit"] and second["key"] == first["key"]
+    # the checks below read the disk exactly as a new process does: forget what this
+    # process loaded before each one (no further subprocesses: each costs an import)
+    from trimopt import load_model
+    from trimopt.sweeps.batch import BatchPlan
+
+    plan = BatchPlan(load_model("aerosonde"), chunk_size=16)
+
+    def again():
+        monkeypatch.setattr(cache, "_LOADED", {})
+        r = compile_cached(plan.point_fn, plan.options(), map_size=plan.chunk_size,
+                           directory=folder)
+        assert r.key == first["key"] and r.compiled
+        return r.hit
+
+    assert again()
     side = folder / f"{first['key']}.json"
     meta = json.loads(side.read_text())
     good_sha = meta["library_sha256"]
     # a sidecar whose recorded hash does not match the library: not loaded, recompiled
     side.write_text(json.dumps({**meta, "library_sha256": "0" * 64}))
-    third = _probe(folder)
-    assert third["compiled"] and not third["hit"]
+    assert not again()
     assert json.loads(side.read_text())["library_sha256"] == good_sha  # rewritten
-    assert _probe(folder)["hit"]
+    assert again()
     # a library changed after compilation: its hash no longer matches: recompiled
     with open(folder / f"{first['key']}.so", "ab") as f:
         f.write(b"\0tampered")
-    assert not _probe(folder)["hit"]
-    assert _probe(folder)["hit"]
+    assert not again()
+    assert again()
 
 
 def test_open_folder_is_refused(tmp_path, monkeypatch):
