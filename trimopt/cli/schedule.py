@@ -11,6 +11,8 @@ from __future__ import annotations
 import argparse
 import math
 
+import numpy as np
+
 import trimopt.interrupts as interrupts
 from trimopt.cli.common import (
     JSON_MAX_ROWS,
@@ -78,6 +80,11 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="folder for schedule.csv, .json and the plot")
     add_limit_options(p)
     p.set_defaults(max_points=MAX_SCHEDULE_POINTS)
+    p.add_argument("--workers", type=int, metavar="N",
+                   help="solve chunks of the speeds in N local processes")
+    p.add_argument("--scheduler", metavar="ADDRESS",
+                   help="solve chunks on a Dask scheduler, e.g. tcp://127.0.0.1:8786 "
+                        "(needs trimopt[dask])")
     p.set_defaults(func=run)
 
 
@@ -131,6 +138,15 @@ def _solve(args: argparse.Namespace) -> FlapSchedule:
         raise InputError(f"--json: {n:,} speeds, more than {JSON_MAX_ROWS:,} in one JSON "
                          "document; use --out DIR (CSV)")
     model = load_model_for(kw.pop("model"), "schedule", propulsion=propulsion)
+    workers = getattr(args, "workers", None)
+    scheduler = getattr(args, "scheduler", None)
+    if workers is not None or scheduler is not None:
+        from trimopt.sweeps.executors import open_executor
+
+        chunk = -(-len(np.atleast_1d(speeds)) // (workers or 4))
+        with open_executor(workers, scheduler) as ex:
+            return flap_schedule(model, speeds, kw.pop("altitude"), **kw, executor=ex,
+                                 chunk_size=chunk)
     solved = [0]
 
     with progress_for(args, n, "schedule") as bar:

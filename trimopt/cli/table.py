@@ -5,6 +5,10 @@ slowest axis: the CSV is streamed chunk by chunk to one atomic file, so memory s
 bounded whatever the table's size, and a progress bar (rate, ETA) runs on a terminal.
 Tables of up to ``JSON_MAX_ROWS`` points also get the whole table as JSON; larger ones a
 JSON summary (counts, axes, files) with the rows in the CSV.
+
+Sweeping options (docs/scaling.md): ``--workers N`` (local processes), ``--scheduler
+ADDRESS`` (a Dask scheduler), ``--store FILE.sqlite`` (commit each finished chunk) and
+``--resume`` (continue an interrupted sweep in that store), ``--chunk-size``.
 """
 
 from __future__ import annotations
@@ -27,11 +31,12 @@ from trimopt.cli.common import (
     prepare_outputs,
     progress_for,
 )
+from trimopt.errors import InputError
 from trimopt.io.table_problem import read_table_problem
-from trimopt.io.writers import atomic_path, write_atomic
+from trimopt.io.writers import atomic_path, check_output_file, write_atomic
 from trimopt.steady.tables import AXES, trim_table
 
-__all__ = ["register", "run", "CHUNK_POINTS"]
+__all__ = ["register", "run", "add_sweep_options", "CHUNK_POINTS"]
 
 CHUNK_POINTS = 20_000
 """Points trimmed (and held) at once; the CSV is written after each chunk."""
@@ -40,6 +45,8 @@ EPILOG = """\
 example:
   trimopt table aerosonde_table --out tables/
   trimopt table my_grid.toml --out tables/ --no-plot --max-points 5000000
+  trimopt table my_grid.toml --out tables/ --store sweep.sqlite --workers 2
+  trimopt table my_grid.toml --out tables/ --store sweep.sqlite --resume
 
 The problem file (kind trim_table) gives the grid: speed_m_s, altitude_m, gamma_deg,
 flap_deg, mass_kg as a number, a list or { start, stop, step } (stop included). Writes
@@ -64,7 +71,27 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="output folder (created when missing)")
     p.add_argument("--no-plot", action="store_true", help="skip the figure")
     add_limit_options(p)
+    add_sweep_options(p)
     p.set_defaults(func=run)
+
+
+def add_sweep_options(p: argparse.ArgumentParser) -> None:
+    """Add ``--workers``, ``--scheduler``, ``--store``, ``--resume``, ``--chunk-size``.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The sub-command's parser.
+    """
+    g = p.add_argument_group("sweeping (docs/scaling.md)")
+    g.add_argument("--workers", type=int, metavar="N", help="local worker processes")
+    g.add_argument("--scheduler", metavar="ADDRESS",
+                   help="Dask scheduler address, e.g. tcp://host:8786 (needs trimopt[dask])")
+    g.add_argument("--store", metavar="FILE.sqlite",
+                   help="commit each finished chunk to this SQLite store")
+    g.add_argument("--resume", action="store_true",
+                   help="continue the interrupted sweep in --store")
+    g.add_argument("--chunk-size", type=int, metavar="N", help="points per chunk (4096)")
 
 
 def _chunks(grid: dict, n: int):
@@ -94,6 +121,14 @@ def run(args: argparse.Namespace) -> int:
         0 when every point trimmed, 1 when some did not.
     """
     out = prepare_outputs(args, dirs=("out",))["out"]
+    if args.resume and not args.store:
+        raise InputError("--resume needs --store FILE.sqlite")
+    if args.chunk_size is not None and args.chunk_size < 1:
+        raise InputError(f"--chunk-size {args.chunk_size}: give a positive number of points")
+    if args.workers is not None and args.workers < 1:
+        raise InputError(f"--workers {args.workers}: give a positive number of processes")
+    if args.store:
+        check_output_file(args.store, "--store", (".sqlite", ".db", ".sqlite3"))
     prob = read_table_problem(args.problem)
     names = [f"{prob.name}.csv", f"{prob.name}.json", f"{prob.name}.png"]
     check_dir_files(out, names)
@@ -101,6 +136,9 @@ def run(args: argparse.Namespace) -> int:
     n = math.prod(sizes)
     check_points(args, n, "table points", bytes_each=400.0 if n <= CHUNK_POINTS else 0.0)
     model = load_model_for(prob.model, "table", propulsion=prob.propulsion)
+    if (args.workers is not None or args.scheduler is not None or args.store
+            or args.chunk_size is not None):
+        return _run_sweep(args, prob, model, out, names, n)
     t0 = time.perf_counter()
     csv_path, json_path = out / names[0], out / names[1]
     counts: dict[str, int] = {}
@@ -138,6 +176,72 @@ def run(args: argparse.Namespace) -> int:
         msg.append(f"  wrote {fig}")
     elif not args.no_plot and whole is None:
         msg.append(f"  (no plot above {CHUNK_POINTS:,} points)")
+    print("\n".join(msg))
+    detail = ", ".join(f"{c} {st}" for st, c in counts.items() if st != "converged")
+    return finish("trimopt table", n - converged, n, "points", detail)
+
+
+def _run_sweep(args: argparse.Namespace, prob, model, out, names: list[str], n: int) -> int:
+    """The chunked sweep (executors, store, resume): CSV streamed from the store."""
+    from trimopt.sweeps.executors import open_executor
+    from trimopt.sweeps.grid import make_grid
+    from trimopt.sweeps.runner import CHUNK_SIZE, csv_rows, run_sweep
+    from trimopt.sweeps.store import SweepStore
+
+    grid = make_grid(**prob.grid, load_factor=prob.load_factor, model=model)
+    small = grid.size <= JSON_MAX_ROWS
+    cs = args.chunk_size or CHUNK_SIZE
+    t0 = time.perf_counter()
+    done = [0]
+
+    def advance(k: int, total: int, update) -> None:
+        update(1)
+        done[0] += 1
+        interrupts.note(f"{done[0]:,} of {total:,} chunks finished"
+                        + (f", committed to {args.store}" if args.store else ""))
+
+    with open_executor(args.workers, args.scheduler) as ex, \
+            progress_for(args, -(-grid.size // cs), prob.name) as update:
+        sw = run_sweep(model, grid, linearize=False, chunk_size=cs, executor=ex,
+                       store=args.store, resume=args.resume, collect=small or not args.store,
+                       progress=lambda k, total: advance(k, total, update))
+    csv_path, json_path = out / names[0], out / names[1]
+    counts: dict[str, int] = {}
+    if args.store:
+        with SweepStore(args.store) as st:
+            info = st.meta["names"]
+            st.write_csv(csv_path, lambda arr, head: csv_rows(info, arr, head))
+            for _, _, arrays in st.chunks():
+                for s, c in zip(*np.unique(np.asarray(arrays["status"], str),
+                                           return_counts=True)):
+                    counts[str(s)] = counts.get(str(s), 0) + int(c)
+    else:
+        write_atomic(csv_path, sw.table.to_csv())
+    table = sw.table if small else None
+    if table is not None and not counts:
+        for s, c in zip(*np.unique(np.asarray(table.status, str), return_counts=True)):
+            counts[str(s)] = int(c)
+    dt = time.perf_counter() - t0
+    if table is not None:
+        write_atomic(json_path, table.to_json())
+    else:
+        write_atomic(json_path, json.dumps({
+            "problem": prob.name, "model": model.name, "points": n, "status_counts": counts,
+            "csv": str(csv_path), "store": args.store, "seconds": dt,
+            "note": f"more than {JSON_MAX_ROWS:,} points: the rows are in the CSV only"},
+            indent=2, allow_nan=False))
+    converged = counts.get("converged", 0)
+    msg = [f"{prob.name}: {n} points in {dt:.2f} s: {converged} trimmed, "
+           f"{counts.get('bound', 0)} outside a bound, "
+           f"{counts.get('not converged', 0)} not converged",
+           f"  wrote {csv_path} and {json_path}"]
+    if args.store:
+        msg.append(f"  store {args.store}: {sw.chunks} chunks, {sw.computed} computed now, "
+                   f"{sw.skipped} already there")
+    if table is not None and not args.no_plot and "speed" in table.axes:
+        from trimopt.plots.steady import plot_trim_table
+
+        msg.append(f"  wrote {plot_trim_table(table, out / names[2])}")
     print("\n".join(msg))
     detail = ", ".join(f"{c} {st}" for st, c in counts.items() if st != "converged")
     return finish("trimopt table", n - converged, n, "points", detail)

@@ -1083,12 +1083,16 @@ def linearize_table(model: Model, table: Any, *, states: Sequence[str] | str | N
                     inputs: Sequence[str] | str | None = None,
                     outputs: Sequence[str] | str | None = None, axes: str = "wind",
                     residualize: Sequence[str] | str | None = None,
-                    chunk: int | None = CHUNK) -> LinearizationBatch:
+                    chunk: int | None = CHUNK, executor: Any = None,
+                    chunk_size: int | None = None) -> LinearizationBatch:
     """Linearise every point of a trim table in one batch.
 
     One mapped CasADi Function over all points (``chunk`` as for
     :func:`linearize_batch`). Points whose status is not ``"converged"`` get NaN
-    matrices and keep their status.
+    matrices and keep their status. With ``executor`` (any
+    ``concurrent.futures.Executor``) the points are split into chunks of ``chunk_size``
+    (default 4096) linearised on the executor's workers
+    (:func:`trimopt.sweeps.chunked.linearize_chunks`); the matrices are the same.
 
     Parameters
     ----------
@@ -1101,6 +1105,10 @@ def linearize_table(model: Model, table: Any, *, states: Sequence[str] | str | N
         As for :func:`linearize`.
     chunk : int or None
         As for :func:`linearize_batch`.
+    executor : concurrent.futures.Executor, optional
+        Linearise chunks of the points on this executor's workers.
+    chunk_size : int, optional
+        Points per chunk with ``executor`` (default 4096).
 
     Returns
     -------
@@ -1121,6 +1129,13 @@ def linearize_table(model: Model, table: Any, *, states: Sequence[str] | str | N
         ok = np.asarray(status, dtype=object).ravel() == "converged"
     else:
         ok = np.ones(len(table.x), bool)
+    if executor is not None or chunk_size is not None:
+        from trimopt.sweeps.chunked import linearize_chunks
+
+        return linearize_chunks(linearize_batch, model, table, executor=executor,
+                                chunk_size=chunk_size,
+                                states=states, inputs=inputs, outputs=outputs, axes=axes,
+                                residualize=residualize, chunk=chunk)
     return linearize_batch(model, table.x, table.u, getattr(table, "p", None), states=states,
                            inputs=inputs, outputs=outputs, axes=axes, residualize=residualize,
                            ok=ok, status=status, axes_values=getattr(table, "axes", {}),

@@ -104,6 +104,11 @@ class SpeedChange:
         infeasibility); 0.05 m/s removes that and changes the fuel by < 0.1 %.
     expand : bool
         Expand the NLP's MX graph into SX (faster evaluations, much slower build).
+    compiled : bool
+        Compile the interval Function and the derivatives the NLP needs to C once and
+        reuse them from the user cache (:mod:`trimopt.sweeps.cache`, docs/scaling.md):
+        the first solve per model, grid and N pays the compilation, later ones (in any
+        process) load the library; without a C compiler the Function runs as before.
     ipopt_options : tuple of (key, value)
         Extra Ipopt options, e.g. ``(("print_level", 5),)``.
     """
@@ -129,6 +134,7 @@ class SpeedChange:
     speed_margin: float = 0.05
     expand: bool = False
     ipopt_options: tuple = ()
+    compiled: bool = False
 
     def validate(self) -> SpeedChange:
         """Check every field; raise :class:`InputError` naming the first one not allowed.

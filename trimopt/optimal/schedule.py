@@ -604,7 +604,9 @@ def flap_schedule(model: Model, speed: Sequence[float] | float, altitude: float 
                   objective: str = "drag", stability: dict | str | None = None,
                   flap_bounds: tuple[float, float] | None = None, scan: int = 81,
                   tol: float = 1e-10, nlp: ScheduleNLP | None = None,
-                  progress: Callable[[int], object] | None = None) -> FlapSchedule:
+                  progress: Callable[[int], object] | None = None,
+                  executor: object | None = None,
+                  chunk_size: int | None = None) -> FlapSchedule:
     """Optimal flap schedule over a range of conditions, one NLP built once.
 
     Parameters
@@ -635,6 +637,12 @@ def flap_schedule(model: Model, speed: Sequence[float] | float, altitude: float 
         A compiled NLP to reuse (must match model, objective, stability and flap bounds).
     progress : callable, optional
         Called with 1 after each speed is solved (the command line's progress bar).
+    executor : concurrent.futures.Executor, optional
+        Solve chunks of ``chunk_size`` speeds on this executor's workers (a process pool:
+        Ipopt is not thread-safe; a Dask client's executor); each chunk builds its NLP
+        and warm-starts along its own speeds (:func:`trimopt.sweeps.chunked.schedule_chunks`).
+    chunk_size : int, optional
+        Speeds per chunk (default: the speeds split evenly over four chunks).
 
     Returns
     -------
@@ -648,6 +656,15 @@ def flap_schedule(model: Model, speed: Sequence[float] | float, altitude: float 
     >>> s.status
     ['converged', 'converged']
     """
+    if executor is not None or chunk_size is not None:
+        from trimopt.sweeps.chunked import schedule_chunks
+
+        if nlp is not None:
+            raise InputError("nlp: a compiled NLP cannot be shipped to workers; leave it out")
+        return schedule_chunks(flap_schedule, model, speed, altitude, executor=executor,
+                               chunk_size=chunk_size, mass=mass, gamma=gamma,
+                               objective=objective, stability=stability,
+                               flap_bounds=flap_bounds, scan=scan, tol=tol)
     V, M, stability = _checked_conditions(model, speed, altitude, mass, gamma, stability,
                                           flap_bounds)
     if nlp is None:

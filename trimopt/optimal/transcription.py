@@ -294,8 +294,8 @@ class Collocation(Transcription):
         # quadratures (distance, running cost): the collocation polynomial's exact
         # integral, i.e. the Radau weights B_j applied to the rates at the points
         qinc = self.h * sum(B[j - 1] * ocp.Q(pts[j] * sx, uk * su) for j in range(1, d + 1))
-        interval = ca.Function("radau_interval", [xk, xc, uk],
-                               [ca.horzcat(*defects), xend, qinc])
+        interval = _compiled(ca.Function("radau_interval", [xk, xc, uk],
+                                         [ca.horzcat(*defects), xend, qinc]), ocp.prob)
         Xc = ca.MX.sym("Xc", nX, d * N)
         fmap = interval.map(N, _MAP_MODE, _MAP_THREADS)
         defs, xends, qincs = fmap(Xs[:, :N], Xc, Us)
@@ -349,10 +349,19 @@ class MultipleShooting(Transcription):
             k4, l4 = ocp.F(x4, u), ocp.Q(x4, u)
             x = x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
             q = q + dt / 6 * (l1 + 2 * l2 + 2 * l3 + l4)
-        step = ca.Function("rk4_interval", [xk, uk], [x / sx, q])
+        step = _compiled(ca.Function("rk4_interval", [xk, uk], [x / sx, q]), ocp.prob)
         xends, qincs = step.map(self.N, _MAP_MODE, _MAP_THREADS)(Xs[:, :self.N], Us)
         return [], [Xs[:, 1:] - xends], ["continuity (RK4 shooting)"], qincs
 
 
 TRANSCRIPTIONS = {"collocation": Collocation, "multiple_shooting": MultipleShooting}
 """Transcription classes by the names of ``SpeedChange.transcription``."""
+
+
+def _compiled(fn: ca.Function, prob) -> ca.Function:
+    """The interval Function, compiled with its derivatives through the cache if asked."""
+    if not prob.compiled:
+        return fn
+    from trimopt.sweeps.cache import compile_cached
+
+    return compile_cached(fn, {"interval": fn.name()}, derivatives=True).function

@@ -11,6 +11,7 @@ status logic as a single trim (:func:`trimopt.steady.evidence.trim_status`).
 
 from __future__ import annotations
 
+import importlib
 import math
 
 from dataclasses import dataclass, field
@@ -35,6 +36,10 @@ MAX_TABLE_POINTS = 20_000_000
 """Largest grid :func:`trim_table` holds at once (about 400 bytes a point, 8 GB)."""
 """The grid axes of a trim table, in grid (C) order."""
 _AXIS_UNITS = {"speed": "m/s", "altitude": "m", "gamma": "rad", "flap": "rad", "mass": "kg"}
+# The chunked engine of trim_table(executor=, chunk_size=, store=): trimopt.sweeps.runner
+# (a layer above this one, imported with the package) registers itself here, so steady/
+# does not import sweeps/ (docs/scaling.md).
+CHUNKED: list = []
 
 
 @dataclass
@@ -195,7 +200,9 @@ def _as_axis(name, value):
 def trim_table(model: Model, *, speed: ArrayLike, altitude: ArrayLike = 0.0,
                gamma: ArrayLike = 0.0, flap: ArrayLike = 0.0, mass: ArrayLike | None = None,
                load_factor: float | None = None, tol: float = 1e-10, max_iter: int = 30,
-               parallel: int = 1) -> TrimTable:
+               parallel: int = 1, executor: object | None = None,
+               chunk_size: int | None = None, store: object | None = None,
+               resume: bool = False) -> TrimTable:
     """Trim every point of the grid ``speed x altitude x gamma x flap x mass``.
 
     Parameters
@@ -212,6 +219,16 @@ def trim_table(model: Model, *, speed: ArrayLike, altitude: ArrayLike = 0.0,
         Newton iterations per attempt.
     parallel : int
         Threads for the mapped CasADi evaluation (1: serial).
+    executor : concurrent.futures.Executor, optional
+        Evaluate the grid in chunks on this executor (a process pool, a Dask client's
+        executor); see :mod:`trimopt.sweeps`.
+    chunk_size : int, optional
+        Points per chunk of a chunked sweep (default 4096 when ``executor`` or ``store``
+        is given).
+    store : path, optional
+        SQLite file committing each finished chunk (:mod:`trimopt.sweeps.store`).
+    resume : bool
+        Continue an interrupted sweep in ``store``.
 
     Returns
     -------
@@ -230,6 +247,12 @@ def trim_table(model: Model, *, speed: ArrayLike, altitude: ArrayLike = 0.0,
     mass = model.nominal["mass"] if mass is None else mass
     given = {"speed": speed, "altitude": altitude, "gamma": gamma, "flap": flap, "mass": mass}
     arrays, axes, fixed, shape = _grid(model, given, load_factor)
+    if executor is not None or chunk_size is not None or store is not None:
+        if not CHUNKED:  # the engine registers itself when its module is imported
+            importlib.import_module("trimopt.sweeps.runner")
+        return CHUNKED[0](model, given, load_factor=load_factor, tol=tol, max_iter=max_iter,
+                          executor=executor, chunk_size=chunk_size, store=store,
+                          resume=resume)
     n_points = math.prod(shape)
     if n_points > MAX_TABLE_POINTS:
         raise InputError(f"grid of {n_points:,} points ({' x '.join(map(str, shape))}): more "
