@@ -29,6 +29,7 @@ altitude_m = [0, 1000, 2000, 3000]
 flap_deg = [-10, -5, 0, 5, 10]
 """
 CHUNK = 30  # 45 x 4 x 5 = 900 points: 30 chunks
+BOUND_EXIT = 1  # 52 points of this grid need a variable beyond its bound: exit status 1
 
 # The interrupted run: the same sweep as the CLI's (same grid, options and chunk size),
 # with a progress callback that paces it so the parent can kill it partway.
@@ -83,12 +84,12 @@ def test_sigkill_then_resume_gives_the_uninterrupted_table(tmp_path, capsys):
     os.environ["TRIMOPT_CACHE_DIR"] = env["TRIMOPT_CACHE_DIR"]
     try:
         assert main(["table", str(prob), "--out", str(tmp_path / "resumed"), "--store",
-                     str(db), "--resume", "--chunk-size", str(CHUNK), "--no-plot"]) == 0
+                     str(db), "--resume", "--chunk-size", str(CHUNK), "--no-plot"]) == BOUND_EXIT
         out = capsys.readouterr().out
         assert f"{30 - n_before} computed now, {n_before} already there" in out
         assert main(["table", str(prob), "--out", str(tmp_path / "whole"), "--store",
                      str(tmp_path / "whole.sqlite"), "--chunk-size", str(CHUNK),
-                     "--no-plot"]) == 0
+                     "--no-plot"]) == BOUND_EXIT
     finally:
         del os.environ["TRIMOPT_CACHE_DIR"]
     for ext in ("csv", "json"):

@@ -23,6 +23,9 @@ flap_deg = [-10, 0, 10]
 """
 
 
+BOUND_EXIT = 1  # 9 points of this grid need a variable beyond its bound: exit status 1
+
+
 @pytest.fixture
 def problem(tmp_path, monkeypatch):
     monkeypatch.setenv("TRIMOPT_CACHE_DIR", str(tmp_path / "cache"))
@@ -43,19 +46,19 @@ def _rows(path):
 def test_workers_and_scheduler_give_the_local_table(problem, tmp_path, capsys):
     distributed = pytest.importorskip("distributed")
     assert main(["table", str(problem), "--out", str(tmp_path / "local"), "--no-plot",
-                 "--chunk-size", "25"]) == 0
+                 "--chunk-size", "25"]) == BOUND_EXIT
     assert main(["table", str(problem), "--out", str(tmp_path / "pool"), "--no-plot",
-                 "--chunk-size", "25", "--workers", "2"]) == 0
+                 "--chunk-size", "25", "--workers", "2"]) == BOUND_EXIT
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                                   host="127.0.0.1", dashboard_address=None) as cluster:
         assert main(["table", str(problem), "--out", str(tmp_path / "dask"), "--no-plot",
-                     "--chunk-size", "25", "--scheduler", cluster.scheduler_address]) == 0
+                     "--chunk-size", "25", "--scheduler", cluster.scheduler_address]) == BOUND_EXIT
     capsys.readouterr()
     local = (tmp_path / "local" / "t.csv").read_bytes()
     assert (tmp_path / "pool" / "t.csv").read_bytes() == local
     assert (tmp_path / "dask" / "t.csv").read_bytes() == local
     # and the chunked table is the in-memory table (to round-off in the last digits)
-    assert main(["table", str(problem), "--out", str(tmp_path / "plain"), "--no-plot"]) == 0
+    assert main(["table", str(problem), "--out", str(tmp_path / "plain"), "--no-plot"]) == BOUND_EXIT
     h1, a = _rows(tmp_path / "local" / "t.csv")
     h2, b = _rows(tmp_path / "plain" / "t.csv")
     assert h1 == h2 and len(a) == len(b) == 12 * 3 * 3
@@ -80,7 +83,7 @@ def test_store_refusals_and_exports(problem, tmp_path, capsys):
     pytest.importorskip("xarray")
     db = tmp_path / "s.sqlite"
     assert main(["table", str(problem), "--out", str(tmp_path / "a"), "--store", str(db),
-                 "--no-plot"]) == 0
+                 "--no-plot"]) == BOUND_EXIT
     assert main(["table", str(problem), "--out", str(tmp_path / "b"), "--store",
                  str(db)]) == 2
     assert "--resume" in capsys.readouterr().err

@@ -185,7 +185,7 @@ def _run_sweep(args: argparse.Namespace, prob, model, out, names: list[str], n: 
     """The chunked sweep (executors, store, resume): CSV streamed from the store."""
     from trimopt.sweeps.executors import open_executor
     from trimopt.sweeps.grid import make_grid
-    from trimopt.sweeps.runner import CHUNK_SIZE, csv_rows, run_sweep
+    from trimopt.sweeps.runner import CHUNK_SIZE, STATUS_CODES, csv_rows, run_sweep
     from trimopt.sweeps.store import SweepStore
 
     grid = make_grid(**prob.grid, load_factor=prob.load_factor, model=model)
@@ -212,9 +212,11 @@ def _run_sweep(args: argparse.Namespace, prob, model, out, names: list[str], n: 
             info = st.meta["names"]
             st.write_csv(csv_path, lambda arr, head: csv_rows(info, arr, head))
             for _, _, arrays in st.chunks():
-                for s, c in zip(*np.unique(np.asarray(arrays["status"], str),
-                                           return_counts=True)):
-                    counts[str(s)] = counts.get(str(s), 0) + int(c)
+                codes, c = np.unique(np.asarray(arrays["status"]).astype(np.intp),
+                                     return_counts=True)
+                for code, k in zip(codes, c):
+                    s = STATUS_CODES[code]
+                    counts[s] = counts.get(s, 0) + int(k)
     else:
         write_atomic(csv_path, sw.table.to_csv())
     table = sw.table if small else None
