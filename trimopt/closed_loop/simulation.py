@@ -422,6 +422,11 @@ class ClosedLoop:
             from trimopt.steady.problem import jit_options
 
             opts = jit_options("trimopt_closed_loop")
+            # -O3 (not the -O1 of the trim batches): the tick is ~3.7k lines of straight
+            # scalar code called 30k times per run; -O3 runs it 1.2-1.8x faster with the
+            # same IEEE arithmetic (no -ffast-math, no FMA contraction: identical results
+            # to the uncompiled Function, see benchmarks/closed_loop.py)
+            opts["jit_options"] = {**opts["jit_options"], "flags": ["-O3"]}
         fn = ca.Function("closed_loop_run", [S0, E_all, P], [Sh[:, -1], R],
                          ["S0", "exo", "P"], ["S_final", "rows"], opts)
         self._cache[n_ticks] = fn
