@@ -216,6 +216,7 @@ class ClosedLoop:
             self.gust = discrete_gust(s.turbulence, altitude, speed, s.dt)
         self._layout()
         self.tick = self._tick_function()
+        self.tick_hold: ca.Function | None = None  # built by run_fn when it is used
         self._cache: dict = {}
 
     # -- layout of the loop state S and the parameters P --------------------------------
@@ -240,7 +241,11 @@ class ClosedLoop:
     def _p(self, P, name):
         return P[self.param_names.index(name)]
 
-    def _tick_function(self) -> ca.Function:
+    def _tick_function(self, cl_sample: bool = True) -> ca.Function:
+        # cl_sample=False: the tick between two CL-average sample instants (hit_cl = 0),
+        # which leaves the CL buffer and the held average as they are; the same arithmetic
+        # as the full tick with hit_cl = 0 (if_else(0, a, b) = b exactly), without the
+        # buffer's ~0.5k operations (see run_fn)
         m, s, B = self.model, self.s, self.blocks
         sym = ca.MX if s.method == "cvodes" else ca.SX  # CVODES is an MX-only Function
         S = sym.sym("S", self.nS)
@@ -263,7 +268,10 @@ class ClosedLoop:
         def pv(k):
             return self._p(P, k)
 
-        CL_avg = run("cl_avg", [S[sl["CL_meas"]][0]], [], hit_cl)
+        if cl_sample:
+            CL_avg = run("cl_avg", [S[sl["CL_meas"]][0]], [], hit_cl)
+        else:
+            CL_avg = S[sl["cl_avg"]][B["cl_avg"].nx - 1]  # the held average
         eq41 = run("law", [CL_avg], [pv("CL_ideal0"), pv("theta_f")], 1)
         target = ca.if_else(pv("law_sel") > 0.5, eq41, pv("flap0"))
         if "sched" in B:
@@ -371,6 +379,8 @@ class ClosedLoop:
                 parts.append(flags_next)
             elif key == "peak":
                 parts.append(keep(key, peak_next))
+            elif key == "cl_avg":  # not a sample instant: buffer and average unchanged
+                parts.append(S[sl[key]])
         S_next = ca.vertcat(*parts)
         row = {"t": t, "V": V, "alpha": x[ix["alpha"]], "q": x[ix["q"]],
                "theta": x[ix["theta"]], "h": h, "omega": x[ix["omega"]],
@@ -383,7 +393,8 @@ class ClosedLoop:
         # common-subexpression elimination merges the model evaluations that share
         # arguments (the outputs and the first RK4 stage): 4.8k -> 3.7k operations
         opts = {"cse": True} if sym is ca.SX else {}
-        return ca.Function("closed_loop_tick", [S, e, P], [S_next, R],
+        return ca.Function("closed_loop_tick" if cl_sample else "closed_loop_tick_hold",
+                           [S, e, P], [S_next, R],
                            ["S", "exo", "P"], ["S_next", "row"], opts)
 
     # -- the run Function -----------------------------------------------------------------
@@ -408,7 +419,20 @@ class ClosedLoop:
         S0 = ca.MX.sym("S0", self.nS)
         E = ca.MX.sym("exo", len(EXO), d)
         P = ca.MX.sym("P", len(self.param_names))
-        if d > 1:
+        K = self._cl_ticks()
+        if d > 1 and K > 1 and d % K == 0 and self.s.method != "cvodes":
+            # multi-rate: the CL average samples at ticks 0, K, 2K, ... of the run
+            # (blocks.sample_hits, as exogenous() builds them), so a record of d ticks is
+            # d/K times [one full tick, K - 1 ticks with the CL buffer held]
+            if self.tick_hold is None:
+                self.tick_hold = self._tick_function(cl_sample=False)
+            Eh = ca.MX.sym("exo_h", len(EXO), K)
+            S1, R1 = self.tick(S0, Eh[:, 0], P)
+            Sh, _ = self.tick_hold.mapaccum("hold_acc", K - 1)(S1, Eh[:, 1:], P)
+            sub = ca.Function("cl_period", [S0, Eh, P], [Sh[:, -1], R1])
+            Sh, R = sub.mapaccum("chunk_acc", d // K)(S0, E, P)
+            inner = ca.Function("chunk", [S0, E, P], [Sh[:, -1], R[:, 0]])
+        elif d > 1:
             inner_acc = self.tick.mapaccum("chunk_acc", d)
             Sh, R = inner_acc(S0, E, P)
             inner = ca.Function("chunk", [S0, E, P], [Sh[:, -1], R[:, 0]])
@@ -431,6 +455,11 @@ class ClosedLoop:
                          ["S0", "exo", "P"], ["S_final", "rows"], opts)
         self._cache[n_ticks] = fn
         return fn
+
+    def _cl_ticks(self) -> int:
+        """Base ticks between two CL-average samples (as :func:`blocks.sample_hits`)."""
+        ts = self.s.cl_ts
+        return max(int(round(ts / self.s.dt)), 1) if ts > 0 else 1
 
     # -- initial state, parameters and exogenous inputs ----------------------------------
     def initial_state(self, trim_point: Any) -> np.ndarray:

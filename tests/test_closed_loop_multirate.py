@@ -1,0 +1,36 @@
+"""The multi-rate run (CL-average buffer updated only at its sample instants) against the
+single-rate run: the same arithmetic, so the same answers to round-off."""
+
+import numpy as np
+import pytest
+
+from trimopt import load_model
+from trimopt.closed_loop.simulation import ClosedLoop, LoopSettings, simulate
+
+
+@pytest.fixture(scope="module")
+def eng():
+    return load_model("aerosonde-adaptive", propulsion="engine")
+
+
+@pytest.mark.parametrize("turbulence", [None, "light"])
+def test_multirate_run_equals_single_rate(eng, turbulence):
+    kw = dict(flap_on_at=5.0, turbulence=turbulence)
+    fast = LoopSettings(record_every=100, **kw)  # 50 ticks per CL sample: multi-rate
+    slow = LoopSettings(record_every=10, **kw)  # 10 does not divide 50: single-rate
+    loop_f = ClosedLoop(eng, fast, 30.0, 200.0)
+    loop_s = ClosedLoop(eng, slow, 30.0, 200.0)
+    a = simulate(eng, 30.0, 200.0, mass=11.0, duration=40.0, settings=fast, loop=loop_f,
+                 speed_commands=[(20.0, 31.0)], seed=3)
+    assert loop_f.tick_hold is not None and loop_s.tick_hold is None
+    b = simulate(eng, 30.0, 200.0, mass=11.0, duration=40.0, settings=slow, loop=loop_s,
+                 speed_commands=[(20.0, 31.0)], seed=3)
+    # the flap moved and the CL average changed: the held-buffer ticks were exercised
+    assert np.ptp(a.columns["flap"]) > 1e-3 and np.ptp(a.columns["CL_avg"]) > 1e-4
+    assert np.array_equal(a.columns["t"], b.columns["t"][::10])
+    for name in ("V", "h", "alpha", "flap", "elevator", "throttle", "CL_avg", "mass"):
+        np.testing.assert_allclose(a.columns[name], b.columns[name][::10], rtol=1e-12,
+                                   atol=1e-12, err_msg=name)
+    for k in ("V", "h", "alpha", "mass"):  # the end state (the inputs are the last row's)
+        assert a.final[k] == pytest.approx(b.final[k], rel=1e-12, abs=1e-12)
+    assert a.peak_speed_deviation == pytest.approx(b.peak_speed_deviation, rel=1e-12)
