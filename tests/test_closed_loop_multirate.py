@@ -34,3 +34,13 @@ def test_multirate_run_equals_single_rate(eng, turbulence):
     for k in ("V", "h", "alpha", "mass"):  # the end state (the inputs are the last row's)
         assert a.final[k] == pytest.approx(b.final[k], rel=1e-12, abs=1e-12)
     assert a.peak_speed_deviation == pytest.approx(b.peak_speed_deviation, rel=1e-12)
+
+
+def test_multirate_switch_same_rows(eng):
+    kw = dict(flap_on_at=2.0, record_every=100, flap_period=0.5)
+    a = simulate(eng, 30.0, 200.0, mass=11.0, duration=20.0, multirate=True, **kw)
+    b = simulate(eng, 30.0, 200.0, mass=11.0, duration=20.0, multirate=False, **kw)
+    assert np.ptp(a.columns["CL_avg"]) > 1e-4
+    for name in a.columns:
+        np.testing.assert_allclose(a.columns[name], b.columns[name], rtol=1e-12, atol=1e-13,
+                                   err_msg=name)

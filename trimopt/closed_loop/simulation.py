@@ -109,6 +109,9 @@ class LoopSettings:
         Ticks per recorded row.
     jit : bool
         JIT-compile the run Function with the system C compiler.
+    multirate : bool
+        Update the CL-average buffer only at its sample instants (the same answers; off:
+        every tick evaluates the whole loop, for comparison).
     """
 
     dt: float = 0.01
@@ -131,6 +134,7 @@ class LoopSettings:
     turbulence: str | None = None
     record_every: int = 10
     jit: bool = False
+    multirate: bool = True
 
 
 def _check_settings(s: LoopSettings) -> None:
@@ -420,7 +424,7 @@ class ClosedLoop:
         E = ca.MX.sym("exo", len(EXO), d)
         P = ca.MX.sym("P", len(self.param_names))
         K = self._cl_ticks()
-        if d > 1 and K > 1 and d % K == 0 and self.s.method != "cvodes":
+        if d > 1 and K > 1 and d % K == 0 and self.s.method != "cvodes" and self.s.multirate:
             # multi-rate: the CL average samples at ticks 0, K, 2K, ... of the run
             # (blocks.sample_hits, as exogenous() builds them), so a record of d ticks is
             # d/K times [one full tick, K - 1 ticks with the CL buffer held]
