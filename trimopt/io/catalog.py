@@ -55,15 +55,25 @@ def model_kind(name_or_path: str | Path) -> tuple[str, Path, dict]:
     return kind, path, table
 
 
+def _is_jsbsim(name_or_path) -> bool:
+    """``jsbsim:<name>`` or a path to an ``.xml`` file: a JSBSim aircraft."""
+    s = str(name_or_path)
+    return s.startswith("jsbsim:") or s.lower().endswith(".xml")
+
+
 def load_model(name_or_path: str | Path, **options):
     """Load a model file and build its model.
 
     Parameters
     ----------
     name_or_path : str or Path
-        An embedded model name (see :func:`list_models`) or a path to a ``.toml`` file.
+        An embedded model name (see :func:`list_models`), a path to a ``.toml`` file,
+        ``jsbsim:<aircraft>`` (an aircraft of the installed ``jsbsim`` package) or a path
+        to a JSBSim aircraft ``.xml`` file.
     **options
-        Option overrides, for example ``propulsion="engine"``.
+        Option overrides, for example ``propulsion="engine"``; for JSBSim aircraft
+        ``bind={"property": value}`` (constants for properties the importer does not
+        model), ``gear``, ``flap_full_deg``, ``aircraft_class``.
 
     Returns
     -------
@@ -81,12 +91,20 @@ def load_model(name_or_path: str | Path, **options):
     >>> m.states
     ('V', 'alpha', 'q', 'theta', 'h', 'x')
     """
+    if _is_jsbsim(name_or_path):
+        from trimopt.io.jsbsim import load_jsbsim
+
+        return load_jsbsim(name_or_path, **options)
     kind, path, table = model_kind(name_or_path)
     return MODEL_KINDS[kind][0](table, path, **options)
 
 
 def load_model_data(name_or_path: str | Path, **options):
     """The validated data of a model file, without building equations."""
+    if _is_jsbsim(name_or_path):
+        from trimopt.io.jsbsim import load_jsbsim
+
+        return load_jsbsim(name_or_path, **options).data
     kind, path, table = model_kind(name_or_path)
     return MODEL_KINDS[kind][1](table, path, **options)
 

@@ -261,7 +261,7 @@ class TrimProblem:
             else:
                 raise AssertionError(s)
         us = [w[i] for i in m.inputs]
-        ps = [mass if pn == "mass" else 0 for pn in m.params]
+        ps = [mass if pn == "mass" else m.nominal.get(pn, 0.0) for pn in m.params]
         return ca.vertcat(*xs), ca.vertcat(*us), ca.vertcat(*ps) if ps else ca.DM(0, 1)
 
     # -- conditions and guesses ---------------------------------------------------------

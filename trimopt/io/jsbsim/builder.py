@@ -1,0 +1,507 @@
+"""The longitudinal :class:`~trimopt.model.Model` of a JSBSim aircraft file.
+
+States ``V, alpha, q, theta, h, x`` (SI), inputs ``elevator`` (= ``fcs/elevator-pos-rad``),
+``flap`` (rad; ``fcs/flap-pos-deg`` = flap in degrees) and ``thrust`` (N, total, shared
+equally by the engines, each along its thruster's axis at its location), parameters
+``mass`` (kg; CG and Iyy held when it is changed) and ``gear`` (``gear/gear-pos-norm``).
+
+Inside ``f`` the arithmetic is JSBSim's, in its English units: the aerodynamic functions in
+lbf and lbf ft, the US 1976 atmosphere indexed by geopotential altitude, qbar from the true
+airspeed, forces transferred from the aerodynamic reference point to the CG, and the body
+equations on a flat non-rotating Earth with constant g = 9.80665 m/s^2::
+
+    du/dt = (X_aero + X_T)/m - q w - g sin(theta)
+    dw/dt = (Z_aero + Z_T)/m + q u + g cos(theta)
+    dq/dt = (M_aero + (r_rp x F_aero)_y + sum (r_i x T_i)_y) / Iyy
+    dV/dt = (u du/dt + w dw/dt)/V,   dalpha/dt = (u dw/dt - w du/dt)/V^2
+
+in symmetric flight (beta, p, r, ailerons, rudder zero, so side force, roll and yaw drop
+out). ``aero/alphadot-rad_sec`` enters the aerodynamic functions; the equation for
+``dalpha/dt`` is solved for it exactly (in closed form when it is affine in alpha-dot, which
+it is whenever the lift is linear in alpha-dot, else by Newton steps to round-off).
+``aero/cl-squared`` is the square of the current lift coefficient (JSBSim takes it from the
+previous frame; at steady states the two agree).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+from trimopt.errors import ModelFileError
+from trimopt.io.jsbsim.aircraft import LB_TO_SLUG, JSBSimAircraft, read_jsbsim_aircraft
+from trimopt.io.jsbsim.functions import FunctionCompiler, UnsupportedFeature
+from trimopt.model import Model
+from trimopt.physics.us1976 import us1976_english
+
+__all__ = ["jsbsim_model", "JSBSimData", "aircraft_class_of", "FT", "LBF", "LB"]
+
+FT = 0.3048  # m
+LBF = 4.4482216152605  # N
+LB = 0.45359237  # kg
+PSF = LBF / FT**2  # Pa
+G_SI = 9.80665
+G_FPS2 = G_SI / FT
+DEG = math.pi / 180
+
+_ZERO_SURFACES = ("aileron", "rudder", "speedbrake", "spoiler")
+
+
+@dataclass
+class JSBSimData:
+    """What the model was built from, in the shape the solvers' guesses read.
+
+    ``sections`` holds ``environment.g``, ``mass.mass_empty`` and a linear fit of the lift
+    and a parabolic fit of the drag (``aero.CL0, CLa, CDmin, CLmind, osw``, ``geometry.S``)
+    used only for starting guesses; ``aircraft`` is the parsed file.
+    """
+
+    name: str
+    source: str
+    sections: dict
+    AR: float
+    aircraft: JSBSimAircraft
+    used_properties: tuple = ()
+    notes: list = field(default_factory=list)
+    options: dict = field(default_factory=dict)
+
+    def has(self, section: str) -> bool:
+        """Whether a model-file section exists (JSBSim models have no engine tables)."""
+        return section in self.sections
+
+    def bound(self, name: str):
+        """Not used for imported models (bounds live on the Model)."""
+        raise KeyError(name)
+
+
+def aircraft_class_of(mass_kg: float, augmented: bool) -> str:
+    """MIL-F-8785C class from the default mass and an afterburner.
+
+    Class IV (high manoeuvrability) if an engine has an afterburner; else Class I up to
+    5,670 kg (12,500 lb), Class III from 45,000 kg, Class II between.
+    """
+    if augmented:
+        return "IV"
+    if mass_kg <= 5670.0:
+        return "I"
+    if mass_kg >= 45000.0:
+        return "III"
+    return "II"
+
+
+def _axes(aero, src):
+    """``(force system, moment frame, {axis: [function elements]})``."""
+    axes = {}
+    force = None
+    mframe = "BODY"
+    for ax in aero.findall("axis"):
+        n = (ax.get("name") or "").strip().upper()
+        frame = (ax.get("frame") or "").strip().upper()
+        axes.setdefault(n, []).extend(ax.findall("function"))
+        if n in ("LIFT", "DRAG"):
+            sys_ = "wind"
+        elif n in ("X", "Z"):
+            sys_ = {"": "body", "BODY": "body", "STABILITY": "wind", "WIND": "wind"}.get(frame)
+            if sys_ is None:
+                raise ModelFileError(f"{src}: axis {n}: unknown frame {frame!r}")
+        elif n in ("AXIAL", "NORMAL"):
+            sys_ = "axial"
+        elif n == "PITCH":
+            mframe = frame or "BODY"
+            continue
+        elif n in ("SIDE", "Y", "ROLL", "YAW"):
+            continue
+        else:
+            raise ModelFileError(f"{src}: unknown aerodynamic axis {n!r}")
+        if force is None:
+            force = sys_
+        elif force != sys_:
+            raise UnsupportedFeature(f"{src}: mixed aerodynamic axis systems ({n}) are not "
+                                     "supported", feature=f"axis {n}")
+    return force or "wind", mframe, axes
+
+
+def _component_limits(ac: JSBSimAircraft, prop: str):
+    """Limits on ``prop`` from the FCS chain writing it (clipto, aerosurface ranges)."""
+    lo, hi = -math.inf, math.inf
+    seen = set()
+    el = ac.fcs.get(prop)
+    while el is not None and id(el) not in seen:
+        seen.add(id(el))
+        clip = el.find("clipto")
+        if clip is not None:
+            try:
+                lo = max(lo, float(clip.find("min").text))
+                hi = min(hi, float(clip.find("max").text))
+            except (AttributeError, TypeError, ValueError):
+                pass
+        if el.tag == "aerosurface_scale":
+            rng = el.find("range")
+            g = el.find("gain")
+            try:
+                gain = float(g.text) if g is not None else 1.0
+                a, b = float(rng.find("min").text) * gain, float(rng.find("max").text) * gain
+                lo, hi = max(lo, min(a, b)), min(hi, max(a, b))
+            except (AttributeError, TypeError, ValueError):
+                pass
+        if el.tag == "kinematic":
+            pos = [float(s.find("position").text) for s in el.iter("setting")
+                   if s.find("position") is not None]
+            if pos:
+                lo, hi = max(lo, min(pos)), min(hi, max(pos))
+        inp = el.find("input")
+        nxt = (inp.text or "").strip().lstrip("-") if inp is not None else ""
+        el = ac.fcs.get(nxt)
+    return lo, hi
+
+
+def _norm_map(ac: JSBSimAircraft, norm_prop: str, pos_props: tuple[str, ...], pos_expr,
+              src: str):
+    """Expression of a ``...-pos-norm`` property from the FCS component that writes it from
+    a position property (aerosurface_scale, zero-centred or not; pure_gain)."""
+    el = ac.fcs.get(norm_prop)
+    if el is None:
+        return None
+    inp = el.find("input")
+    name = (inp.text or "").strip() if inp is not None else ""
+    sign = -1.0 if name.startswith("-") else 1.0
+    name = name.lstrip("-").strip()
+    if name not in pos_props:
+        return None
+    x = sign * pos_expr[name]
+    gain_el = el.find("gain")
+    gain = float(gain_el.text) if gain_el is not None else 1.0
+    if el.tag == "pure_gain":
+        return gain * x
+    if el.tag == "aerosurface_scale":
+        dom, rng = el.find("domain"), el.find("range")
+        in_min, in_max = -1.0, 1.0
+        if dom is not None and dom.find("min") is not None and dom.find("max") is not None:
+            in_min, in_max = float(dom.find("min").text), float(dom.find("max").text)
+        out_min, out_max = float(rng.find("min").text), float(rng.find("max").text)
+        zc = el.find("zero_centered")
+        if zc is not None and (zc.text or "").strip() in ("0", "false"):
+            out = out_min + (x - in_min) / (in_max - in_min) * (out_max - out_min)
+        else:
+            out = ca.if_else(x > 0, x / in_max * out_max, ca.if_else(x < 0, x / in_min *
+                                                                        out_min, 0.0))
+        clip = el.find("clipto")
+        if clip is not None:
+            out = ca.fmin(ca.fmax(out, float(clip.find("min").text)),
+                          float(clip.find("max").text))
+        return gain * out
+    return None
+
+
+def jsbsim_model(path, *, bind: dict | None = None, gear: float | None = None,
+                 flap_full_deg: float = 40.0, aircraft_class: str | None = None,
+                 name: str | None = None) -> Model:
+    """Build the longitudinal Model of a JSBSim aircraft file.
+
+    Parameters
+    ----------
+    path : str or Path
+        The aircraft XML file.
+    bind : dict, optional
+        ``property -> constant`` for properties the importer does not model (otherwise such
+        a property is refused, naming the file, the function and the property).
+    gear : float, optional
+        Default of the ``gear`` parameter (``gear/gear-pos-norm``): 1 for fixed gear, 0
+        (retracted) when the file has retractable gear.
+    flap_full_deg : float
+        Flap angle (deg) taken for ``fcs/flap-pos-norm`` = 1 when the file gives the flap
+        only as a normalised position (no ``fcs/flap-pos-deg`` map).
+    aircraft_class : str, optional
+        MIL-F-8785C class (``"I"`` ... ``"IV"``); default from :func:`aircraft_class_of`.
+    name : str, optional
+        Model name (default ``jsbsim:<file stem>``).
+
+    Returns
+    -------
+    Model
+        ``options["aircraft_class"]`` holds the class.
+
+    Raises
+    ------
+    ModelFileError
+        If the file is unsafe or malformed; ``UnsupportedFeature`` (a ModelFileError) for
+        the first JSBSim feature that is not translated.
+    """
+    ac = read_jsbsim_aircraft(path)
+    src = ac.source
+    bind = {k: float(v) for k, v in (bind or {}).items()}
+    met = ac.metrics
+    Sw, bw, cbar = met["Sw"], met["bw"], met["cbar"]
+    force_sys, mframe, axes = _axes(ac.aero, src)
+    if "PITCH" not in axes:
+        raise UnsupportedFeature(f"{src}: no PITCH axis in the aerodynamics",
+                                 feature="axis PITCH")
+
+    X = ca.SX.sym("x", 6)
+    U = ca.SX.sym("u", 3)
+    P = ca.SX.sym("p", 2)
+    V, alpha, q, theta, h = X[0], X[1], X[2], X[3], X[4]
+    de, df, thrust = U[0], U[1], U[2]
+    mass, gear_p = P[0], P[1]
+    ad = ca.SX.sym("alphadot")
+    clsq = ca.SX.sym("clsq")
+
+    Vf, hf = V / FT, h / FT
+    Tr, pr, rho, asound, nu = us1976_english(hf)
+    u_, w_ = Vf * ca.cos(alpha), Vf * ca.sin(alpha)
+    qbar = 0.5 * rho * Vf**2
+    flap_deg = df / DEG
+
+    # ---- properties --------------------------------------------------------------------
+    cg_in = ac.cg_in
+    rp_b = (-(ac.aerorp_in[0] - cg_in[0]) / 12.0, 0.0, -(ac.aerorp_in[2] - cg_in[2]) / 12.0)
+    # h_b-mac: (CG height - down component of the RP offset in the local frame) / span
+    rp_down = -rp_b[0] * ca.sin(theta) + rp_b[2] * ca.cos(theta)
+    props = {
+        "aero/qbar-psf": qbar, "aero/qbar-area": qbar * Sw,
+        "metrics/Sw-sqft": Sw, "metrics/cbarw-ft": cbar, "metrics/bw-ft": bw,
+        "metrics/Sh-sqft": met["Sh"], "metrics/lh-ft": met["lh"], "metrics/Sv-sqft": met["Sv"],
+        "metrics/lv-ft": met["lv"], "metrics/iw-rad": met["iw"], "metrics/iw-deg": met["iw"] / DEG,
+        "aero/alpha-rad": alpha, "aero/alpha-deg": alpha / DEG,
+        "aero/alpha-wing-rad": alpha + met["iw"],
+        "aero/mag-alpha-rad": ca.fabs(alpha), "aero/mag-alpha-deg": ca.fabs(alpha) / DEG,
+        "aero/beta-rad": 0.0, "aero/beta-deg": 0.0, "aero/mag-beta-rad": 0.0,
+        "aero/mag-beta-deg": 0.0, "aero/betadot-rad_sec": 0.0, "aero/betadot-deg_sec": 0.0,
+        "aero/ci2vel": cbar / (2 * Vf), "aero/bi2vel": bw / (2 * Vf),
+        "velocities/p-aero-rad_sec": 0.0, "velocities/r-aero-rad_sec": 0.0,
+        "velocities/p-rad_sec": 0.0, "velocities/r-rad_sec": 0.0,
+        "velocities/q-aero-rad_sec": q, "velocities/q-rad_sec": q,
+        "velocities/u-aero-fps": u_, "velocities/w-aero-fps": w_, "velocities/v-aero-fps": 0.0,
+        "velocities/u-fps": u_, "velocities/w-fps": w_, "velocities/v-fps": 0.0,
+        "velocities/vt-fps": Vf, "velocities/mach": Vf / asound,
+        "velocities/ve-kts": ca.sqrt(2 * qbar / 0.0023768907688269184) / 1.6878098571,
+        "aero/alphadot-rad_sec": ad, "aero/alphadot-deg_sec": ad / DEG,
+        "fcs/elevator-pos-rad": de, "fcs/elevator-pos-deg": de / DEG,
+        "fcs/mag-elevator-pos-rad": ca.fabs(de),
+        "fcs/flap-pos-deg": flap_deg, "fcs/flap-pos-rad": df,
+        "gear/gear-pos-norm": gear_p,
+        "atmosphere/rho-slugs_ft3": rho, "atmosphere/T-R": Tr, "atmosphere/P-psf": pr,
+        "atmosphere/a-fps": asound,
+        "aero/cl-squared": clsq,
+        "aero/h_b-mac-ft": (hf - rp_down) / bw, "aero/h_b-cg-ft": hf / bw,
+        "aero/Re": Vf * cbar / nu,
+        "aero/stall-hyst-norm": 0.0,
+        "position/h-sl-ft": hf, "position/h-agl-ft": hf,
+        "attitude/pitch-rad": theta, "attitude/theta-rad": theta, "attitude/roll-rad": 0.0,
+        "attitude/phi-rad": 0.0,
+        "flight-path/gamma-rad": theta - alpha,
+        "inertia/weight-lbs": mass / LB,
+    }
+    pos = {"fcs/elevator-pos-rad": de, "fcs/elevator-pos-deg": de / DEG,
+           "fcs/flap-pos-deg": flap_deg, "fcs/flap-pos-rad": df}
+    notes = list(ac.inertia_notes)
+
+    def resolve(prop: str):
+        if prop in bind:
+            return bind[prop]
+        if prop in props:
+            return props[prop]
+        if prop == "fcs/elevator-pos-norm":
+            e = _norm_map(ac, prop, ("fcs/elevator-pos-rad", "fcs/elevator-pos-deg"), pos, src)
+            if e is None:
+                raise UnsupportedFeature(
+                    f"{src}: property fcs/elevator-pos-norm: no FCS component maps it from "
+                    "fcs/elevator-pos-rad", feature=prop)
+            return e
+        if prop == "fcs/flap-pos-norm":
+            e = _norm_map(ac, prop, ("fcs/flap-pos-deg", "fcs/flap-pos-rad"), pos, src)
+            if e is None:
+                notes.append(f"fcs/flap-pos-norm = flap / {flap_full_deg:g} deg "
+                             "(the file gives no degree map)")
+                return flap_deg / flap_full_deg
+            return e
+        if prop.startswith("fcs/") and "pos" in prop and any(s in prop for s in _ZERO_SURFACES):
+            return 0.0
+        raise KeyError(prop)
+
+    defined = {f.get("name"): f for f in ac.aero.findall("function") if f.get("name")}
+    for fl in axes.values():
+        for f in fl:
+            if f.get("name"):
+                defined.setdefault(f.get("name"), f)
+    comp = FunctionCompiler(src, resolve, defined)
+
+    def axis_sum(names, at_cg: bool):
+        tot = ca.SX(0.0)
+        for n in names:
+            for f in axes.get(n, []):
+                if (f.get("apply_at_cg") == "true") == at_cg:
+                    tot = tot + comp.function(f)
+        return tot
+
+    ca_, sa_ = ca.cos(alpha), ca.sin(alpha)
+
+    def body(at_cg):
+        if force_sys == "wind":
+            L = axis_sum(["LIFT"], at_cg) if "LIFT" in axes else -axis_sum(["Z"], at_cg)
+            D = axis_sum(["DRAG"], at_cg) if "DRAG" in axes else -axis_sum(["X"], at_cg)
+            return -D * ca_ + L * sa_, -D * sa_ - L * ca_
+        if force_sys == "body":
+            return axis_sum(["X"], at_cg), axis_sum(["Z"], at_cg)
+        return -axis_sum(["AXIAL"], at_cg), -axis_sum(["NORMAL"], at_cg)
+
+    Fx, Fz = body(False)
+    Fx0, Fz0 = body(True)
+    M_mrc = axis_sum(["PITCH"], False)
+    shift = ac.aero.find("aero_ref_pt_shift_x")
+    dx_rp = 0.0
+    if shift is not None and shift.find("function") is not None:
+        dx_rp = comp.function(shift.find("function")) * cbar
+    rx, rz = rp_b[0] - dx_rp, rp_b[2]
+    M_aero = M_mrc + rz * Fx - rx * Fz
+    FxA, FzA = Fx + Fx0, Fz + Fz0
+    L_tot = FxA * sa_ - FzA * ca_
+    D_tot = -FxA * ca_ - FzA * sa_
+    if ca.depends_on(L_tot, clsq):
+        raise UnsupportedFeature(f"{src}: the lift depends on aero/cl-squared (an implicit "
+                                 "loop) which is not supported", feature="aero/cl-squared")
+    clsq_e = (L_tot / (qbar * Sw)) ** 2
+
+    # ---- thrust (lbf inside), shared equally ----------------------------------------
+    n_eng = len(ac.thrusters)
+    T_lbf = thrust / LBF
+    FxT = FzT = MT = ca.SX(0.0)
+    for t in ac.thrusters:
+        r = (-(t.location_in[0] - cg_in[0]) / 12.0, 0.0, -(t.location_in[2] - cg_in[2]) / 12.0)
+        fx, fz = T_lbf / n_eng * t.direction[0], T_lbf / n_eng * t.direction[2]
+        FxT, FzT = FxT + fx, FzT + fz
+        MT = MT + r[2] * fx - r[0] * fz
+
+    m_slug = mass / LB * LB_TO_SLUG
+    Iyy = ac.iyy_slugft2
+    udot = (FxA + FxT) / m_slug - q * w_ - G_FPS2 * ca.sin(theta)
+    wdot = (FzA + FzT) / m_slug + q * u_ + G_FPS2 * ca.cos(theta)
+    qdot = (M_aero + MT) / Iyy
+    adot_e = (u_ * wdot - w_ * udot) / Vf**2
+
+    def sub_clsq(e):
+        return ca.substitute(e, clsq, clsq_e)
+
+    G = sub_clsq(adot_e)
+    method = "none"
+    if ca.depends_on(G, ad):
+        G1 = ca.jacobian(G, ad)
+        G0 = ca.substitute(G, ad, 0.0)
+        if not ca.depends_on(G1, ad):
+            ad_sol = G0 / (1 - ca.substitute(G1, ad, 0.0))
+            method = "closed form"
+        else:
+            ad_sol = G0 / (1 - ca.substitute(G1, ad, 0.0))
+            for _ in range(5):
+                ad_sol = ad_sol - (ad_sol - ca.substitute(G, ad, ad_sol)) / \
+                    (1 - ca.substitute(G1, ad, ad_sol))
+            method = "newton"
+    else:
+        ad_sol = G
+
+    def final(e):
+        return ca.substitute(sub_clsq(e), ad, ad_sol)
+
+    udot_f, wdot_f, qdot_f = final(udot), final(wdot), final(qdot)
+    Vdot = (u_ * udot_f + w_ * wdot_f) / Vf * FT
+    gamma = theta - alpha
+    xdot = ca.vertcat(Vdot, ad_sol, qdot_f, q, V * ca.sin(gamma), V * ca.cos(gamma))
+
+    qS = qbar * Sw
+    L_N, D_N = final(L_tot) * LBF, final(D_tot) * LBF
+    Tperp = (FxT * sa_ - FzT * ca_) * LBF
+    outs = {
+        "CL": final(L_tot) / qS, "CD": final(D_tot) / qS,
+        "Cm": final(M_aero + MT) / (qS * cbar) if cbar > 0 else final(M_aero + MT) / qS,
+        "L_D": final(L_tot) / final(D_tot), "lift": L_N, "drag": D_N, "thrust": thrust,
+        "fuel_flow": ca.SX(0.0), "load_factor": (L_N + Tperp) / (mass * G_SI),
+        "gamma": gamma, "mach": Vf / asound, "qbar": qbar * PSF,
+        "rho": rho * 515.3788183931961, "alpha_dot": ad_sol, "mass": mass,
+    }
+    f = ca.Function("f", [X, U, P], [xdot], ["x", "u", "p"], ["xdot"])
+    g = ca.Function("g", [X, U, P], [ca.vertcat(*outs.values())], ["x", "u", "p"], ["y"])
+    for fn in (f, g):
+        if fn.has_free():
+            raise ModelFileError(f"{src}: internal error: free symbols "
+                                 f"{fn.get_free()} in the equations")
+
+    m_kg = ac.mass_lb * LB
+    e_lo, e_hi = _component_limits(ac, "fcs/elevator-pos-rad")
+    if not (math.isfinite(e_lo) and math.isfinite(e_hi)):
+        e_lo, e_hi = -30 * DEG, 30 * DEG
+        notes.append("elevator limits not found in the FCS: +-30 deg assumed")
+    f_lo, f_hi = _component_limits(ac, "fcs/flap-pos-deg")
+    if math.isfinite(f_hi):
+        flap_b = (max(f_lo, 0.0) * DEG if math.isfinite(f_lo) else 0.0, f_hi * DEG)
+    else:
+        n_lo, n_hi = _component_limits(ac, "fcs/flap-pos-norm")
+        flap_b = (0.0, (n_hi if math.isfinite(n_hi) else 1.0) * flap_full_deg * DEG)
+    al = ac.aero.find("alphalimits")
+    a_b = (-30 * DEG, 30 * DEG)
+    if al is not None:
+        from trimopt.io.jsbsim.safe_xml import number
+        unit = al.get("unit") or "RAD"
+        k = DEG if unit.upper() == "DEG" else 1.0
+        a_b = (number(al.find("min"), f"{src}: alphalimits/min") * k,
+               number(al.find("max"), f"{src}: alphalimits/max") * k)
+    gear_default = (0.0 if ac.retractable_gear else 1.0) if gear is None else float(gear)
+    bounds = {"elevator": (e_lo, e_hi), "flap": flap_b,
+              "thrust": (0.0, math.inf) if n_eng else (0.0, 0.0),
+              "alpha": a_b, "V": (1.0, 1500.0), "mass": (ac.empty_lb * LB, 1.5 * m_kg),
+              "gear": (0.0, 1.0)}
+    rho0 = 0.0023768907688269184 * 515.3788183931961
+    S_m2 = Sw * FT**2
+    V_nom = math.sqrt(2 * m_kg * G_SI / (rho0 * S_m2 * 0.5))
+    cls = aircraft_class or aircraft_class_of(m_kg, ac.augmented)
+    units = {"V": "m/s", "alpha": "rad", "q": "rad/s", "theta": "rad", "h": "m", "x": "m",
+             "elevator": "rad", "flap": "rad", "thrust": "N", "mass": "kg", "gear": "-",
+             "CL": "-", "CD": "-", "Cm": "-", "L_D": "-", "lift": "N", "drag": "N",
+             "fuel_flow": "kg/s", "load_factor": "-", "gamma": "rad", "mach": "-",
+             "qbar": "Pa", "rho": "kg/m^3", "alpha_dot": "rad/s"}
+    nominal = {"V": V_nom, "alpha": 0.05, "q": 0.1, "theta": 0.05, "h": 1000.0, "x": 1000.0,
+               "elevator": 0.05, "flap": 0.1, "thrust": 0.1 * m_kg * G_SI, "mass": m_kg,
+               "gear": gear_default}
+    model_name = name or f"jsbsim:{ac.name}"
+    data = JSBSimData(name=model_name, source=src, sections={}, AR=bw**2 / Sw, aircraft=ac,
+                      used_properties=tuple(sorted(comp.used)), notes=notes,
+                      options={"propulsion": "thrust", "drag": "jsbsim"})
+    constants = {"g": G_SI, "mass_empty": ac.empty_lb * LB, "mass_default": m_kg,
+                 "Iyy": Iyy * 1.3558179483314004, "x_cg_structural_m": cg_in[0] * 0.0254,
+                 "z_cg_structural_m": cg_in[2] * 0.0254, "n_engines": float(n_eng),
+                 "CLdf": 0.0, "Cmdf": 0.0}
+    kinks = ("elevator",) if "fcs/mag-elevator-pos-rad" in comp.used else ()
+    model = Model(name=model_name, states=("V", "alpha", "q", "theta", "h", "x"),
+                  inputs=("elevator", "flap", "thrust"), params=("mass", "gear"),
+                  outputs=tuple(outs), f=f, g=g, units=units, bounds=bounds,
+                  nominal=nominal, data=data,
+                  options={"propulsion": "thrust", "drag": "jsbsim", "format": "jsbsim",
+                           "aircraft_class": cls, "alphadot_solution": method},
+                  constants=constants, kinks=kinks, source=src)
+    data.sections = _guess_sections(model, m_kg, S_m2, V_nom)
+    return model
+
+
+def _guess_sections(model: Model, m_kg: float, S_m2: float, V_nom: float) -> dict:
+    """Linear lift and parabolic drag fits at sea level, for the trim solvers' guesses."""
+    pv = np.array([m_kg, model.nominal["gear"]])
+    CL, CD = [], []
+    alphas = (0.0, 0.04, 0.08)
+    for a in alphas:
+        y = model.y([V_nom, a, 0.0, a, 0.0, 0.0], [0.0, 0.0, 0.0], pv)
+        CL.append(y[model.outputs.index("CL")])
+        CD.append(y[model.outputs.index("CD")])
+    CLa = (CL[1] - CL[0]) / 0.04
+    if not (np.isfinite(CLa) and CLa > 0.5):
+        CLa = 5.0
+    CL0 = CL[0] if np.isfinite(CL[0]) else 0.2
+    k = (CD[2] - CD[0]) / max(CL[2] ** 2 - CL[0] ** 2, 1e-6)
+    k = k if np.isfinite(k) and k > 0 else 0.05
+    AR = model.data.AR
+    return {"environment": {"g": G_SI}, "mass": {"mass_empty": model.constants["mass_empty"]},
+            "aero": {"CL0": float(CL0), "CLa": float(CLa),
+                     "CDmin": float(max(CD[0] - k * CL[0] ** 2, 0.005)) if np.isfinite(CD[0])
+                     else 0.03, "CLmind": 0.0, "osw": float(1.0 / (math.pi * AR * k))},
+            "geometry": {"S": S_m2}}

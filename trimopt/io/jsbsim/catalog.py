@@ -1,0 +1,104 @@
+"""Finding JSBSim aircraft: the installed ``jsbsim`` package's aircraft folder, or a path."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from trimopt.errors import ModelFileError
+
+__all__ = ["jsbsim_aircraft_dir", "jsbsim_aircraft_names", "jsbsim_aircraft_path",
+           "load_jsbsim", "survey_jsbsim", "PREFIX"]
+
+PREFIX = "jsbsim:"
+_CACHE: dict = {}
+
+
+def jsbsim_aircraft_dir() -> Path:
+    """The ``aircraft`` folder of the installed ``jsbsim`` package.
+
+    Returns
+    -------
+    Path
+
+    Raises
+    ------
+    ModelFileError
+        If the ``jsbsim`` package is not installed.
+    """
+    try:
+        import jsbsim
+    except ImportError:
+        raise ModelFileError("jsbsim: models need the jsbsim package: "
+                             "pip install 'trimopt[jsbsim]'") from None
+    return Path(jsbsim.get_default_root_dir()) / "aircraft"
+
+
+def jsbsim_aircraft_names() -> list[str]:
+    """Names of the package's aircraft (folders holding ``<name>/<name>.xml``)."""
+    root = jsbsim_aircraft_dir()
+    return sorted(d.name for d in root.iterdir() if (d / f"{d.name}.xml").is_file())
+
+
+def jsbsim_aircraft_path(name_or_path: str | Path) -> Path:
+    """The aircraft file of ``jsbsim:<name>``, ``<name>`` or a path to an XML file."""
+    s = str(name_or_path)
+    if s.startswith(PREFIX):
+        s = s[len(PREFIX):]
+    p = Path(s)
+    if p.suffix.lower() == ".xml":
+        if not p.is_file():
+            raise ModelFileError(f"{p}: no such JSBSim aircraft file")
+        return p
+    f = jsbsim_aircraft_dir() / s / f"{s}.xml"
+    if not f.is_file():
+        names = jsbsim_aircraft_names()
+        raise ModelFileError(f"jsbsim:{s}: no such aircraft in the jsbsim package; it has "
+                             + ", ".join(names))
+    return f
+
+
+def load_jsbsim(name_or_path: str | Path, **options):
+    """Build the longitudinal Model of a JSBSim aircraft (cached per file and options).
+
+    Parameters
+    ----------
+    name_or_path : str or Path
+        ``jsbsim:c172x``, ``c172x`` or a path to an aircraft XML file.
+    **options
+        ``bind`` (property -> constant), ``gear``, ``flap_full_deg``, ``aircraft_class``
+        (see :func:`trimopt.io.jsbsim.builder.jsbsim_model`); ``propulsion`` may only be
+        ``None`` or ``"thrust"``.
+
+    Returns
+    -------
+    Model
+    """
+    from trimopt.io.jsbsim.builder import jsbsim_model
+
+    prop = options.pop("propulsion", None)
+    if prop not in (None, "thrust"):
+        raise ModelFileError(f"{name_or_path}: propulsion {prop!r}: JSBSim models take the "
+                             "total thrust as the input (propulsion = 'thrust')")
+    path = jsbsim_aircraft_path(name_or_path)
+    s = str(name_or_path)
+    name = s if s.startswith(PREFIX) else f"{PREFIX}{path.stem}"
+    key = (str(path.resolve()), path.stat().st_mtime, repr(sorted(
+        (k, tuple(sorted(v.items())) if isinstance(v, dict) else v)
+        for k, v in options.items())))
+    if key not in _CACHE:
+        _CACHE[key] = jsbsim_model(path, name=name, **options)
+    return _CACHE[key]
+
+
+def survey_jsbsim(names: list[str] | None = None) -> list[tuple[str, bool, str]]:
+    """``(name, imports, note)`` for the package's aircraft: the note is the first
+    unsupported feature when it does not import."""
+    out = []
+    for n in names or jsbsim_aircraft_names():
+        try:
+            m = load_jsbsim(n)
+            out.append((n, True, f"Class {m.options['aircraft_class']}, "
+                              f"{int(m.constants['n_engines'])} engine(s)"))
+        except ModelFileError as e:
+            out.append((n, False, str(e).splitlines()[0]))
+    return out

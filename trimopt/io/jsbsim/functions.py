@@ -1,0 +1,305 @@
+"""JSBSim's function language compiled to CasADi expressions.
+
+Each ``<function>`` element becomes an SX expression of the properties it reads; the caller
+supplies a resolver ``property name -> expression``. Tables interpolate linearly and clamp at
+their ends exactly as ``FGTable`` does (each key clamped to its breakpoints, no
+extrapolation); 1-, 2- and 3-dimensional tables are supported. Conditions (``lt``, ``gt``,
+``ifthen`` ...) become ``if_else``. A construct that is not supported raises
+:class:`UnsupportedFeature` naming the function and the operation or property.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Callable
+from xml.etree.ElementTree import Element
+
+import casadi as ca
+
+from trimopt.errors import ModelFileError
+
+__all__ = ["UnsupportedFeature", "FunctionCompiler", "interp1_clamped", "parse_table"]
+
+
+class UnsupportedFeature(ModelFileError):
+    """A JSBSim construct the importer does not translate (names function and feature)."""
+
+    def __init__(self, message: str, *, function: str = "", feature: str = ""):
+        super().__init__(message)
+        self.function = function
+        self.feature = feature
+
+
+def interp1_clamped(x, xs, ys):
+    """Linear interpolation of ``ys`` over strictly increasing ``xs``, clamped at the ends.
+
+    Written as ``y0 + sum_i slope_i (clamp(x, x_i, x_i+1) - x_i)``: equal to FGTable's
+    ``y0 + f (y1 - y0)`` inside every segment and to the end values outside.
+
+    Parameters
+    ----------
+    x : float or casadi.SX
+        The key.
+    xs : sequence of float
+        Breakpoints (strictly increasing).
+    ys : sequence of float or casadi.SX
+        Values at the breakpoints.
+
+    Returns
+    -------
+    same type as ``x``
+    """
+    out = ys[0]
+    for i in range(len(xs) - 1):
+        seg = ca.fmin(ca.fmax(x, xs[i]), xs[i + 1]) - xs[i]
+        out = out + (ys[i + 1] - ys[i]) / (xs[i + 1] - xs[i]) * seg
+    return out
+
+
+def _numbers(text: str, where: str) -> list[list[float]]:
+    rows = []
+    for line in (text or "").splitlines():
+        line = line.strip()
+        if not line:
+            continue
+        try:
+            rows.append([float(t) for t in line.split()])
+        except ValueError:
+            raise ModelFileError(f"{where}: table row {line!r} is not numbers") from None
+    return rows
+
+
+def _increasing(xs, where):
+    if any(b <= a for a, b in zip(xs, xs[1:])):
+        raise ModelFileError(f"{where}: table breakpoints {xs} are not strictly increasing")
+
+
+def parse_table(el: Element, where: str):
+    """``(keys, data)``: the lookup properties by axis and the numeric table.
+
+    ``data`` is ``("1d", xs, ys)``, ``("2d", rows, cols, values)`` or
+    ``("3d", breakpoints, [2d tables])``.
+    """
+    keys = {}
+    for iv in el.findall("independentVar"):
+        axis = (iv.get("lookup") or "row").strip()
+        axis = {"axis1": "row", "axis2": "column", "axis3": "table"}.get(axis, axis)
+        if axis not in ("row", "column", "table"):
+            raise UnsupportedFeature(f"{where}: table lookup axis {axis!r}",
+                                     feature=f"lookup {axis}")
+        keys[axis] = (iv.text or "").strip()
+    if el.get("type") == "internal" or not keys:
+        raise UnsupportedFeature(f"{where}: internal tables (no independentVar)",
+                                 feature="internal table")
+    datas = el.findall("tableData")
+    if not datas:
+        raise ModelFileError(f"{where}: table without tableData")
+
+    def two_d(text):
+        rows = _numbers(text, where)
+        if len(rows) < 2:
+            raise ModelFileError(f"{where}: a 2-D table needs a column header and rows")
+        cols = rows[0]
+        rks = [r[0] for r in rows[1:]]
+        vals = [r[1:] for r in rows[1:]]
+        if any(len(v) != len(cols) for v in vals):
+            raise ModelFileError(f"{where}: table rows do not match the {len(cols)} columns")
+        _increasing(cols, where)
+        _increasing(rks, where)
+        return ("2d", rks, cols, vals)
+
+    if "table" in keys:
+        if "column" not in keys:
+            raise ModelFileError(f"{where}: 3-D table without a column lookup")
+        bps = []
+        tabs = []
+        for d in datas:
+            try:
+                bps.append(float(d.get("breakPoint")))
+            except (TypeError, ValueError):
+                raise ModelFileError(f"{where}: tableData without a numeric breakPoint") \
+                    from None
+            tabs.append(two_d(d.text))
+        _increasing(bps, where)
+        return keys, ("3d", bps, tabs)
+    if "column" in keys:
+        return keys, two_d(datas[0].text)
+    rows = _numbers(datas[0].text, where)
+    if any(len(r) != 2 for r in rows):
+        raise ModelFileError(f"{where}: a 1-D table has two numbers a row")
+    xs = [r[0] for r in rows]
+    _increasing(xs, where)
+    return keys, ("1d", xs, [r[1] for r in rows])
+
+
+def _eval_2d(t, r, c):
+    _, rks, cols, vals = t
+    if len(cols) == 1:
+        return interp1_clamped(r, rks, [v[0] for v in vals])
+    if len(rks) == 1:
+        return interp1_clamped(c, cols, vals[0])
+    colvals = [interp1_clamped(r, rks, [v[j] for v in vals]) for j in range(len(cols))]
+    return interp1_clamped(c, cols, colvals)
+
+
+def table_expr(data, args):
+    """Evaluate a parsed table at key expressions ``args`` (row, column, table)."""
+    kind = data[0]
+    if kind == "1d":
+        return interp1_clamped(args[0], data[1], data[2])
+    if kind == "2d":
+        return _eval_2d(data, args[0], args[1])
+    bps, tabs = data[1], data[2]
+    return interp1_clamped(args[2], bps, [_eval_2d(t, args[0], args[1]) for t in tabs])
+
+
+def _bool(x):
+    return x != 0
+
+
+_UNARY = {
+    "abs": ca.fabs, "sin": ca.sin, "cos": ca.cos, "tan": ca.tan, "asin": ca.asin,
+    "acos": ca.acos, "atan": ca.atan, "sqrt": ca.sqrt, "exp": ca.exp, "ln": ca.log,
+    "log10": lambda x: ca.log(x) / math.log(10.0), "log2": lambda x: ca.log(x) / math.log(2.0),
+    "toradians": lambda x: x * (math.pi / 180.0), "todegrees": lambda x: x * (180.0 / math.pi),
+    "sign": lambda x: ca.if_else(x < 0, -1.0, 1.0),
+    "not": lambda x: ca.if_else(_bool(x), 0.0, 1.0),
+}
+_BINARY = {
+    "quotient": lambda a, b: a / b, "pow": lambda a, b: a ** b, "atan2": ca.atan2,
+    "lt": lambda a, b: ca.if_else(a < b, 1.0, 0.0), "le": lambda a, b: ca.if_else(a <= b, 1.0, 0.0),
+    "gt": lambda a, b: ca.if_else(a > b, 1.0, 0.0), "ge": lambda a, b: ca.if_else(a >= b, 1.0, 0.0),
+    "eq": lambda a, b: ca.if_else(a == b, 1.0, 0.0), "nq": lambda a, b: ca.if_else(a != b, 1.0, 0.0),
+}
+
+
+class FunctionCompiler:
+    """Compile ``<function>`` elements of one file to CasADi expressions.
+
+    Parameters
+    ----------
+    source : str
+        File name, for messages.
+    resolve : callable
+        ``resolve(property_name) -> expression``; raises :class:`KeyError` for an unknown
+        property.
+    defined : dict
+        ``name -> <function> element`` of functions other functions may reference (those
+        of the aerodynamics section); compiled on first use.
+    """
+
+    def __init__(self, source: str, resolve: Callable, defined: dict[str, Element]):
+        self.source = source
+        self.resolve = resolve
+        self.defined = defined
+        self.cache: dict[str, ca.SX] = {}
+        self._active: list[str] = []
+        self.used: set[str] = set()
+
+    def function(self, el: Element) -> ca.SX:
+        """The expression of one ``<function>`` element (its single operation)."""
+        name = el.get("name", "(unnamed)")
+        if name in self.cache:
+            return self.cache[name]
+        ops = [c for c in el if c.tag not in ("description", "documentation")]
+        if len(ops) != 1:
+            raise ModelFileError(f"{self.source}: function {name}: needs exactly one "
+                                 f"operation, found {len(ops)}")
+        self._active.append(name)
+        try:
+            expr = self._node(ops[0], name)
+        finally:
+            self._active.pop()
+        self.cache[name] = expr
+        return expr
+
+    def property(self, prop: str, fname: str):
+        """The expression of a property (a defined function, or the resolver's)."""
+        prop = prop.strip()
+        sign = 1.0
+        if prop.startswith("-"):
+            sign, prop = -1.0, prop[1:].strip()
+        if "#" in prop:
+            raise UnsupportedFeature(f"{self.source}: function {fname}: property {prop} "
+                                     "(templated '#' names) is not supported",
+                                     function=fname, feature=prop)
+        if prop in self.defined:
+            if prop in self._active:
+                raise ModelFileError(f"{self.source}: function {fname}: property {prop} "
+                                     "refers back to itself")
+            return sign * self.function(self.defined[prop])
+        try:
+            e = self.resolve(prop)
+        except KeyError:
+            raise UnsupportedFeature(
+                f"{self.source}: function {fname}: property {prop} is not supported "
+                f"(bind it to a constant: load_model(..., bind={{'{prop}': value}}))",
+                function=fname, feature=prop) from None
+        self.used.add(prop)
+        return sign * e
+
+    def _node(self, el: Element, fname: str):
+        op = el.tag
+        where = f"{self.source}: function {fname}"
+        if op in ("property", "p"):
+            if el.get("apply"):
+                raise UnsupportedFeature(f"{where}: property with apply= is not supported",
+                                         function=fname, feature="apply")
+            return self.property(el.text or "", fname)
+        if op in ("value", "v"):
+            try:
+                return ca.SX(float((el.text or "").strip()))
+            except ValueError:
+                raise ModelFileError(f"{where}: <value> {el.text!r} is not a number") from None
+        if op == "pi":
+            return ca.SX(math.pi)
+        if op in ("table", "t"):
+            keys, data = parse_table(el, where)
+            order = ["row", "column", "table"][: {"1d": 1, "2d": 2, "3d": 3}[data[0]]]
+            args = [self.property(keys[a], fname) for a in order]
+            return table_expr(data, args)
+        args = [self._node(c, fname) for c in el if c.tag not in ("description",
+                                                                   "documentation")]
+        n = len(args)
+
+        def need(k):
+            if n != k:
+                raise ModelFileError(f"{where}: <{op}> takes {k} arguments, found {n}")
+
+        if op == "product":
+            out = ca.SX(1.0)
+            for a in args:
+                out = out * a
+            return out
+        if op in ("sum", "avg"):
+            out = ca.SX(0.0)
+            for a in args:
+                out = out + a
+            return out / n if op == "avg" else out
+        if op == "difference":
+            out = args[0]
+            for a in args[1:]:
+                out = out - a
+            return out
+        if op in ("min", "max"):
+            f = ca.fmin if op == "min" else ca.fmax
+            out = args[0]
+            for a in args[1:]:
+                out = f(out, a)
+            return out
+        if op in ("and", "or"):
+            out = _bool(args[0])
+            for a in args[1:]:
+                out = ca.logic_and(out, _bool(a)) if op == "and" else ca.logic_or(out, _bool(a))
+            return ca.if_else(out, 1.0, 0.0)
+        if op in _UNARY:
+            need(1)
+            return _UNARY[op](args[0])
+        if op in _BINARY:
+            need(2)
+            return _BINARY[op](args[0], args[1])
+        if op == "ifthen":
+            need(3)
+            return ca.if_else(_bool(args[0]), args[1], args[2])
+        raise UnsupportedFeature(f"{where}: operation <{op}> is not supported",
+                                 function=fname, feature=f"<{op}>")
