@@ -314,8 +314,10 @@ def jsbsim_model(path, *, bind: dict | None = None, gear: float | None = None,
         if prop == "fcs/flap-pos-norm":
             e = _norm_map(ac, prop, ("fcs/flap-pos-deg", "fcs/flap-pos-rad"), pos, src)
             if e is None:
-                notes.append(f"fcs/flap-pos-norm = flap / {flap_full_deg:g} deg "
-                             "(the file gives no degree map)")
+                note = (f"fcs/flap-pos-norm = flap / {flap_full_deg:g} deg (the file gives "
+                        "no degree map)")
+                if note not in notes:
+                    notes.append(note)
                 return flap_deg / flap_full_deg
             return e
         if prop.startswith("fcs/") and "pos" in prop and any(s in prop for s in _ZERO_SURFACES):
@@ -340,16 +342,19 @@ def jsbsim_model(path, *, bind: dict | None = None, gear: float | None = None,
     ca_, sa_ = ca.cos(alpha), ca.sin(alpha)
 
     def body(at_cg):
+        """Body forces (x forward, z down) and the wind-axes lift and drag, lbf."""
         if force_sys == "wind":
             L = axis_sum(["LIFT"], at_cg) if "LIFT" in axes else -axis_sum(["Z"], at_cg)
             D = axis_sum(["DRAG"], at_cg) if "DRAG" in axes else -axis_sum(["X"], at_cg)
-            return -D * ca_ + L * sa_, -D * sa_ - L * ca_
+            return -D * ca_ + L * sa_, -D * sa_ - L * ca_, L, D
         if force_sys == "body":
-            return axis_sum(["X"], at_cg), axis_sum(["Z"], at_cg)
-        return -axis_sum(["AXIAL"], at_cg), -axis_sum(["NORMAL"], at_cg)
+            fx, fz = axis_sum(["X"], at_cg), axis_sum(["Z"], at_cg)
+        else:
+            fx, fz = -axis_sum(["AXIAL"], at_cg), -axis_sum(["NORMAL"], at_cg)
+        return fx, fz, fx * sa_ - fz * ca_, -fx * ca_ - fz * sa_
 
-    Fx, Fz = body(False)
-    Fx0, Fz0 = body(True)
+    Fx, Fz, L1, D1 = body(False)
+    Fx0, Fz0, L0, D0 = body(True)
     M_mrc = axis_sum(["PITCH"], False)
     shift = ac.aero.find("aero_ref_pt_shift_x")
     dx_rp = 0.0
@@ -358,8 +363,7 @@ def jsbsim_model(path, *, bind: dict | None = None, gear: float | None = None,
     rx, rz = rp_b[0] - dx_rp, rp_b[2]
     M_aero = M_mrc + rz * Fx - rx * Fz
     FxA, FzA = Fx + Fx0, Fz + Fz0
-    L_tot = FxA * sa_ - FzA * ca_
-    D_tot = -FxA * ca_ - FzA * sa_
+    L_tot, D_tot = L1 + L0, D1 + D0
     if ca.depends_on(L_tot, clsq):
         raise UnsupportedFeature(f"{src}: the lift depends on aero/cl-squared (an implicit "
                                  "loop) which is not supported", feature="aero/cl-squared")
