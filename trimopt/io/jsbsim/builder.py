@@ -409,6 +409,11 @@ def jsbsim_model(path, *, bind: dict | None = None, gear: float | None = None,
     def final(e):
         return ca.substitute(sub_clsq(e), ad, ad_sol)
 
+    if not any(k.startswith("fcs/elevator") or k == "fcs/mag-elevator-pos-rad"
+               for k in comp.used):
+        raise UnsupportedFeature(f"{src}: no elevator (fcs/elevator-pos-rad) in the pitch "
+                                 "or force functions: not a fixed-wing airplane with pitch "
+                                 "control", feature="no elevator")
     udot_f, wdot_f, qdot_f = final(udot), final(wdot), final(qdot)
     Vdot = (u_ * udot_f + w_ * wdot_f) / Vf * FT
     gamma = theta - alpha

@@ -89,6 +89,8 @@ def convert(value: float, unit: str | None, target: str, where: str) -> float:
     if not unit:
         return value
     u = unit.strip().upper()
+    if target == "IN" and u in _TO_INTERNAL and _TO_INTERNAL[u][0] in ("FT", "IN"):
+        return value * _TO_INTERNAL[u][1] * (12.0 if _TO_INTERNAL[u][0] == "FT" else 1.0)
     if u not in _TO_INTERNAL or _TO_INTERNAL[u][0] != target:
         raise ModelFileError(f"{where}: unit {unit!r} cannot be converted to {target}")
     return value * _TO_INTERNAL[u][1]
