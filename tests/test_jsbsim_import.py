@@ -1,0 +1,188 @@
+"""The JSBSim importer against JSBSim itself (tests/jsbsim_reference.py) and against
+independent references for its pieces (numpy/scipy interpolation, hostile XML)."""
+
+from __future__ import annotations
+
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("jsbsim")
+pytest.importorskip("defusedxml")
+
+sys.path.insert(0, str(Path(__file__).parent))
+from jsbsim_reference import (  # noqa: E402
+    JSBSimReference,
+    jsbsim_jacobian,
+    jsbsim_trim,
+)
+
+from trimopt import linearize, load_model, trim  # noqa: E402
+from trimopt.errors import ModelFileError  # noqa: E402
+from trimopt.io.jsbsim.functions import interp1_clamped, parse_table, table_expr  # noqa: E402
+from trimopt.io.jsbsim.safe_xml import parse_xml  # noqa: E402
+from trimopt.linear.modal import modal_analysis  # noqa: E402
+
+DEG = math.pi / 180
+_REFS: dict = {}
+
+
+def ref(name: str, gear: float, **kw) -> JSBSimReference:
+    key = (name, gear, tuple(sorted(kw)))
+    if key not in _REFS:
+        _REFS[key] = JSBSimReference(name, gear=gear, **kw)
+    return _REFS[key]
+
+
+# ---------------------------------------------------------------- pieces -----------------
+def test_interpolation_clamps_like_fgtable():
+    """1-D: numpy.interp (clamps at the ends); 2-D: scipy on clamped keys."""
+    from scipy.interpolate import RegularGridInterpolator
+
+    xs, ys = [-0.1, 0.0, 0.1, 0.3], [-0.2, 0.25, 0.8, 1.1]
+    for x in (-1.0, -0.1, -0.05, 0.0, 0.07, 0.3, 2.0):
+        assert float(interp1_clamped(x, xs, ys)) == pytest.approx(np.interp(x, xs, ys),
+                                                                   abs=1e-15)
+    import xml.etree.ElementTree as ET
+
+    el = ET.fromstring("""<table><independentVar lookup="row">a</independentVar>
+        <independentVar lookup="column">b</independentVar><tableData>
+              0.0  10.0  20.0
+        -1.0  1.0  2.0   4.0
+         0.0  0.5  1.5   3.0
+         2.0  0.0  1.0   5.0
+        </tableData></table>""")
+    keys, data = parse_table(el, "t")
+    rows, cols = np.array([-1.0, 0.0, 2.0]), np.array([0.0, 10.0, 20.0])
+    vals = np.array([[1.0, 2.0, 4.0], [0.5, 1.5, 3.0], [0.0, 1.0, 5.0]])
+    rgi = RegularGridInterpolator((rows, cols), vals)
+    for r, c in [(-3, 5), (0.3, 12.0), (1.9, 25.0), (2.5, -4.0), (-0.5, 19.0)]:
+        expect = rgi([[np.clip(r, -1, 2), np.clip(c, 0, 20)]])[0]
+        assert float(table_expr(data, [r, c])) == pytest.approx(expect, abs=1e-14)
+
+
+@pytest.mark.parametrize("payload, word", [
+    ('<?xml version="1.0"?><!DOCTYPE l [<!ENTITY a "aaaaaaaaaa"><!ENTITY b "&a;&a;&a;&a;">]>'
+     '<fdm_config>&b;</fdm_config>', "unsafe"),
+    ('<?xml version="1.0"?><!DOCTYPE l [<!ENTITY x SYSTEM "file:///etc/passwd">]>'
+     '<fdm_config>&x;</fdm_config>', "unsafe"),
+    ("<fdm_config><metrics>", "not well-formed"),
+])
+def test_hostile_xml_is_refused_in_one_line(tmp_path, payload, word):
+    f = tmp_path / "evil.xml"
+    f.write_text(payload)
+    with pytest.raises(ModelFileError) as e:
+        load_model(str(f))
+    msg = str(e.value)
+    assert word in msg and str(f) in msg and "\n" not in msg
+
+
+def test_oversized_and_deep_files_are_refused(tmp_path, monkeypatch):
+    import trimopt.io.jsbsim.safe_xml as sx
+
+    big = tmp_path / "big.xml"
+    big.write_bytes(b"<fdm_config>" + b" " * (sx.MAX_BYTES + 1) + b"</fdm_config>")
+    with pytest.raises(ModelFileError, match="larger than the limit"):
+        parse_xml(big)
+    deep = tmp_path / "deep.xml"
+    deep.write_text("<a>" * (sx.MAX_DEPTH + 2) + "</a>" * (sx.MAX_DEPTH + 2))
+    with pytest.raises(ModelFileError, match="nested deeper"):
+        parse_xml(deep)
+
+
+def _synthetic(tmp_path, extra_prop="velocities/vc-kts"):
+    import jsbsim
+
+    src = Path(jsbsim.get_default_root_dir()) / "aircraft" / "c172x" / "c172x.xml"
+    text = src.read_text()
+    hook = '<function name="aero/coefficient/CDo">'
+    new = ('<function name="aero/coefficient/CDextra"><product><property>aero/qbar-area'
+           f'</property><property>{extra_prop}</property><value>1e-6</value></product>'
+           '</function>\n' + hook)
+    f = tmp_path / "c172x_extra.xml"
+    f.write_text(text.replace(hook, new, 1))
+    return f
+
+
+def test_unsupported_property_is_named_then_bindable(tmp_path):
+    f = _synthetic(tmp_path)
+    with pytest.raises(ModelFileError) as e:
+        load_model(str(f))
+    msg = str(e.value)
+    assert str(f) in msg and "aero/coefficient/CDextra" in msg and "velocities/vc-kts" in msg
+    m = load_model(str(f), bind={"velocities/vc-kts": 100.0})
+    base = load_model("jsbsim:c172x")
+    x, u = [50.0, 0.05, 0.0, 0.05, 1500.0, 0.0], [0.0, 0.0, 1000.0]
+    p = [base.nominal["mass"], 1.0]
+    # the extra drag is qbar S 1e-4 exactly
+    qS = base.y(x, u, p)[base.outputs.index("qbar")] * 174.0 * 0.3048**2
+    dD = m.y(x, u, p)[m.outputs.index("drag")] - base.y(x, u, p)[base.outputs.index("drag")]
+    assert dD == pytest.approx(qS * 1e-4, rel=1e-9)
+
+
+def test_mass_balance_matches_jsbsim():
+    r = ref("c172x", 1.0)
+    r.accelerations([50, 0.05, 0, 0.05, 1500], [0, 0, 1000])
+    m = load_model("jsbsim:c172x")
+    assert m.nominal["mass"] == pytest.approx(r.mass_kg, rel=1e-12)
+    iyy = r.fdm["inertia/iyy-slugs_ft2"] * 1.3558179483314004
+    assert m.constants["Iyy"] == pytest.approx(iyy, rel=1e-10)
+    assert m.options["aircraft_class"] == "I"
+    assert load_model("jsbsim:737").options["aircraft_class"] == "III"
+
+
+def test_atmosphere_matches_jsbsim():
+    from trimopt.physics.us1976 import us1976_english
+
+    r = ref("c172x", 1.0)
+    for h in (0.0, 1500.0, 10668.0, 11500.0, 15000.0):
+        r.accelerations([50, 0.05, 0, 0.05, h], [0, 0, 1000])
+        T, p, rho, a, nu = us1976_english(r.fdm["position/h-sl-ft"])
+        assert rho == pytest.approx(r.fdm["atmosphere/rho-slugs_ft3"], rel=1e-12)
+        assert a == pytest.approx(r.fdm["atmosphere/a-fps"], rel=1e-12)
+
+
+# ---------------------------------------------------------------- trim vs JSBSim ---------
+C172 = [  # (V m/s, h m, flap deg, gear)
+    (50.0, 1500.0, 0.0, 1.0), (40.0, 500.0, 10.0, 1.0), (60.0, 3000.0, 0.0, 1.0),
+    (35.0, 5.0, 20.0, 1.0)]  # 5 m: in ground effect (h/b = 0.45), gear clear
+B737 = [(230.0, 10668.0, 0.0, 0.0), (150.0, 3000.0, 0.0, 0.0), (100.0, 1000.0, 15.0, 1.0),
+        (200.0, 7000.0, 0.0, 0.0)]
+CASES = [("c172x", *c) for c in C172] + [("737", *c) for c in B737]
+
+
+def _model_and_ref(name, gear):
+    m = load_model(f"jsbsim:{name}", gear=gear)
+    kw = {"flap_norm_per_deg": 1 / 40.0} if name == "737" else {}
+    return m, ref(name, gear, **kw)
+
+
+@pytest.mark.parametrize("name, V, h, flap_deg, gear", CASES)
+def test_trim_matches_jsbsim(name, V, h, flap_deg, gear):
+    m, r = _model_and_ref(name, gear)
+    res = trim(m, V, h, flap=flap_deg * DEG)
+    a, de, T, resid = jsbsim_trim(r, V, h, flap=flap_deg * DEG)
+    assert resid < 1e-9  # JSBSim's own accelerations vanish at the reference trim
+    assert abs(res.states["alpha"] - a) / DEG < 1e-4
+    assert abs(res.inputs["elevator"] - de) < 1e-5
+    assert abs(res.inputs["thrust"] - T) / T < 1e-4
+    # and trimopt's trim is a trim for JSBSim too
+    acc = r.accelerations(res.x[:5], res.u)
+    assert np.max(np.abs(acc)) < 1e-6
+
+
+@pytest.mark.parametrize("name, V, h, flap_deg, gear",
+                         [CASES[0], CASES[1], CASES[4], CASES[6]])
+def test_modes_match_jsbsim_jacobians(name, V, h, flap_deg, gear):
+    m, r = _model_and_ref(name, gear)
+    res = trim(m, V, h, flap=flap_deg * DEG)
+    lin = linearize(m, res, states=["V", "alpha", "q", "theta"])
+    ours = modal_analysis(lin)
+    A = jsbsim_jacobian(r, res.x[:5], res.u)[:4, :4]
+    theirs = modal_analysis(A, ["V", "alpha", "q", "theta"], V0=V)
+    for mode in ("short_period", "phugoid"):
+        assert ours[mode].wn == pytest.approx(theirs[mode].wn, rel=1e-3)
+        assert ours[mode].zeta == pytest.approx(theirs[mode].zeta, rel=1e-3)
