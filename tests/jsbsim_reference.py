@@ -43,7 +43,9 @@ def _strip(src: Path, dst: Path):
         if y is not None:
             y.text = "0"
     prop = root.find("propulsion")
-    ext = ET.SubElement(root, "external_reactions")
+    ext = root.find("external_reactions")  # JSBSim reads only the first such section
+    if ext is None:
+        ext = ET.SubElement(root, "external_reactions")
     n = 0
     if prop is not None:
         for eng in prop.findall("engine"):
@@ -105,14 +107,14 @@ class JSBSimReference:
         fdm.load_planet(str(PLANET), False)
         fdm["simulation/gravity-model"] = 0
         self.fdm = fdm
-        # FCS outputs the aerodynamics read (lateral surfaces): zero, as in trimopt
+        # FCS outputs the aerodynamics read do not exist without the FCS: create them at
+        # zero (the lateral surfaces, as in trimopt; the set positions are set per call)
         root = ET.parse(src).getroot()
         self.zeroed = sorted({(e.text or "").strip().lstrip("-") for e in
                               root.find("aerodynamics").iter()
-                              if e.tag in ("property", "independentVar", "p")
-                              and (e.text or "").strip().lstrip("-").startswith("fcs/")
-                              and any(k in (e.text or "") for k in
-                                      ("aileron", "rudder", "speedbrake", "spoiler"))})
+                              if e.tag in ("property", "independentVar", "p")})
+        pm = fdm.get_property_manager()
+        self.zeroed = [p for p in self.zeroed if p.startswith("fcs/") or not pm.hasNode(p)]
         for prop in self.zeroed:
             fdm[prop] = 0.0
         self.gear = gear

@@ -65,6 +65,7 @@ class JSBSimData:
     AR: float
     aircraft: JSBSimAircraft
     used_properties: tuple = ()
+    surface_maps: dict = field(default_factory=dict)
     notes: list = field(default_factory=list)
     options: dict = field(default_factory=dict)
 
@@ -474,7 +475,14 @@ def jsbsim_model(path, *, bind: dict | None = None, gear: float | None = None,
                "elevator": 0.05, "flap": 0.1, "thrust": 0.1 * m_kg * G_SI, "mass": m_kg,
                "gear": gear_default}
     model_name = name or f"jsbsim:{ac.name}"
+    maps = {}
+    for k in ("fcs/elevator-pos-norm", "fcs/flap-pos-norm"):
+        if k in comp.used:
+            maps[k] = ca.Function(k.replace("/", "_").replace("-", "_"), [U],
+                                  [ca.SX(resolve(k))] if isinstance(resolve(k), float)
+                                  else [resolve(k)])
     data = JSBSimData(name=model_name, source=src, sections={}, AR=bw**2 / Sw, aircraft=ac,
+                      surface_maps=maps,
                       used_properties=tuple(sorted(comp.used)), notes=notes,
                       options={"propulsion": "thrust", "drag": "jsbsim"})
     constants = {"g": G_SI, "mass_empty": ac.empty_lb * LB, "mass_default": m_kg,
