@@ -55,7 +55,7 @@ def _strip(src: Path, dst: Path):
             unit = (o.get("unit") if o is not None else "RAD") or "RAD"
             k = DEG if unit.upper() == "DEG" else 1.0
 
-            def ang(name):
+            def ang(name, o=o, k=k):
                 e = o.find(name) if o is not None else None
                 return float(e.text) * k if e is not None else 0.0
 

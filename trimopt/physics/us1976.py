@@ -52,8 +52,19 @@ def _layers():
 _HS, _TS, _LAPSE, _PB = _layers()
 
 
-def geopotential_altitude(h_ft):
-    """Geopotential altitude (ft) of a geometric altitude ``h_ft`` (ft)."""
+def geopotential_altitude(h_ft: float | ca.SX) -> float | ca.SX:
+    """Geopotential altitude ``R h / (R + h)`` of a geometric altitude, R = 6,356,766 m.
+
+    Parameters
+    ----------
+    h_ft : float, numpy.ndarray or casadi.SX
+        Geometric altitude in ft.
+
+    Returns
+    -------
+    same type as ``h_ft``
+        Geopotential altitude in ft.
+    """
     return h_ft * EARTH_RADIUS_FT / (EARTH_RADIUS_FT + h_ft)
 
 
@@ -66,7 +77,7 @@ def _layer_values(i: int, H, exp):
     return T, p
 
 
-def us1976_english(h_ft):
+def us1976_english(h_ft: float | ca.SX) -> tuple:
     """Temperature, pressure, density, speed of sound and kinematic viscosity at ``h_ft``.
 
     Parameters

@@ -12,6 +12,7 @@ file's ``iyy`` plus the parallel-axis terms about the resulting CG.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from xml.etree.ElementTree import Element
@@ -197,9 +198,8 @@ def read_jsbsim_aircraft(path: str | Path) -> JSBSimAircraft:
                 direction = (d[0], d[1], d[2])
             else:
                 o = th.find("orient")
-                r_, p_, y_ = triplet(o, f"{ew}/orient", "RAD", ("roll", "pitch", "yaw")) \
+                _, p_, y_ = triplet(o, f"{ew}/orient", "RAD", ("roll", "pitch", "yaw")) \
                     if o is not None else (0.0, 0.0, 0.0)
-                import math
                 direction = (math.cos(p_) * math.cos(y_), math.cos(p_) * math.sin(y_),
                              -math.sin(p_))
             thrusters.append(Thruster(engine=eng.get("file", f"engine {i}"),
@@ -215,7 +215,7 @@ def read_jsbsim_aircraft(path: str | Path) -> JSBSimAircraft:
         Iyy += wt * LB_TO_SLUG * (bx * bx + bz * bz) + own
     if abs(cg[1]) > 1e-9:
         notes.append(f"lateral CG offset y = {cg[1]:g} in dropped")
-    for wt, loc, _ in items[1:]:
+    for _, loc, _ in items[1:]:
         if loc[1] != 0.0:
             notes.append("point masses / tanks off the centre line: their products of "
                          "inertia Ixy, Iyz are dropped")

@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import casadi as ca
 import numpy as np
@@ -56,7 +57,8 @@ class JSBSimData:
 
     ``sections`` holds ``environment.g``, ``mass.mass_empty`` and a linear fit of the lift
     and a parabolic fit of the drag (``aero.CL0, CLa, CDmin, CLmind, osw``, ``geometry.S``)
-    used only for starting guesses; ``aircraft`` is the parsed file.
+    used only for starting guesses; ``aircraft`` is the parsed file; ``surface_maps`` holds
+    the ``fcs/...-pos-norm`` the file uses as CasADi Functions of the inputs ``u``.
     """
 
     name: str
@@ -70,11 +72,32 @@ class JSBSimData:
     options: dict = field(default_factory=dict)
 
     def has(self, section: str) -> bool:
-        """Whether a model-file section exists (JSBSim models have no engine tables)."""
+        """Whether a model-file section exists (JSBSim models have no engine tables).
+
+        Parameters
+        ----------
+        section : str
+            Section name.
+
+        Returns
+        -------
+        bool
+        """
         return section in self.sections
 
-    def bound(self, name: str):
-        """Not used for imported models (bounds live on the Model)."""
+    def bound(self, name: str) -> tuple[float, float]:
+        """Not defined for imported models: their bounds live on the Model.
+
+        Parameters
+        ----------
+        name : str
+            Variable name.
+
+        Returns
+        -------
+        tuple
+            Never: raises KeyError.
+        """
         raise KeyError(name)
 
 
@@ -83,6 +106,18 @@ def aircraft_class_of(mass_kg: float, augmented: bool) -> str:
 
     Class IV (high manoeuvrability) if an engine has an afterburner; else Class I up to
     5,670 kg (12,500 lb), Class III from 45,000 kg, Class II between.
+
+    Parameters
+    ----------
+    mass_kg : float
+        Default mass.
+    augmented : bool
+        Whether an engine has an afterburner.
+
+    Returns
+    -------
+    str
+        ``"I"``, ``"II"``, ``"III"`` or ``"IV"``.
     """
     if augmented:
         return "IV"
@@ -197,7 +232,7 @@ def _norm_map(ac: JSBSimAircraft, norm_prop: str, pos_props: tuple[str, ...], po
     return None
 
 
-def jsbsim_model(path, *, bind: dict | None = None, gear: float | None = None,
+def jsbsim_model(path: str | Path, *, bind: dict | None = None, gear: float | None = None,
                  flap_full_deg: float = 40.0, aircraft_class: str | None = None,
                  name: str | None = None) -> Model:
     """Build the longitudinal Model of a JSBSim aircraft file.

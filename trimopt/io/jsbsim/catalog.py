@@ -3,8 +3,12 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from trimopt.errors import ModelFileError
+
+if TYPE_CHECKING:
+    from trimopt.model import Model
 
 __all__ = ["jsbsim_aircraft_dir", "jsbsim_aircraft_names", "jsbsim_aircraft_path",
            "load_jsbsim", "survey_jsbsim", "PREFIX"]
@@ -34,13 +38,33 @@ def jsbsim_aircraft_dir() -> Path:
 
 
 def jsbsim_aircraft_names() -> list[str]:
-    """Names of the package's aircraft (folders holding ``<name>/<name>.xml``)."""
+    """Names of the package's aircraft (folders holding ``<name>/<name>.xml``).
+
+    Returns
+    -------
+    list of str
+    """
     root = jsbsim_aircraft_dir()
     return sorted(d.name for d in root.iterdir() if (d / f"{d.name}.xml").is_file())
 
 
 def jsbsim_aircraft_path(name_or_path: str | Path) -> Path:
-    """The aircraft file of ``jsbsim:<name>``, ``<name>`` or a path to an XML file."""
+    """The aircraft file of ``jsbsim:<name>``, ``<name>`` or a path to an XML file.
+
+    Parameters
+    ----------
+    name_or_path : str or Path
+        ``jsbsim:c172x``, ``c172x`` or ``path/to/aircraft.xml``.
+
+    Returns
+    -------
+    Path
+
+    Raises
+    ------
+    ModelFileError
+        If there is no such aircraft (the message lists the package's).
+    """
     s = str(name_or_path)
     if s.startswith(PREFIX):
         s = s[len(PREFIX):]
@@ -57,7 +81,7 @@ def jsbsim_aircraft_path(name_or_path: str | Path) -> Path:
     return f
 
 
-def load_jsbsim(name_or_path: str | Path, **options):
+def load_jsbsim(name_or_path: str | Path, **options: object) -> "Model":
     """Build the longitudinal Model of a JSBSim aircraft (cached per file and options).
 
     Parameters
@@ -91,8 +115,19 @@ def load_jsbsim(name_or_path: str | Path, **options):
 
 
 def survey_jsbsim(names: list[str] | None = None) -> list[tuple[str, bool, str]]:
-    """``(name, imports, note)`` for the package's aircraft: the note is the first
-    unsupported feature when it does not import."""
+    """Which of the package's aircraft import.
+
+    Parameters
+    ----------
+    names : list of str, optional
+        Aircraft to try (default all of :func:`jsbsim_aircraft_names`).
+
+    Returns
+    -------
+    list of (str, bool, str)
+        ``(name, imports, note)``: the class and engine count, or the first unsupported
+        feature (one line) when it does not import.
+    """
     out = []
     for n in names or jsbsim_aircraft_names():
         try:

@@ -18,7 +18,7 @@ import casadi as ca
 
 from trimopt.errors import ModelFileError
 
-__all__ = ["UnsupportedFeature", "FunctionCompiler", "interp1_clamped", "parse_table"]
+__all__ = ["UnsupportedFeature", "FunctionCompiler", "interp1_clamped"]
 
 
 class UnsupportedFeature(ModelFileError):
@@ -30,7 +30,7 @@ class UnsupportedFeature(ModelFileError):
         self.feature = feature
 
 
-def interp1_clamped(x, xs, ys):
+def interp1_clamped(x: float | ca.SX, xs: list, ys: list) -> float | ca.SX:
     """Linear interpolation of ``ys`` over strictly increasing ``xs``, clamped at the ends.
 
     Written as ``y0 + sum_i slope_i (clamp(x, x_i, x_i+1) - x_i)``: equal to FGTable's
@@ -167,9 +167,12 @@ _UNARY = {
 }
 _BINARY = {
     "quotient": lambda a, b: a / b, "pow": lambda a, b: a ** b, "atan2": ca.atan2,
-    "lt": lambda a, b: ca.if_else(a < b, 1.0, 0.0), "le": lambda a, b: ca.if_else(a <= b, 1.0, 0.0),
-    "gt": lambda a, b: ca.if_else(a > b, 1.0, 0.0), "ge": lambda a, b: ca.if_else(a >= b, 1.0, 0.0),
-    "eq": lambda a, b: ca.if_else(a == b, 1.0, 0.0), "nq": lambda a, b: ca.if_else(a != b, 1.0, 0.0),
+    "lt": lambda a, b: ca.if_else(a < b, 1.0, 0.0),
+    "le": lambda a, b: ca.if_else(a <= b, 1.0, 0.0),
+    "gt": lambda a, b: ca.if_else(a > b, 1.0, 0.0),
+    "ge": lambda a, b: ca.if_else(a >= b, 1.0, 0.0),
+    "eq": lambda a, b: ca.if_else(a == b, 1.0, 0.0),
+    "nq": lambda a, b: ca.if_else(a != b, 1.0, 0.0),
 }
 
 
@@ -197,7 +200,17 @@ class FunctionCompiler:
         self.used: set[str] = set()
 
     def function(self, el: Element) -> ca.SX:
-        """The expression of one ``<function>`` element (its single operation)."""
+        """The expression of one ``<function>`` element (its single operation).
+
+        Parameters
+        ----------
+        el : xml.etree.ElementTree.Element
+            The ``<function>`` element.
+
+        Returns
+        -------
+        casadi.SX
+        """
         name = el.get("name", "(unnamed)")
         if name in self.cache:
             return self.cache[name]
@@ -213,8 +226,20 @@ class FunctionCompiler:
         self.cache[name] = expr
         return expr
 
-    def property(self, prop: str, fname: str):
-        """The expression of a property (a defined function, or the resolver's)."""
+    def property(self, prop: str, fname: str) -> ca.SX | float:
+        """The expression of a property (a defined function, or the resolver's).
+
+        Parameters
+        ----------
+        prop : str
+            Property name, optionally with a leading ``-`` (negated, as FGPropertyValue).
+        fname : str
+            The function that reads it (for messages).
+
+        Returns
+        -------
+        casadi.SX or float
+        """
         prop = prop.strip()
         sign = 1.0
         if prop.startswith("-"):

@@ -12,8 +12,7 @@ from xml.etree.ElementTree import Element
 
 from trimopt.errors import ModelFileError
 
-__all__ = ["parse_xml", "MAX_BYTES", "MAX_ELEMENTS", "MAX_DEPTH", "convert", "number",
-           "triplet"]
+__all__ = ["parse_xml", "MAX_BYTES", "MAX_ELEMENTS", "MAX_DEPTH"]
 
 MAX_BYTES = 8_000_000
 MAX_ELEMENTS = 400_000
