@@ -186,3 +186,19 @@ def test_modes_match_jsbsim_jacobians(name, V, h, flap_deg, gear):
     for mode in ("short_period", "phugoid"):
         assert ours[mode].wn == pytest.approx(theirs[mode].wn, rel=1e-3)
         assert ours[mode].zeta == pytest.approx(theirs[mode].zeta, rel=1e-3)
+
+
+def test_handling_qualities_use_the_model_class():
+    """MIL-F-8785C Fig. 3: Category C Level 1 needs wn_sp >= 0.87 rad/s for Class I but
+    0.7 rad/s for Class III; the 737 is analysed as Class III, the c172x as Class I."""
+    from trimopt import analyse
+    from trimopt.linear.handling import cap_level
+
+    assert cap_level(0.5, 0.8, "C", "I") == 2
+    assert cap_level(0.5, 0.8, "C", "III") == 1
+    assert cap_level(0.5, 0.8, "B", "I") == cap_level(0.5, 0.8, "B", "III") == 1
+    for name, V, h, cls in (("737", 230.0, 10668.0, "III"), ("c172x", 50.0, 1500.0, "I")):
+        m = load_model(f"jsbsim:{name}")
+        assert m.aircraft_class == cls
+        d = analyse(m, trim(m, V, h), states=["V", "alpha", "q", "theta"], category="C")
+        assert d["handling_qualities"]["class"] == cls

@@ -82,6 +82,11 @@ class Model:
     def ny(self) -> int:
         return len(self.outputs)
 
+    @property
+    def aircraft_class(self) -> str:
+        """MIL-F-8785C aircraft class (``options["aircraft_class"]``; "I" by default)."""
+        return str(self.options.get("aircraft_class", "I"))
+
     def names(self, kind: str) -> tuple[str, ...]:
         """The names of ``kind`` (``"states"``, ``"inputs"``, ``"params"``, ``"outputs"``)."""
         try:

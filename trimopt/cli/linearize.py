@@ -189,7 +189,8 @@ def _print_text(model, res, d) -> None:
                      f"t_half {f(m['t_half_s'], '.4g'):>8} s  t_double "
                      f"{f(m['t_double_s'], '.4g'):>6} s")
     hq = d["handling_qualities"]
-    lines.append(f"handling qualities (MIL-F-8785C, Class I, Category {hq['category']}): "
+    lines.append(f"handling qualities (MIL-F-8785C, Class {hq.get('class', 'I')}, "
+                 f"Category {hq['category']}): "
                  f"overall Level {hq['level']}")
     for r in hq["requirements"]:
         lines.append(f"  {r['name']:<22} {f(r['value'], '.4g'):>8}  Level {r['level']}  "

@@ -21,7 +21,8 @@ def analyse(model, point, *, states=None, inputs=None, outputs=None, sensors=Non
     an = linearize(model, point, states=list(lin.states), inputs=inputs, axes=axes,
                    outputs=outs, residualize=lin.residualized)
     ms = modal_analysis(an)
-    hq = handling_qualities(ms, n_alpha_from(an), category)
+    hq = handling_qualities(ms, n_alpha_from(an), category,
+                            getattr(model, "aircraft_class", "I"))
     ctrb = controllability(an)
     obsv = observability(an, list(sens))
     obsv.sensor_set = label

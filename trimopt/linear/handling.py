@@ -26,6 +26,11 @@ Requirements applied (MIL-F-8785C, 5 November 1980; limits as quoted in
   C         0.16 .. 3.6, wn_sp >= 0.87 rad/s     0.096 .. 10, wn_sp >= 0.6 rad/s      >= 0.096
   ========  ===================================  ===================================  ==========
 
+  For Classes II and III (land-based) the Category C minimum frequencies are 0.7 rad/s
+  (Level 1) and 0.4 rad/s (Level 2) instead of 0.87 and 0.6 (Fig. 3); every other limit
+  here is the same for all classes. The class is the model's ``aircraft_class`` (JSBSim
+  imports: from mass and afterburner, see ``docs/jsbsim.md``; the Aerosonde is Class I).
+
   The lower ``n/alpha`` boundaries of Figs. 1 and 3 are not applied (they bind only for
   ``n/alpha`` below about 3.5 g/rad; the Aerosonde has about 30).
 
@@ -47,10 +52,13 @@ from dataclasses import dataclass, field
 
 from trimopt.errors import InputError
 
-__all__ = ["CATEGORIES", "Requirement", "HandlingQualities", "handling_qualities",
+__all__ = ["CATEGORIES", "CLASSES", "Requirement", "HandlingQualities", "handling_qualities",
            "short_period_damping_level", "cap_level", "phugoid_level", "LIMITS"]
 
 CATEGORIES = ("A", "B", "C")
+CLASSES = ("I", "II", "III", "IV")
+#: Category C minimum wn_sp (rad/s) for Levels 1, 2 by class (MIL-F-8785C Fig. 3)
+_WN_MIN_C = {"I": (0.87, 0.6), "IV": (0.87, 0.6), "II": (0.7, 0.4), "III": (0.7, 0.4)}
 INF = math.inf
 
 # (lo, hi) per level 1..3; MIL-F-8785C Table IV (short-period damping)
@@ -110,6 +118,7 @@ class HandlingQualities:
     level: int = 1
     n_alpha: float = float("nan")
     cap: float = float("nan")
+    aircraft_class: str = "I"
 
     def __getitem__(self, name: str) -> Requirement:
         for r in self.requirements:
@@ -118,7 +127,7 @@ class HandlingQualities:
         raise KeyError(name)
 
     def to_dict(self) -> dict:
-        return {"class": "I", "category": self.category, "level": self.level,
+        return {"class": self.aircraft_class, "category": self.category, "level": self.level,
                 "n_alpha_g_rad": self.n_alpha if math.isfinite(self.n_alpha) else None,
                 "cap": self.cap if math.isfinite(self.cap) else None,
                 "requirements": [r.to_dict() for r in self.requirements],
@@ -144,12 +153,41 @@ def short_period_damping_level(zeta: float, category: str = "B") -> int:
     return 4
 
 
-def cap_level(cap: float, wn_sp: float, category: str = "B") -> int:
-    """Level of the control anticipation parameter (MIL-F-8785C 3.2.2.1.1, Figs. 1-3)."""
+def _check_class(aircraft_class: str) -> str:
+    k = str(aircraft_class).upper()
+    if k not in CLASSES:
+        raise InputError(f"aircraft class {aircraft_class!r} is not known; choose I, II, III "
+                         "or IV (MIL-F-8785C)")
+    return k
+
+
+def cap_level(cap: float, wn_sp: float, category: str = "B",
+              aircraft_class: str = "I") -> int:
+    """Level of the control anticipation parameter (MIL-F-8785C 3.2.2.1.1, Figs. 1-3).
+
+    Parameters
+    ----------
+    cap : float
+        Control anticipation parameter, 1/(s^2 g/rad).
+    wn_sp : float
+        Short-period natural frequency, rad/s.
+    category : {"A", "B", "C"}
+        Flight-phase category.
+    aircraft_class : {"I", "II", "III", "IV"}
+        Aircraft class (changes the Category C minimum frequencies).
+
+    Returns
+    -------
+    int
+        1, 2, 3, or 4 for worse than Level 3.
+    """
     c = _check_category(category)
+    k = _check_class(aircraft_class)
     if not (math.isfinite(cap) and math.isfinite(wn_sp)):
         return 4
     for lvl, (lo, hi, wmin) in enumerate(LIMITS["cap"][c], start=1):
+        if c == "C" and lvl <= 2:
+            wmin = _WN_MIN_C[k][lvl - 1]
         if lo <= cap <= hi and wn_sp >= wmin:
             return lvl
     return 4
@@ -178,7 +216,8 @@ def _fmt(lims) -> str:
     return "; ".join(out)
 
 
-def handling_qualities(modes, n_alpha: float, category: str = "B") -> HandlingQualities:
+def handling_qualities(modes, n_alpha: float, category: str = "B",
+                       aircraft_class: str = "I") -> HandlingQualities:
     """MIL-F-8785C Class I longitudinal levels from identified modes.
 
     Parameters
@@ -189,6 +228,8 @@ def handling_qualities(modes, n_alpha: float, category: str = "B") -> HandlingQu
         Load factor per rad of angle of attack (g/rad).
     category : {"A", "B", "C"}
         Flight-phase category.
+    aircraft_class : {"I", "II", "III", "IV"}
+        MIL-F-8785C class (``model.aircraft_class``).
 
     Returns
     -------
@@ -200,6 +241,7 @@ def handling_qualities(modes, n_alpha: float, category: str = "B") -> HandlingQu
     (1, 2)
     """
     c = _check_category(category)
+    k = _check_class(aircraft_class)
     names = [m.name for m in modes.modes]
     reqs = []
     cap = float("nan")
@@ -209,8 +251,10 @@ def handling_qualities(modes, n_alpha: float, category: str = "B") -> HandlingQu
                                 short_period_damping_level(sp.zeta, c),
                                 _fmt(LIMITS["short_period_damping"][c])))
         cap = sp.wn**2 / n_alpha if n_alpha > 0 else float("nan")
-        reqs.append(Requirement("cap", "3.2.2.1.1", cap, cap_level(cap, sp.wn, c),
-                                _fmt(LIMITS["cap"][c])))
+        lims = [(lo, hi, _WN_MIN_C[k][i] if c == "C" and i < 2 else w)
+                for i, (lo, hi, w) in enumerate(LIMITS["cap"][c])]
+        reqs.append(Requirement("cap", "3.2.2.1.1", cap, cap_level(cap, sp.wn, c, k),
+                                _fmt(lims)))
     else:
         reqs.append(Requirement("short_period_damping", "3.2.2.1.2", float("nan"), 4,
                                 "no short-period mode identified"))
@@ -226,7 +270,7 @@ def handling_qualities(modes, n_alpha: float, category: str = "B") -> HandlingQu
                                 "no phugoid identified"))
     level = max(r.level for r in reqs)
     return HandlingQualities(category=c, requirements=reqs, level=level,
-                             n_alpha=float(n_alpha), cap=float(cap))
+                             n_alpha=float(n_alpha), cap=float(cap), aircraft_class=k)
 
 
 def n_alpha_from(lin) -> float:
