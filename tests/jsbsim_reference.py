@@ -90,23 +90,50 @@ class JSBSimReference:
     """
 
     def __init__(self, aircraft: str, gear: float = 1.0, flap_norm_per_deg=None,
-                 elevator_norm=None):
-        import jsbsim
-
+                 elevator_norm=None, extra_mass_kg: float = 0.0):
         self.tmp = tempfile.mkdtemp(prefix="trimopt-jsbsim-")
-        pkg = Path(jsbsim.get_default_root_dir())
+        pkg = self._pkg()
         src = pkg / "aircraft" / aircraft / f"{aircraft}.xml"
-        self.n_engines = _strip(src, Path(self.tmp) / "aircraft" / aircraft / f"{aircraft}.xml")
+        dst = Path(self.tmp) / "aircraft" / aircraft / f"{aircraft}.xml"
+        self.n_engines = _strip(src, dst)
         for d in ("engine", "systems"):
             if (pkg / d).is_dir():
                 shutil.copytree(pkg / d, Path(self.tmp) / d)
+        if extra_mass_kg:
+            # a point mass exactly at JSBSim's CG: the mass changes, CG and Iyy do not
+            probe = self._load(aircraft, src)
+            probe.run_ic()
+            cg = [probe[f"inertia/cg-{a}-in"] for a in "xyz"]
+            tree = ET.parse(dst)
+            pm = ET.SubElement(tree.getroot().find("mass_balance"), "pointmass",
+                               name="EXTRA")
+            ET.SubElement(pm, "weight", unit="LBS").text = repr(extra_mass_kg / 0.45359237)
+            loc = ET.SubElement(pm, "location", unit="IN")
+            for a, v in zip("xyz", cg):
+                ET.SubElement(loc, a).text = repr(v)
+            tree.write(dst)
+        fdm = self._load(aircraft, src)
+        self.fdm = fdm
+        self.gear = gear
+        self.flap_norm_per_deg = flap_norm_per_deg
+        self.elevator_norm = elevator_norm
+        self.frames = 0
+
+    @staticmethod
+    def _pkg() -> Path:
+        import jsbsim
+
+        return Path(jsbsim.get_default_root_dir())
+
+    def _load(self, aircraft, src):
+        import jsbsim
+
         fdm = jsbsim.FGFDMExec(self.tmp)
         fdm.set_debug_level(0)
         if not fdm.load_model(aircraft):
             raise RuntimeError(f"JSBSim cannot load the stripped {aircraft}")
         fdm.load_planet(str(PLANET), False)
         fdm["simulation/gravity-model"] = 0
-        self.fdm = fdm
         # FCS outputs the aerodynamics read do not exist without the FCS: create them at
         # zero (the lateral surfaces, as in trimopt; the set positions are set per call)
         root = ET.parse(src).getroot()
@@ -117,10 +144,7 @@ class JSBSimReference:
         self.zeroed = [p for p in self.zeroed if p.startswith("fcs/") or not pm.hasNode(p)]
         for prop in self.zeroed:
             fdm[prop] = 0.0
-        self.gear = gear
-        self.flap_norm_per_deg = flap_norm_per_deg
-        self.elevator_norm = elevator_norm
-        self.frames = 0
+        return fdm
 
     def close(self):
         shutil.rmtree(self.tmp, ignore_errors=True)

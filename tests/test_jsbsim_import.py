@@ -202,3 +202,24 @@ def test_handling_qualities_use_the_model_class():
         assert m.aircraft_class == cls
         d = analyse(m, trim(m, V, h), states=["V", "alpha", "q", "theta"], category="C")
         assert d["handling_qualities"]["class"] == cls
+
+
+@pytest.mark.parametrize("name, V, h, dm", [("c172x", 50.0, 1500.0, 150.0),
+                                            ("737", 200.0, 7000.0, 8000.0)])
+def test_mass_override_holds_cg_and_matches_jsbsim(name, V, h, dm):
+    """``mass=`` holds CG and Iyy: JSBSim with a point mass added exactly at its CG."""
+    m = load_model(f"jsbsim:{name}", gear=0.0 if name == "737" else 1.0)
+    mass = m.nominal["mass"] + dm
+    kw = {"flap_norm_per_deg": 1 / 40.0} if name == "737" else {}
+    r = JSBSimReference(name, gear=m.nominal["gear"], extra_mass_kg=dm, **kw)
+    try:
+        res = trim(m, V, h, mass=mass)
+        a, de, T, resid = jsbsim_trim(r, V, h)
+        r.accelerations(res.x[:5], res.u)
+        assert r.mass_kg == pytest.approx(mass, rel=1e-12)
+    finally:
+        r.close()
+    assert resid < 1e-9
+    assert abs(res.states["alpha"] - a) / DEG < 1e-4
+    assert abs(res.inputs["elevator"] - de) < 1e-5
+    assert abs(res.inputs["thrust"] - T) / T < 1e-4
