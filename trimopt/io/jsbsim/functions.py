@@ -255,6 +255,10 @@ class FunctionCompiler:
             return sign * self.function(self.defined[prop])
         try:
             e = self.resolve(prop)
+        except UnsupportedFeature as err:  # name the function that reads it
+            msg = str(err).removeprefix(f"{self.source}: ")
+            raise UnsupportedFeature(f"{self.source}: function {fname}: {msg}",
+                                     function=fname, feature=err.feature) from None
         except KeyError:
             raise UnsupportedFeature(
                 f"{self.source}: function {fname}: property {prop} is not supported "
