@@ -200,7 +200,8 @@ def test_handling_qualities_use_the_model_class():
     for name, V, h, cls in (("737", 230.0, 10668.0, "III"), ("c172x", 50.0, 1500.0, "I")):
         m = load_model(f"jsbsim:{name}")
         assert m.aircraft_class == cls
-        d = analyse(m, trim(m, V, h), states=["V", "alpha", "q", "theta"], category="C")
+        d = analyse(m, trim(m, V, h), states=["V", "alpha", "q", "theta"],
+                    category="C").to_dict()
         assert d["handling_qualities"]["class"] == cls
 
 

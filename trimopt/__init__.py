@@ -12,7 +12,7 @@ stability), ``linear`` (linearisation, modes, handling qualities, controllabilit
 ``docs/architecture.md``.
 """
 
-from trimopt.airfoil.unsteady import loads_case as unsteady_loads
+from trimopt.airfoil.study import unsteady_loads
 from trimopt.errors import (
     InputError,
     ModelFileError,
@@ -25,13 +25,12 @@ from trimopt.io.catalog import list_models, load_model, load_model_data
 from trimopt.linear.analysis import analyse
 from trimopt.linear.linearization import linearize, linearize_table
 from trimopt.model import Model
-from trimopt.optimal.ocp import solve_ocp
+from trimopt.optimal.ocp_solver import solve_ocp
 from trimopt.optimal.schedule import flap_schedule
 from trimopt.steady.statics import static_stability
 from trimopt.steady.tables import trim_table
 from trimopt.steady.trimming import trim
-
-__version__ = "0.1.0"
+from trimopt.version import __version__
 
 __all__ = [
     "Model", "load_model", "load_model_data", "list_models",

@@ -1,20 +1,21 @@
-"""``trimopt models``: list the embedded model files; ``--jsbsim`` lists the aircraft of the
-installed ``jsbsim`` package and whether each imports (or its first unsupported feature)."""
+"""``trimopt models``: list the embedded model files."""
 
 from __future__ import annotations
+
+import argparse
 
 from trimopt.io.catalog import list_models
 
 __all__ = ["register", "run"]
 
 
-def register(sub: object) -> None:
-    """Add the ``models`` sub-command to an argparse sub-parsers object.
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``models`` sub-command.
 
     Parameters
     ----------
     sub : argparse._SubParsersAction
-        The sub-parsers.
+        The sub-parsers of the ``trimopt`` parser.
     """
     p = sub.add_parser("models", help="list the embedded models (--jsbsim: JSBSim aircraft)")
     p.add_argument("--jsbsim", action="store_true",
@@ -22,13 +23,15 @@ def register(sub: object) -> None:
     p.set_defaults(func=run)
 
 
-def run(args: object) -> int:
-    """List the embedded models, or with ``--jsbsim`` the JSBSim aircraft.
+def run(args: argparse.Namespace) -> int:
+    """Print one line per embedded model: name, kind, description; with ``--jsbsim`` one
+    line per aircraft of the jsbsim package: whether it imports, or its first unsupported
+    feature.
 
     Parameters
     ----------
     args : argparse.Namespace
-        Parsed options.
+        Parsed options (``jsbsim``).
 
     Returns
     -------
