@@ -105,3 +105,22 @@ def test_schedule_on_c172x():
         # the optimum is no worse than the dense scan of the flap (an independent search)
         assert p["objective_N"] <= p["scan_objective_N"] * (1 + 1e-6)
         assert p["residual"] < 1e-8
+
+
+def test_glider_trims_in_a_steady_glide_from_the_cli():
+    """No engine: the CLI solves the flight-path angle with zero thrust; JSBSim itself is
+    in equilibrium at the answer."""
+    rc, out, err = run("trim", "--model", "jsbsim:sgs126", "--speed", "25", "--altitude",
+                       "1000", "--json")
+    assert rc == 0, err
+    d = json.loads(out)
+    assert d["status"] == "converged" and d["gamma_deg"] < 0 and d["thrust_N"] == 0.0
+    ref = JSBSimReference("sgs126", gear=d["gear"])
+    try:
+        acc = ref.accelerations([d["V_m_s"], d["alpha_rad"], 0.0, d["theta_rad"],
+                                 d["h_m"]], [d["elevator_rad"], d["flap_rad"], 0.0])
+    finally:
+        ref.close()
+    assert max(abs(acc)) < 1e-6
+    # L/D of a steady glide: tan(-gamma) = D/L
+    assert math.tan(-math.radians(d["gamma_deg"])) == pytest.approx(1 / d["L_D"], rel=1e-6)

@@ -43,7 +43,8 @@ def condition_from_args(args: argparse.Namespace) -> tuple[Model, dict]:
         The loaded model.
     kwargs : dict
         ``speed, altitude, gamma, load_factor, flap, mass`` (SI, rad) and ``objective``
-        when the flap is free.
+        when the flap is free; for a model without engines (thrust bounds (0, 0): JSBSim
+        gliders) ``gamma=None`` and ``fix={"thrust": 0}``, a steady glide.
 
     Raises
     ------
@@ -70,6 +71,10 @@ def condition_from_args(args: argparse.Namespace) -> tuple[Model, dict]:
               load_factor=lf, flap=flap, mass=args.mass)
     if flap is None:
         kw["objective"] = "drag"
+    if isinstance(model, Model) and model.bounds.get("thrust") == (0.0, 0.0):
+        # no engine (a glider): a steady glide, the flight-path angle solved for
+        kw["gamma"] = None
+        kw["fix"] = {"thrust": 0.0}
     return model, kw
 
 
