@@ -233,8 +233,10 @@ class OCP:
         x = ca.vertcat(X[:ix], 0, X[ix:nx - 1])
         flap = X[nx - 1]
         u = ca.vertcat(U[0], flap, U[2])
-        # thrust model: the mass is a constant parameter; the engine model burns fuel
-        p = ca.DM([prob.mass]) if m.np else ca.DM(0, 1)
+        # thrust model: the mass is a constant parameter (the engine model burns fuel);
+        # every other parameter (JSBSim's gear position ...) at the model's nominal value
+        ps = [prob.mass if n == "mass" else m.nominal.get(n, 0.0) for n in m.params]
+        p = ca.DM(ps) if ps else ca.DM(0, 1)
         xdot = m.f(x, u, p)
         y = m.g(x, u, p)
         L = y[m.outputs.index("fuel_flow" if prob.objective == "fuel" else "drag")]
@@ -268,11 +270,11 @@ class OCP:
                                       [flap - cruise_flap_law(CL, lc[0], lc[1])])
         else:
             self.law_fn = None
+        self._bounds()
+        self._trims()
         self.scale_x = np.array([max(abs(m.nominal.get(n, 1.0)), 1e-3)
                                  for n in self.states[:-2]] + [0.1, self.cost_scale])
         self.scale_u = np.array([0.05, 0.02, m.nominal[self.thrust_name]])
-        self._bounds()
-        self._trims()
 
     # -- bounds -------------------------------------------------------------------------
     def _bounds(self):

@@ -32,7 +32,7 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-from trimopt.errors import ModelFileError
+from trimopt.errors import InputError, ModelFileError
 from trimopt.io.jsbsim.aircraft import LB_TO_SLUG, JSBSimAircraft, read_jsbsim_aircraft
 from trimopt.io.jsbsim.functions import FunctionCompiler, UnsupportedFeature
 from trimopt.model import Model
@@ -234,7 +234,7 @@ def _norm_map(ac: JSBSimAircraft, norm_prop: str, pos_props: tuple[str, ...], po
 
 def jsbsim_model(path: str | Path, *, bind: dict | None = None, gear: float | None = None,
                  flap_full_deg: float = 40.0, aircraft_class: str | None = None,
-                 name: str | None = None) -> Model:
+                 name: str | None = None, table_smoothing: float = 0.0) -> Model:
     """Build the longitudinal Model of a JSBSim aircraft file.
 
     Parameters
@@ -254,6 +254,12 @@ def jsbsim_model(path: str | Path, *, bind: dict | None = None, gear: float | No
         MIL-F-8785C class (``"I"`` ... ``"IV"``); default from :func:`aircraft_class_of`.
     name : str, optional
         Model name (default ``jsbsim:<file stem>``).
+    table_smoothing : float
+        0 (default): the tables are JSBSim's, piecewise linear. ``> 0``: every interior
+        kink of every table is rounded over that fraction of its adjacent segments
+        (:func:`~trimopt.io.jsbsim.functions.interp1_clamped`), for optimisers that stall
+        on kinks; the model then equals JSBSim's only away from the breakpoints (stated
+        in ``model.data.notes``).
 
     Returns
     -------
@@ -334,6 +340,9 @@ def jsbsim_model(path: str | Path, *, bind: dict | None = None, gear: float | No
     pos = {"fcs/elevator-pos-rad": de, "fcs/elevator-pos-deg": de / DEG,
            "fcs/flap-pos-deg": flap_deg, "fcs/flap-pos-rad": df}
     notes = list(ac.inertia_notes)
+    if table_smoothing > 0:
+        notes.append(f"table kinks rounded over {table_smoothing:g} of their segments "
+                     "(table_smoothing): equal to JSBSim only away from the breakpoints")
 
     def resolve(prop: str):
         if prop in bind:
@@ -365,7 +374,10 @@ def jsbsim_model(path: str | Path, *, bind: dict | None = None, gear: float | No
         for f in fl:
             if f.get("name"):
                 defined.setdefault(f.get("name"), f)
-    comp = FunctionCompiler(src, resolve, defined)
+    if not (math.isfinite(table_smoothing) and 0.0 <= table_smoothing <= 0.5):
+        raise InputError(f"table_smoothing = {table_smoothing!r}: must lie in [0, 0.5] "
+                         "(a fraction of the table segments; 0 keeps JSBSim's tables)")
+    comp = FunctionCompiler(src, resolve, defined, smoothing=table_smoothing)
 
     def axis_sum(names, at_cg: bool):
         tot = ca.SX(0.0)

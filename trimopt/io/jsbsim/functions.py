@@ -30,11 +30,19 @@ class UnsupportedFeature(ModelFileError):
         self.feature = feature
 
 
-def interp1_clamped(x: float | ca.SX, xs: list, ys: list) -> float | ca.SX:
+def interp1_clamped(x: float | ca.SX, xs: list, ys: list,
+                    smoothing: float = 0.0) -> float | ca.SX:
     """Linear interpolation of ``ys`` over strictly increasing ``xs``, clamped at the ends.
 
     Written as ``y0 + sum_i slope_i (clamp(x, x_i, x_i+1) - x_i)``: equal to FGTable's
     ``y0 + f (y1 - y0)`` inside every segment and to the end values outside.
+
+    With ``smoothing > 0`` (an explicit option, never the default) each *interior*
+    breakpoint's kink is rounded by a quadratic over ``|x - x_i| < w_i``, ``w_i =
+    smoothing * min(adjacent segment widths)``: the ramp ``max(x - x_i, 0)`` becomes
+    ``(x - x_i + w_i)^2 / (4 w_i)`` there, so the function is C1 and equal to the exact
+    table wherever the key is at least ``w_i`` from every interior breakpoint (at a
+    breakpoint it is larger by ``|slope jump| w_i / 4``). The end clamps stay exact.
 
     Parameters
     ----------
@@ -44,15 +52,28 @@ def interp1_clamped(x: float | ca.SX, xs: list, ys: list) -> float | ca.SX:
         Breakpoints (strictly increasing).
     ys : sequence of float or casadi.SX
         Values at the breakpoints.
+    smoothing : float
+        Half-width of the rounding as a fraction of the adjacent segments (0: exact).
 
     Returns
     -------
     same type as ``x``
     """
-    out = ys[0]
-    for i in range(len(xs) - 1):
-        seg = ca.fmin(ca.fmax(x, xs[i]), xs[i + 1]) - xs[i]
-        out = out + (ys[i + 1] - ys[i]) / (xs[i + 1] - xs[i]) * seg
+    symbolic = isinstance(x, ca.SX) and not x.is_constant()
+    if smoothing <= 0 or not symbolic or len(xs) < 3:
+        out = ys[0]
+        for i in range(len(xs) - 1):
+            seg = ca.fmin(ca.fmax(x, xs[i]), xs[i + 1]) - xs[i]
+            out = out + (ys[i + 1] - ys[i]) / (xs[i + 1] - xs[i]) * seg
+        return out
+    xc = ca.fmin(ca.fmax(x, xs[0]), xs[-1])
+    slopes = [(ys[i + 1] - ys[i]) / (xs[i + 1] - xs[i]) for i in range(len(xs) - 1)]
+    out = ys[0] + slopes[0] * (xc - xs[0])
+    for i in range(1, len(xs) - 1):
+        w = smoothing * min(xs[i] - xs[i - 1], xs[i + 1] - xs[i])
+        d = xc - xs[i]
+        ramp = ca.if_else(d <= -w, 0, ca.if_else(d >= w, d, (d + w) ** 2 / (4 * w)))
+        out = out + (slopes[i] - slopes[i - 1]) * ramp
     return out
 
 
@@ -132,25 +153,26 @@ def parse_table(el: Element, where: str):
     return keys, ("1d", xs, [r[1] for r in rows])
 
 
-def _eval_2d(t, r, c):
+def _eval_2d(t, r, c, sm=0.0):
     _, rks, cols, vals = t
     if len(cols) == 1:
-        return interp1_clamped(r, rks, [v[0] for v in vals])
+        return interp1_clamped(r, rks, [v[0] for v in vals], sm)
     if len(rks) == 1:
-        return interp1_clamped(c, cols, vals[0])
-    colvals = [interp1_clamped(r, rks, [v[j] for v in vals]) for j in range(len(cols))]
-    return interp1_clamped(c, cols, colvals)
+        return interp1_clamped(c, cols, vals[0], sm)
+    colvals = [interp1_clamped(r, rks, [v[j] for v in vals], sm) for j in range(len(cols))]
+    return interp1_clamped(c, cols, colvals, sm)
 
 
-def table_expr(data, args):
+def table_expr(data, args, smoothing=0.0):
     """Evaluate a parsed table at key expressions ``args`` (row, column, table)."""
     kind = data[0]
     if kind == "1d":
-        return interp1_clamped(args[0], data[1], data[2])
+        return interp1_clamped(args[0], data[1], data[2], smoothing)
     if kind == "2d":
-        return _eval_2d(data, args[0], args[1])
+        return _eval_2d(data, args[0], args[1], smoothing)
     bps, tabs = data[1], data[2]
-    return interp1_clamped(args[2], bps, [_eval_2d(t, args[0], args[1]) for t in tabs])
+    return interp1_clamped(args[2], bps, [_eval_2d(t, args[0], args[1], smoothing)
+                                          for t in tabs], smoothing)
 
 
 def _bool(x):
@@ -189,9 +211,13 @@ class FunctionCompiler:
     defined : dict
         ``name -> <function> element`` of functions other functions may reference (those
         of the aerodynamics section); compiled on first use.
+    smoothing : float
+        Rounding of the tables' interior kinks (:func:`interp1_clamped`; 0: exact).
     """
 
-    def __init__(self, source: str, resolve: Callable, defined: dict[str, Element]):
+    def __init__(self, source: str, resolve: Callable, defined: dict[str, Element],
+                 smoothing: float = 0.0):
+        self.smoothing = float(smoothing)
         self.source = source
         self.resolve = resolve
         self.defined = defined
@@ -286,7 +312,7 @@ class FunctionCompiler:
             keys, data = parse_table(el, where)
             order = ["row", "column", "table"][: {"1d": 1, "2d": 2, "3d": 3}[data[0]]]
             args = [self.property(keys[a], fname) for a in order]
-            return table_expr(data, args)
+            return table_expr(data, args, self.smoothing)
         args = [self._node(c, fname) for c in el if c.tag not in ("description",
                                                                    "documentation")]
         n = len(args)
