@@ -27,7 +27,8 @@ from trimopt.errors import TrimoptError
 __all__ = ["main", "build_parser", "COMMANDS"]
 
 # Sub-command modules, in the order ``trimopt --help`` lists them.
-COMMANDS = ["models", "trim", "table", "linearize", "step", "loads", "schedule", "ocp", "demo"]
+COMMANDS = ["models", "trim", "table", "linearize", "step", "loads", "schedule", "ocp", "simulate",
+            "demo"]
 
 
 EXIT_OK, EXIT_NOT_CONVERGED, EXIT_BAD_INPUT = 0, 1, 2

@@ -44,7 +44,8 @@ __all__ = [
     "read_problem_table",
 ]
 
-KINDS = ("trim_table", "linearize", "step", "schedule", "ocp", "unsteady_loads")
+KINDS = ("trim_table", "linearize", "step", "schedule", "ocp", "unsteady_loads",
+         "closed_loop")
 """The kinds of problem file, each read by its command (``trimopt table``, ...)."""
 
 REQUIRED = object()

@@ -1,0 +1,161 @@
+"""``trimopt simulate``: closed-loop flight with the thesis's controllers and cruise flap.
+
+``trimopt simulate [PROBLEM] --speed 30 --altitude 200 --flap-on-at 120 --json`` trims
+the engine model, closes the airspeed PID (elevator) and altitude loop (throttle), runs
+the flap law (Eq. 4.1, an optimal schedule, or off) and prints the final state. A
+problem file of kind ``closed_loop`` sets the scenario (explicit options win); with
+several ``[[case]]`` tables every case runs (``--case LABEL`` picks one) and ``--json``
+prints the first case's keys with all cases under ``cases``.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from trimopt.cli.common import dump_json, finite_float
+from trimopt.errors import InputError
+
+__all__ = ["parse_command", "register", "run"]
+
+DEG = math.pi / 180
+
+
+def parse_command(text: str, option: str) -> tuple[float, float]:
+    """``"33@200"`` -> ``(200.0, 33.0)`` (time, value).
+
+    Parameters
+    ----------
+    text : str
+        ``VALUE@TIME``.
+    option : str
+        Option name for the error message.
+
+    Returns
+    -------
+    (float, float)
+        ``(time s, value)``.
+    """
+    try:
+        v, t = text.split("@")
+        v, t = float(v), float(t)
+    except ValueError:
+        raise InputError(f"{option} {text!r} must be VALUE@TIME, e.g. 33@200") from None
+    if not (math.isfinite(v) and math.isfinite(t) and t >= 0):
+        raise InputError(f"{option} {text!r}: value and time must be finite, time >= 0")
+    return t, v
+
+
+def register(sub: Any) -> None:
+    """Add the ``simulate`` parser.
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        The sub-command parsers.
+    """
+    p = sub.add_parser("simulate", help="closed-loop simulation with the cruise-flap law")
+    p.add_argument("problem", nargs="?", default=None,
+                   help="problem file of kind closed_loop (embedded name or path)")
+    p.add_argument("--model", default=None, help="model (default aerosonde-adaptive)")
+    p.add_argument("--speed", type=finite_float, default=None, help="airspeed m/s (30)")
+    p.add_argument("--altitude", type=finite_float, default=None, help="altitude m (200)")
+    p.add_argument("--mass", type=finite_float, default=None, help="mass kg (model's)")
+    p.add_argument("--duration", type=finite_float, default=None, help="seconds (300)")
+    p.add_argument("--flap-law", choices=["eq41", "schedule", "off"], default=None,
+                   help="flap controller (eq41)")
+    p.add_argument("--flap-on-at", type=finite_float, default=None,
+                   help="switch-on time of the flap controller, s (0)")
+    p.add_argument("--flap-period", type=finite_float, default=None,
+                   help="flap actuation period, s (1)")
+    p.add_argument("--coupling", choices=["on", "off"], default=None,
+                   help="flap-to-elevator coupling (on)")
+    p.add_argument("--speed-command", action="append", default=None, metavar="V@T",
+                   help="airspeed command V m/s from time T s (repeatable)")
+    p.add_argument("--altitude-command", action="append", default=None, metavar="H@T",
+                   help="altitude command H m from time T s (repeatable)")
+    p.add_argument("--turbulence", choices=["light", "moderate", "severe"], default=None,
+                   help="Dryden turbulence (MIL-F-8785C)")
+    p.add_argument("--seed", type=int, default=None, help="turbulence seed (0)")
+    p.add_argument("--dt", type=finite_float, default=None,
+                   help="controller step s (0.01 = 100 Hz)")
+    p.add_argument("--substeps", type=int, default=None, help="RK4 steps per tick (1)")
+    p.add_argument("--method", choices=["rk4", "rk2", "euler", "cvodes"], default=None,
+                   help="plant integration (rk4; cvodes = the tight reference)")
+    p.add_argument("--case", default=None, help="run only this case of the problem file")
+    p.add_argument("--jit", action="store_true", help="JIT-compile the run Function")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--csv", default=None, metavar="FILE", help="write the time histories")
+    p.add_argument("--plot", default=None, metavar="FILE", help="write a figure (PNG)")
+    p.set_defaults(func=run)
+
+
+def run(args: Any) -> int:
+    """Run the command.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed options.
+
+    Returns
+    -------
+    int
+        Exit status.
+    """
+    from trimopt.closed_loop.scenarios import run_scenario
+
+    over = {"duration_s": args.duration, "flap_law": args.flap_law,
+            "flap_on_at_s": args.flap_on_at, "flap_period_s": args.flap_period,
+            "coupling": None if args.coupling is None else args.coupling == "on",
+            "turbulence": args.turbulence, "seed": args.seed, "dt_s": args.dt,
+            "substeps": args.substeps, "method": args.method}
+    if args.speed_command:
+        over["speed_commands"] = [parse_command(c, "--speed-command")
+                                  for c in args.speed_command]
+    if args.altitude_command:
+        over["altitude_commands"] = [parse_command(c, "--altitude-command")
+                                     for c in args.altitude_command]
+    results = run_scenario(args.problem, model=args.model, speed=args.speed,
+                           altitude=args.altitude, mass=args.mass, case=args.case,
+                           overrides=over, jit=args.jit)
+    first = results[0][1]
+    if args.csv:
+        first.to_csv(args.csv)
+    if args.plot:
+        from trimopt.report.closed_loop import plot_runs
+
+        plot_runs([(lab or "run", r) for lab, r in results], args.plot)
+    n_bad = sum(1 for _, r in results if not r.ok)
+    if args.json:
+        d = first.to_dict()
+        if len(results) > 1:
+            d["cases"] = [{"label": lab, **r.to_dict()} for lab, r in results]
+        print(dump_json(d))
+        return _exit(n_bad, len(results))
+    for lab, r in results:
+        f = r.final_dict()
+        head = f"{lab}: " if lab else ""
+        print(f"{head}{r.model} closed loop, {r.duration:g} s: {r.status}"
+              + (f" ({r.message})" if r.message else "")
+              + f", realtime x{r.realtime_factor:.0f}")
+        print(f"  final V {f['speed_m_s']:.4f} m/s, h {f['altitude_m']:.3f} m, "
+              f"alpha {f['alpha_deg']:.3f} deg, elevator {f['elevator_deg']:.3f} deg, "
+              f"flap {f['flap_deg']:.3f} deg, throttle {f['throttle']:.4f}, "
+              f"mass {f['mass_kg']:.4f} kg")
+        print(f"  CL {f['CL']:.4f}, CD {f['CD']:.5f}, drag {f['drag_N']:.3f} N; peak |V - V_cmd|"
+              f" after flap on {r.peak_speed_deviation:.3f} m/s; fuel burned "
+              f"{r.fuel_burned * 1000:.2f} g")
+    if args.csv:
+        print(f"  wrote {args.csv}")
+    return _exit(n_bad, len(results))
+
+
+def _exit(n_bad: int, n: int) -> int:
+    """Exit status 1 (with the count on stderr) when some run diverged, else 0."""
+    if n_bad:
+        import sys
+
+        print(f"trimopt simulate: {n_bad} of {n} run(s) diverged", file=sys.stderr)
+        return 1
+    return 0
