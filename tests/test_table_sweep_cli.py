@@ -58,7 +58,8 @@ def test_workers_and_scheduler_give_the_local_table(problem, tmp_path, capsys):
     assert (tmp_path / "pool" / "t.csv").read_bytes() == local
     assert (tmp_path / "dask" / "t.csv").read_bytes() == local
     # and the chunked table is the in-memory table (to round-off in the last digits)
-    assert main(["table", str(problem), "--out", str(tmp_path / "plain"), "--no-plot"]) == BOUND_EXIT
+    assert main(["table", str(problem), "--out", str(tmp_path / "plain"),
+                 "--no-plot"]) == BOUND_EXIT
     h1, a = _rows(tmp_path / "local" / "t.csv")
     h2, b = _rows(tmp_path / "plain" / "t.csv")
     assert h1 == h2 and len(a) == len(b) == 12 * 3 * 3
