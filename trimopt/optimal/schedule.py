@@ -62,8 +62,29 @@ __all__ = [
 
 # OBJECTIVES (objective name -> model output it minimises) is trim's, so that trim and
 # flap_schedule name their objectives the same way.
-#: scale of each objective (the NLP minimises J / scale, of order one)
-_OBJ_SCALE = {"drag": 10.0, "thrust": 10.0, "fuel": 1e-4}
+def objective_scale(model: Model, objective: str) -> float:
+    """Typical size of an objective, so the NLP minimises a number of order one.
+
+    Drag and thrust scale with the weight over a lift-to-drag ratio of 10 (10.8 N for the
+    11 kg Aerosonde, about 1 kN for a Cessna 172); fuel flow with that thrust at 30 m/s
+    and a specific fuel consumption of 3e-7 kg/J (1.0e-4 kg/s for the Aerosonde). Only
+    the conditioning of Ipopt's problem depends on it, not the optimum.
+
+    Parameters
+    ----------
+    model : Model
+        The aircraft (its nominal mass).
+    objective : {"drag", "thrust", "fuel"}
+        The objective.
+
+    Returns
+    -------
+    float
+        The scale in the objective's unit.
+    """
+    weight = float(model.nominal.get("mass", 11.0)) * 9.80665
+    thrust = weight / 10.0
+    return thrust * 30.0 * 3e-7 if objective == "fuel" else thrust
 
 
 def law_constants(model: Model) -> tuple[float, float] | None:
@@ -140,7 +161,8 @@ class ScheduleNLP:
         z, c, F = tp.z_sym, tp.c_sym, tp.F_sym
         x, u, p = tp.xup_fn(z, c)
         y = model.g(x, u, p)
-        J = y[model.outputs.index(self.output)] / _OBJ_SCALE[objective]
+        self.objective_scale = objective_scale(model, objective)
+        J = y[model.outputs.index(self.output)] / self.objective_scale
         nz = len(tp.unknowns)
         self.scale = np.array([max(abs(model.nominal.get(n, 1.0)), 1e-3) for n in tp.unknowns])
         lb, ub = [], []
@@ -269,7 +291,7 @@ class ScheduleNLP:
         interrupts.check(st.get("return_status"))  # Ctrl-C inside Ipopt stops the sweep
         it = st.get("iterations", {})
         ws = np.array(sol["x"]).ravel()
-        return {"w": ws * self.scale, "f": float(sol["f"]) * _OBJ_SCALE[self.objective],
+        return {"w": ws * self.scale, "f": float(sol["f"]) * self.objective_scale,
                 "lam_x": np.array(sol["lam_x"]).ravel(), "lam_g": np.array(sol["lam_g"]).ravel(),
                 "g": np.array(sol["g"]).ravel(), "status": st["return_status"],
                 "success": bool(st["success"]), "iterations": int(st["iter_count"]),
