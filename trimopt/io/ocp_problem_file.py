@@ -8,7 +8,8 @@
     [ocp]        objective = "fuel" | "drag", flap = "free" | "zero" | "law" | "compare",
                  transcription = "collocation" | "multiple_shooting", speed_start_m_s,
                  speed_end_m_s, horizon_s, intervals, degree, flap_rate_max_deg_s,
-                 altitude_band_m, regularisation, max_substep_s, tol, speed_margin_m_s
+                 altitude_band_m, regularisation, max_substep_s, tol, speed_margin_m_s,
+                 thrust_max_N
 """
 
 from __future__ import annotations
@@ -32,7 +33,7 @@ OCP_KEYS = {
     "horizon_s": ("horizon", 1.0), "flap_rate_max_deg_s": ("flap_rate_max", DEG_TO_RAD),
     "altitude_band_m": ("altitude_band", 1.0), "regularisation": ("regularisation", 1.0),
     "max_substep_s": ("max_substep", 1.0), "tol": ("tol", 1.0),
-    "speed_margin_m_s": ("speed_margin", 1.0),
+    "speed_margin_m_s": ("speed_margin", 1.0), "thrust_max_N": ("thrust_max", 1.0),
 }
 """Keys of ``[ocp]``: the :class:`SpeedChange` field each sets and its factor to SI."""
 

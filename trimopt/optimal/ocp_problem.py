@@ -102,6 +102,11 @@ class SpeedChange:
         dV/dt = 0 and the throttle acts on V only through the shaft dynamics, so a band
         edge exactly at the start speed is degenerate (Ipopt reports a false local
         infeasibility); 0.05 m/s removes that and changes the fuel by < 0.1 %.
+    thrust_max : float, optional
+        N, upper bound of the total thrust (``propulsion="thrust"``), tighter than the
+        model's. Required when the model gives no finite bound (JSBSim models: the
+        thrust input is unbounded): with unbounded thrust a minimum-drag speed change
+        degenerates into an impulse at the end.
     expand : bool
         Expand the NLP's MX graph into SX (faster evaluations, much slower build).
     ipopt_options : tuple of (key, value)
@@ -129,6 +134,7 @@ class SpeedChange:
     speed_margin: float = 0.05
     expand: bool = False
     ipopt_options: tuple = ()
+    thrust_max: float | None = None
 
     def validate(self) -> SpeedChange:
         """Check every field; raise :class:`InputError` naming the first one not allowed.
@@ -168,6 +174,12 @@ class SpeedChange:
             bad("elevator_sign", self.elevator_sign, "use auto, positive, negative or free")
         if not (self.regularisation >= 0 and math.isfinite(self.regularisation)):
             bad("regularisation", self.regularisation, "must be >= 0")
+        if self.thrust_max is not None:
+            if self.propulsion != "thrust":
+                bad("thrust_max", self.thrust_max, "only with propulsion 'thrust'")
+            if not (isinstance(self.thrust_max, (int, float))
+                    and math.isfinite(self.thrust_max) and self.thrust_max > 0):
+                bad("thrust_max", self.thrust_max, "must be a positive finite number (N)")
         return self
 
     def describe(self) -> str:
@@ -215,6 +227,10 @@ class OCP:
         m = self.model = model or load_model(prob.model, propulsion=prob.propulsion)
         if "flap" not in m.inputs:
             raise InputError(f"model {m.name!r} has no flap input")
+        mlo, mhi = m.bounds.get("mass", (0.0, math.inf))
+        if not mlo <= prob.mass <= mhi:
+            raise InputError(f"mass = {prob.mass!r} kg is not allowed for model {m.name!r}: "
+                             f"must lie in [{mlo:g}, {mhi:g}] kg")
         self.engine = "omega" in m.states
         if prob.objective == "fuel" and not self.engine:
             raise InputError("objective 'fuel' needs the engine model (propulsion 'engine')")
@@ -305,6 +321,16 @@ class OCP:
         r = prob.flap_rate_max
         elo, ehi = m.bounds["elevator"]
         tlo, thi = m.bounds[self.thrust_name]
+        if prob.thrust_max is not None:
+            if prob.thrust_max <= tlo:
+                raise InputError(f"thrust_max = {prob.thrust_max!r} N is not allowed: must "
+                                 f"exceed the model's lower thrust bound {tlo:g} N")
+            thi = min(thi, prob.thrust_max)
+        if not math.isfinite(thi):
+            raise InputError(f"thrust_max = None is not allowed for model {m.name!r}: its "
+                             f"{self.thrust_name} has no finite upper bound; give the "
+                             "largest total thrust in N (thrust_max, problem key "
+                             "thrust_max_N)")
         self.u_lb = np.array([elo, -r, tlo])
         self.u_ub = np.array([ehi, r, thi])
         # the names of the bounded groups, for reports of violations
