@@ -256,7 +256,8 @@ def jsbsim_model(path: str | Path, *, bind: dict | None = None, gear: float | No
         Model name (default ``jsbsim:<file stem>``).
     table_smoothing : float
         0 (default): the tables are JSBSim's, piecewise linear. ``> 0``: every interior
-        kink of every table is rounded over that fraction of its adjacent segments
+        kink along the angle of attack (``aero/alpha-rad``, ``-deg``) is rounded over
+        that fraction of its adjacent segments
         (:func:`~trimopt.io.jsbsim.functions.interp1_clamped`), for optimisers that stall
         on kinks; the model then equals JSBSim's only away from the breakpoints (stated
         in ``model.data.notes``).
@@ -341,7 +342,7 @@ def jsbsim_model(path: str | Path, *, bind: dict | None = None, gear: float | No
            "fcs/flap-pos-deg": flap_deg, "fcs/flap-pos-rad": df}
     notes = list(ac.inertia_notes)
     if table_smoothing > 0:
-        notes.append(f"table kinks rounded over {table_smoothing:g} of their segments "
+        notes.append(f"alpha-table kinks rounded over {table_smoothing:g} of their segments "
                      "(table_smoothing): equal to JSBSim only away from the breakpoints")
 
     def resolve(prop: str):

@@ -18,7 +18,7 @@ import casadi as ca
 
 from trimopt.errors import ModelFileError
 
-__all__ = ["UnsupportedFeature", "FunctionCompiler", "interp1_clamped"]
+__all__ = ["SMOOTHED_KEYS", "UnsupportedFeature", "FunctionCompiler", "interp1_clamped"]
 
 
 class UnsupportedFeature(ModelFileError):
@@ -153,26 +153,34 @@ def parse_table(el: Element, where: str):
     return keys, ("1d", xs, [r[1] for r in rows])
 
 
-def _eval_2d(t, r, c, sm=0.0):
+def _eval_2d(t, r, c, sm=(0.0, 0.0)):
     _, rks, cols, vals = t
     if len(cols) == 1:
-        return interp1_clamped(r, rks, [v[0] for v in vals], sm)
+        return interp1_clamped(r, rks, [v[0] for v in vals], sm[0])
     if len(rks) == 1:
-        return interp1_clamped(c, cols, vals[0], sm)
-    colvals = [interp1_clamped(r, rks, [v[j] for v in vals], sm) for j in range(len(cols))]
-    return interp1_clamped(c, cols, colvals, sm)
+        return interp1_clamped(c, cols, vals[0], sm[1])
+    colvals = [interp1_clamped(r, rks, [v[j] for v in vals], sm[0]) for j in range(len(cols))]
+    return interp1_clamped(c, cols, colvals, sm[1])
 
 
-def table_expr(data, args, smoothing=0.0):
-    """Evaluate a parsed table at key expressions ``args`` (row, column, table)."""
+#: the table keys whose kinks ``smoothing`` rounds: the angle of attack, which a trajectory
+#: sweeps across many breakpoints. Inputs (flap, elevator) stay exact: a flap held at a
+#: breakpoint (c172x: 0 deg is interior in CLalpha) would otherwise change the trims.
+SMOOTHED_KEYS = ("aero/alpha-rad", "aero/alpha-deg", "aero/alpha-wing-rad")
+
+
+def table_expr(data, args, smoothing=(0.0, 0.0, 0.0)):
+    """Evaluate a parsed table at key expressions ``args`` (row, column, table), with the
+    rounding of each axis's interior kinks (:func:`interp1_clamped`)."""
     kind = data[0]
+    sm = tuple(smoothing) + (0.0,) * (3 - len(smoothing))
     if kind == "1d":
-        return interp1_clamped(args[0], data[1], data[2], smoothing)
+        return interp1_clamped(args[0], data[1], data[2], sm[0])
     if kind == "2d":
-        return _eval_2d(data, args[0], args[1], smoothing)
+        return _eval_2d(data, args[0], args[1], sm[:2])
     bps, tabs = data[1], data[2]
-    return interp1_clamped(args[2], bps, [_eval_2d(t, args[0], args[1], smoothing)
-                                          for t in tabs], smoothing)
+    return interp1_clamped(args[2], bps, [_eval_2d(t, args[0], args[1], sm[:2])
+                                          for t in tabs], sm[2])
 
 
 def _bool(x):
@@ -212,7 +220,8 @@ class FunctionCompiler:
         ``name -> <function> element`` of functions other functions may reference (those
         of the aerodynamics section); compiled on first use.
     smoothing : float
-        Rounding of the tables' interior kinks (:func:`interp1_clamped`; 0: exact).
+        Rounding of the interior kinks of the tables along the angle of attack
+        (:data:`SMOOTHED_KEYS`, :func:`interp1_clamped`; 0: exact).
     """
 
     def __init__(self, source: str, resolve: Callable, defined: dict[str, Element],
@@ -312,7 +321,8 @@ class FunctionCompiler:
             keys, data = parse_table(el, where)
             order = ["row", "column", "table"][: {"1d": 1, "2d": 2, "3d": 3}[data[0]]]
             args = [self.property(keys[a], fname) for a in order]
-            return table_expr(data, args, self.smoothing)
+            sm = [self.smoothing if keys[a] in SMOOTHED_KEYS else 0.0 for a in order]
+            return table_expr(data, args, sm)
         args = [self._node(c, fname) for c in el if c.tag not in ("description",
                                                                    "documentation")]
         n = len(args)
