@@ -4,6 +4,10 @@ with its derivatives into an empty cache (cold), and loaded from the cache (warm
 
 Every run is a new Python process (imports, model, trims, NLP build and Ipopt included),
 so "warm" is what a user sees the second time. Medians over repeats in the same run.
+The children may write bytecode (into a temporary ``PYTHONPYCACHEPREFIX``) even where
+``PYTHONDONTWRITEBYTECODE`` is set, as an installed package has its ``.pyc`` files: the
+first (virtual machine) run primes them, and recompiling trimopt's sources in every
+process would otherwise add ~0.25 s that no user sees.
 Ipopt's own time (linear algebra, without function evaluations) is reported too: the
 cache speeds up only the function evaluations.
 
@@ -57,7 +61,9 @@ def main(argv=None) -> int:
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
     with tempfile.TemporaryDirectory() as cache:
-        env = dict(os.environ, TRIMOPT_CACHE_DIR=cache)
+        env = dict(os.environ, TRIMOPT_CACHE_DIR=cache,
+                   PYTHONPYCACHEPREFIX=os.path.join(cache, "pycache"))
+        env.pop("PYTHONDONTWRITEBYTECODE", None)
         vm = [run(args.intervals, False, env) for _ in range(args.repeats)]
         cold = run(args.intervals, True, env)
         warm = [run(args.intervals, True, env) for _ in range(args.repeats)]

@@ -23,7 +23,10 @@ from trimopt.errors import (
     TrimError,
     TrimoptError,
 )
+from trimopt.solver_threads import limit_casadi_blas_threads
 from trimopt.version import __version__
+
+limit_casadi_blas_threads()  # before any CasADi plugin loads its OpenBLAS
 
 # The verbs are imported when first used (PEP 562), so ``import trimopt`` and every
 # command that does not linearise stay free of python-control's ~2 s import.

@@ -31,8 +31,11 @@ from trimopt.results import ipopt_status
 
 __all__ = ["TRANSCRIPTIONS", "Collocation", "MultipleShooting", "Transcription"]
 
-# How the interval Functions are mapped: 2 threads (the machine has 2 cores).
-_MAP_MODE, _MAP_THREADS = "thread", 2
+# How the interval Functions are mapped: serially. Two threads (the machine has 2 cores)
+# were slower on a loaded machine: thread start-up and waiting cost system time on every
+# call (measured at N = 300 with the engine, compiled: evaluations 0.85 -> 0.62 s, process
+# system time 1.2 -> 0.3 s, benchmarks/ocp_cached.py).
+_MAP_MODE, _MAP_THREADS = "serial", 1
 
 
 class Transcription:
