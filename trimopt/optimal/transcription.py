@@ -99,9 +99,12 @@ class Transcription:
                 "ipopt.print_level": 0, "ipopt.sb": "yes", "ipopt.tol": prob.tol,
                 "ipopt.constr_viol_tol": 1e-8, "ipopt.max_iter": 1000,
                 "ipopt.linear_solver": "mumps", "ipopt.mu_strategy": "adaptive",
-                # METIS ordering: less fill on the banded KKT of long horizons (measured
-                # 10.4 -> 6.1 s at N = 300 with the engine, 2.3 -> 1.8 s with thrust)
-                "ipopt.mumps_pivot_order": 5}
+                # AMD ordering: on today's NLP (fixed initial node, compiled intervals)
+                # the cheapest of METIS (5), AMD (0) and QAMD (6), same 29 iterations and
+                # optimum: Ipopt without evaluations at N = 300 with the engine 1.39 ->
+                # 1.07 s, at N = 100 0.30 -> 0.24 s (same process, medians of 3). METIS
+                # had been chosen on an earlier formulation (10.4 -> 6.1 s then).
+                "ipopt.mumps_pivot_order": 0}
         opts.update({f"ipopt.{k}": v for k, v in prob.ipopt_options})
         self.solver = ca.nlpsol(f"ocp_{self.name}", "ipopt", nlp, opts)
         self.lbg, self.ubg = np.concatenate(lbg), np.concatenate(ubg)
