@@ -99,6 +99,10 @@ class Transcription:
                 "ipopt.print_level": 0, "ipopt.sb": "yes", "ipopt.tol": prob.tol,
                 "ipopt.constr_viol_tol": 1e-8, "ipopt.max_iter": 1000,
                 "ipopt.linear_solver": "mumps", "ipopt.mu_strategy": "adaptive",
+                # LOQO's barrier-parameter oracle: at N = 300 with the engine 28 instead
+                # of 29 iterations and 1.34 instead of 1.53 s of solve, the same optimum
+                # to 3e-13 (benchmarks/ocp_cached.py, docs/scaling.md)
+                "ipopt.mu_oracle": "loqo",
                 # AMD ordering: on today's NLP (fixed initial node, compiled intervals)
                 # the cheapest of METIS (5), AMD (0) and QAMD (6), same 29 iterations and
                 # optimum: Ipopt without evaluations at N = 300 with the engine 1.39 ->
