@@ -18,7 +18,6 @@ from trimopt.errors import InputError
 
 __all__ = ["parse_command", "register", "run"]
 
-DEG = math.pi / 180
 
 
 def parse_command(text: str, option: str) -> tuple[float, float]:

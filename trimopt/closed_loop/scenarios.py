@@ -7,14 +7,13 @@ builds the optimal schedule when a case flies one, and runs every case.
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
+from trimopt.results import DEG_TO_RAD
 from trimopt.errors import InputError
 
 __all__ = ["DEFAULTS", "run_scenario"]
 
-DEG = math.pi / 180
 #: defaults of the scenario keys (the CLI contract's defaults)
 DEFAULTS = {"duration_s": 300.0, "flap_law": "eq41", "flap_on_at_s": 0.0,
             "flap_period_s": 1.0, "coupling": True, "speed_commands": [],
@@ -108,7 +107,7 @@ def run_scenario(problem: Any = None, *, model: str | None = None, speed: float 
                           record_every=max(1, int(round(record_dt / dt))))
         res = simulate(m, float(base["speed"]), float(base["altitude"]),
                        mass=float(base["mass"]), duration=float(o["duration_s"]),
-                       flap0=float(base["flap_deg"]) * DEG, settings=st,
+                       flap0=float(base["flap_deg"]) * DEG_TO_RAD, settings=st,
                        speed_commands=[tuple(x) for x in o["speed_commands"]],
                        altitude_commands=[tuple(x) for x in o["altitude_commands"]],
                        seed=o["seed"])

@@ -39,6 +39,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
+from trimopt.results import DEG_TO_RAD
 from trimopt.closed_loop import blocks as bk
 from trimopt.errors import InputError
 from trimopt.results import TabularResult, unit_keys
@@ -55,7 +56,6 @@ __all__ = [
     "simulate_batch",
 ]
 
-DEG = math.pi / 180
 FLAP_LAWS = ("eq41", "schedule", "off")
 #: airspeed PID on the elevator (rad per m/s, rad per m s, rad s per m) and altitude PI on
 #: the throttle (per m, per m s); see trimopt.closed_loop.gains and docs/closed_loop.md
@@ -124,7 +124,7 @@ class LoopSettings:
     coupling_gain: float | None = None
     cl_window: float = 30.0
     cl_ts: float = 0.5
-    flap_rate: float = 5 * DEG
+    flap_rate: float = 5 * DEG_TO_RAD
     speed_gains: tuple = DEFAULT_GAINS["speed"]
     altitude_gains: tuple = DEFAULT_GAINS["altitude"]
     speed_loop: bool = True
@@ -664,9 +664,9 @@ class Simulation(TabularResult):
         dict
         """
         f = self.final
-        return {"speed_m_s": f["V"], "altitude_m": f["h"], "alpha_deg": f["alpha"] / DEG,
-                "elevator_rad": f["elevator"], "elevator_deg": f["elevator"] / DEG,
-                "flap_rad": f["flap"], "flap_deg": f["flap"] / DEG,
+        return {"speed_m_s": f["V"], "altitude_m": f["h"], "alpha_deg": f["alpha"] / DEG_TO_RAD,
+                "elevator_rad": f["elevator"], "elevator_deg": f["elevator"] / DEG_TO_RAD,
+                "flap_rad": f["flap"], "flap_deg": f["flap"] / DEG_TO_RAD,
                 "throttle": f["throttle"], "mass_kg": f["mass"], "CL": f["CL"],
                 "CD": f["CD"], "drag_N": f["drag"], "fuel_flow_kg_s": f["fuel_flow"],
                 "time_s": f["t"]}

@@ -55,6 +55,7 @@ from dataclasses import dataclass, field, replace
 import casadi as ca
 import numpy as np
 
+from trimopt.results import RAD_TO_DEG
 from trimopt.errors import InputError
 from trimopt.model import Model
 from trimopt.optimal import mesh as meshmod
@@ -72,7 +73,6 @@ __all__ = [
     "solve_mission",
 ]
 
-DEG = 180 / math.pi
 MISSION_OBJECTIVES = ("max_range", "max_endurance", "min_fuel")
 MISSION_FLAP_MODES = ("free", "zero", "law", "schedule")
 _CLOCKS = {"time": "t", "fuel": "m_burn", "distance": "x"}
@@ -363,7 +363,7 @@ class MissionResult(TabularResult):
                 "x_km": H["x"] / 1000, "h_m": H["h"], "V_m_s": H["V"], "mass_kg": H["mass"],
                 "m_burn_kg": H["m_burn"]}
         for k in ("alpha", "gamma", "elevator", "flap"):
-            cols[f"{k}_rad"], cols[f"{k}_deg"] = H[k], H[k] * DEG
+            cols[f"{k}_rad"], cols[f"{k}_deg"] = H[k], H[k] * RAD_TO_DEG
         for k, unit in (("omega", "rad_s"), ("throttle", ""), ("thrust", "N"),
                         ("drag", "N"), ("fuel_flow", "kg_s"), ("CL", ""), ("CD", ""),
                         ("L_D", "")):

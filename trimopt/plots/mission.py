@@ -6,8 +6,8 @@ from pathlib import Path
 
 import numpy as np
 
+from trimopt.results import RAD_TO_DEG
 from trimopt.plots.common import pyplot, save_figure
-from trimopt.results import RAD_TO_DEG as DEG
 
 __all__ = ["plot_mission"]
 
@@ -28,8 +28,8 @@ def plot_mission(results: dict, path: str | Path) -> Path:
         The file written.
     """
     plt = pyplot()
-    rows = [("V", 1.0, "airspeed (m/s)"), ("flap", DEG, "flap (deg)"),
-            ("elevator", DEG, "elevator (deg)"), ("L_D", 1.0, "L/D (-)"),
+    rows = [("V", 1.0, "airspeed (m/s)"), ("flap", RAD_TO_DEG, "flap (deg)"),
+            ("elevator", RAD_TO_DEG, "elevator (deg)"), ("L_D", 1.0, "L/D (-)"),
             ("fuel_flow", 3.6e6, "fuel flow (g/h)"), ("h", 1.0, "altitude (m)")]
     fig, ax = plt.subplots(2, 3, figsize=(13, 6.5), sharex=True)
     for (name, k, label), a in zip(rows, ax.ravel()):

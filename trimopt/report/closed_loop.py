@@ -8,11 +8,12 @@ and lays the figures out like the thesis's; ``plot_runs`` is the generic figure 
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from trimopt.results import RAD_TO_DEG
 
 __all__ = [
     "plot_fig48",
@@ -23,7 +24,6 @@ __all__ = [
     "section",
 ]
 
-DEG = 180 / math.pi
 
 
 def _plt():
@@ -71,8 +71,8 @@ def plot_runs(runs: list, path: str | Path) -> Path:
     Path
     """
     panels = [("V", 1.0, "Velocity (m/s)", "a", None), ("h", 1.0, "Altitude (m)", "b", None),
-              ("flap", DEG, "Flap angle (deg)", "c", None),
-              ("elevator", DEG, "Elevator angle (deg)", "d", None),
+              ("flap", RAD_TO_DEG, "Flap angle (deg)", "c", None),
+              ("elevator", RAD_TO_DEG, "Elevator angle (deg)", "d", None),
               ("throttle", 1.0, "Throttle (-)", "e", None), ("CD", 1.0, "CD (-)", "f", None)]
     return _panels(runs, path, panels, (2, 3), "closed-loop simulation")
 
@@ -92,8 +92,8 @@ def plot_fig48(runs: list, path: str | Path) -> Path:
     Path
     """
     panels = [("V", 1.0, "Velocity (m/s)", "a", None),
-              ("flap", DEG, "Flap Angle (deg)", "b", None),
-              ("elevator", DEG, "Elevator Angle (deg)", "c", None)]
+              ("flap", RAD_TO_DEG, "Flap Angle (deg)", "b", None),
+              ("elevator", RAD_TO_DEG, "Elevator Angle (deg)", "c", None)]
     return _panels(runs, path, panels, (1, 3), "Fig. 4.8: flap on at 120 s, with and "
                    "without flap-elevator coupling")
 
@@ -114,7 +114,7 @@ def plot_fig49(runs: list, path: str | Path) -> Path:
     Path
     """
     panels = [("V", 1.0, "Velocity (m/s)", "a", (100, None)),
-              ("flap", DEG, "Flap Angle (deg)", "b", (100, None)),
+              ("flap", RAD_TO_DEG, "Flap Angle (deg)", "b", (100, None)),
               ("h", 1.0, "Altitude (m)", "c", (100, None)),
               ("throttle", 1.0, "Throttle (-)", "d", (100, None)),
               ("V", 1.0, "Velocity (m/s)", "e", (200, 260)),
@@ -138,7 +138,7 @@ def plot_fig410(runs: list, path: str | Path) -> Path:
     -------
     Path
     """
-    panels = [("flap", DEG, "Flap Angle (deg)", "a", (100, None)),
+    panels = [("flap", RAD_TO_DEG, "Flap Angle (deg)", "a", (100, None)),
               ("CD", 1.0, "Coefficient of Drag (CD)", "b", (100, None)),
               ("throttle", 1.0, "Throttle (-)", "c", (100, None)),
               ("fuel_flow", 3600.0, "Fuel Consumption (kg/hr)", "d", (100, None)),
@@ -162,7 +162,7 @@ def plot_flap_only(runs: list, path: str | Path) -> Path:
     -------
     Path
     """
-    panels = [("flap", DEG, "Flap Angle (deg)", "a", None),
+    panels = [("flap", RAD_TO_DEG, "Flap Angle (deg)", "a", None),
               ("V", 1.0, "Velocity (m/s)", "b", None), ("h", 1.0, "Altitude (m)", "c", None)]
     return _panels(runs, path, panels, (1, 3), "Ch. 3.2: the Eq. 4.1 law alone (elevator "
                    "and throttle held) vs the full loop")

@@ -32,6 +32,7 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
+from trimopt.results import DEG_TO_RAD
 from trimopt.errors import InputError, ModelFileError
 from trimopt.io.jsbsim.aircraft import LB_TO_SLUG, JSBSimAircraft, read_jsbsim_aircraft
 from trimopt.io.jsbsim.functions import FunctionCompiler, UnsupportedFeature
@@ -46,7 +47,6 @@ LB = 0.45359237  # kg
 PSF = LBF / FT**2  # Pa
 G_SI = 9.80665
 G_FPS2 = G_SI / FT
-DEG = math.pi / 180
 
 _ZERO_SURFACES = ("aileron", "rudder", "speedbrake", "spoiler")
 
@@ -296,7 +296,7 @@ def jsbsim_model(path: str | Path, *, bind: dict | None = None, gear: float | No
     Tr, pr, rho, asound, nu = us1976_english(hf)
     u_, w_ = Vf * ca.cos(alpha), Vf * ca.sin(alpha)
     qbar = 0.5 * rho * Vf**2
-    flap_deg = df / DEG
+    flap_deg = df / DEG_TO_RAD
 
     # ---- properties --------------------------------------------------------------------
     cg_in = ac.cg_in
@@ -307,10 +307,11 @@ def jsbsim_model(path: str | Path, *, bind: dict | None = None, gear: float | No
         "aero/qbar-psf": qbar, "aero/qbar-area": qbar * Sw,
         "metrics/Sw-sqft": Sw, "metrics/cbarw-ft": cbar, "metrics/bw-ft": bw,
         "metrics/Sh-sqft": met["Sh"], "metrics/lh-ft": met["lh"], "metrics/Sv-sqft": met["Sv"],
-        "metrics/lv-ft": met["lv"], "metrics/iw-rad": met["iw"], "metrics/iw-deg": met["iw"] / DEG,
-        "aero/alpha-rad": alpha, "aero/alpha-deg": alpha / DEG,
+        "metrics/lv-ft": met["lv"], "metrics/iw-rad": met["iw"],
+        "metrics/iw-deg": met["iw"] / DEG_TO_RAD,
+        "aero/alpha-rad": alpha, "aero/alpha-deg": alpha / DEG_TO_RAD,
         "aero/alpha-wing-rad": alpha + met["iw"],
-        "aero/mag-alpha-rad": ca.fabs(alpha), "aero/mag-alpha-deg": ca.fabs(alpha) / DEG,
+        "aero/mag-alpha-rad": ca.fabs(alpha), "aero/mag-alpha-deg": ca.fabs(alpha) / DEG_TO_RAD,
         "aero/beta-rad": 0.0, "aero/beta-deg": 0.0, "aero/mag-beta-rad": 0.0,
         "aero/mag-beta-deg": 0.0, "aero/betadot-rad_sec": 0.0, "aero/betadot-deg_sec": 0.0,
         "aero/ci2vel": cbar / (2 * Vf), "aero/bi2vel": bw / (2 * Vf),
@@ -321,8 +322,8 @@ def jsbsim_model(path: str | Path, *, bind: dict | None = None, gear: float | No
         "velocities/u-fps": u_, "velocities/w-fps": w_, "velocities/v-fps": 0.0,
         "velocities/vt-fps": Vf, "velocities/mach": Vf / asound,
         "velocities/ve-kts": ca.sqrt(2 * qbar / 0.0023768907688269184) / 1.6878098571,
-        "aero/alphadot-rad_sec": ad, "aero/alphadot-deg_sec": ad / DEG,
-        "fcs/elevator-pos-rad": de, "fcs/elevator-pos-deg": de / DEG,
+        "aero/alphadot-rad_sec": ad, "aero/alphadot-deg_sec": ad / DEG_TO_RAD,
+        "fcs/elevator-pos-rad": de, "fcs/elevator-pos-deg": de / DEG_TO_RAD,
         "fcs/mag-elevator-pos-rad": ca.fabs(de),
         "fcs/flap-pos-deg": flap_deg, "fcs/flap-pos-rad": df,
         "gear/gear-pos-norm": gear_p,
@@ -338,7 +339,7 @@ def jsbsim_model(path: str | Path, *, bind: dict | None = None, gear: float | No
         "flight-path/gamma-rad": theta - alpha,
         "inertia/weight-lbs": mass / LB,
     }
-    pos = {"fcs/elevator-pos-rad": de, "fcs/elevator-pos-deg": de / DEG,
+    pos = {"fcs/elevator-pos-rad": de, "fcs/elevator-pos-deg": de / DEG_TO_RAD,
            "fcs/flap-pos-deg": flap_deg, "fcs/flap-pos-rad": df}
     notes = list(ac.inertia_notes)
     if table_smoothing > 0:
@@ -489,20 +490,20 @@ def jsbsim_model(path: str | Path, *, bind: dict | None = None, gear: float | No
     m_kg = ac.mass_lb * LB
     e_lo, e_hi = _component_limits(ac, "fcs/elevator-pos-rad")
     if not (math.isfinite(e_lo) and math.isfinite(e_hi)):
-        e_lo, e_hi = -30 * DEG, 30 * DEG
+        e_lo, e_hi = -30 * DEG_TO_RAD, 30 * DEG_TO_RAD
         notes.append("elevator limits not found in the FCS: +-30 deg assumed")
     f_lo, f_hi = _component_limits(ac, "fcs/flap-pos-deg")
     if math.isfinite(f_hi):
-        flap_b = (max(f_lo, 0.0) * DEG if math.isfinite(f_lo) else 0.0, f_hi * DEG)
+        flap_b = (max(f_lo, 0.0) * DEG_TO_RAD if math.isfinite(f_lo) else 0.0, f_hi * DEG_TO_RAD)
     else:
         n_lo, n_hi = _component_limits(ac, "fcs/flap-pos-norm")
-        flap_b = (0.0, (n_hi if math.isfinite(n_hi) else 1.0) * flap_full_deg * DEG)
+        flap_b = (0.0, (n_hi if math.isfinite(n_hi) else 1.0) * flap_full_deg * DEG_TO_RAD)
     al = ac.aero.find("alphalimits")
-    a_b = (-30 * DEG, 30 * DEG)
+    a_b = (-30 * DEG_TO_RAD, 30 * DEG_TO_RAD)
     if al is not None:
         from trimopt.io.jsbsim.safe_xml import number
         unit = al.get("unit") or "RAD"
-        k = DEG if unit.upper() == "DEG" else 1.0
+        k = DEG_TO_RAD if unit.upper() == "DEG_TO_RAD" else 1.0
         a_b = (number(al.find("min"), f"{src}: alphalimits/min") * k,
                number(al.find("max"), f"{src}: alphalimits/max") * k)
     gear_default = (0.0 if ac.retractable_gear else 1.0) if gear is None else float(gear)
