@@ -33,8 +33,12 @@ def isa_rho(h: float) -> float:
     return p / (287.05287 * T)
 
 
-def rates(P: Params, V, alpha, q, theta, h, de, df, T, mass):
-    """dV/dt, dalpha/dt, dq/dt of the longitudinal model (AeroSim aero, Eq. 2.7 drag)."""
+def rates(P: Params, V, alpha, q, theta, h, de, df, T, mass, xp=math, fabs=abs):
+    """dV/dt, dalpha/dt, dq/dt of the longitudinal model (AeroSim aero, Eq. 2.7 drag).
+
+    ``xp`` gives sin/cos/pi (``math`` for floats, ``numpy`` for arrays) and ``fabs`` the
+    absolute value (a complex-step-safe one for the vectorised baseline).
+    """
     rho = isa_rho(h)
     qS = 0.5 * rho * V * V * P["S"]
     c = P["c"]
@@ -44,18 +48,18 @@ def rates(P: Params, V, alpha, q, theta, h, de, df, T, mass):
     zcg = P["cge"][2] + fr * (P["cgg"][2] - P["cge"][2])
     Jy = P["Jye"] + fr * (P["Jyg"] - P["Jye"])
     CLs = P["CL0"] + P["CLa"] * alpha + P["CLdf"] * df + P["CLde"] * de + P["CLq"] * q * c / (2 * V)
-    ad = (mass * V * q - qS * CLs - T * math.sin(alpha) + mass * P["g"] * math.cos(gam)) / (
+    ad = (mass * V * q - qS * CLs - T * xp.sin(alpha) + mass * P["g"] * xp.cos(gam)) / (
         mass * V + qS * c * P["CLalphadot"] / (2 * V))
     CL = CLs + P["CLalphadot"] * ad * c / (2 * V)
-    CD = (P["CDmin"] + (CL - P["CLmind"]) ** 2 / (math.pi * P["osw"] * P["AR"])
-          + P["CDdf"] * abs(df) + P["CDde"] * abs(de))
+    CD = (P["CDmin"] + (CL - P["CLmind"]) ** 2 / (xp.pi * P["osw"] * P["AR"])
+          + P["CDdf"] * fabs(df) + P["CDde"] * fabs(de))
     Cm = (P["Cm0"] + P["Cma"] * alpha + P["Cmdf"] * df + P["Cmde"] * de
           + (P["Cmalphadot"] * ad + P["Cmq"] * q) * c / (2 * V))
     L, D = qS * CL, qS * CD
-    Fx = -D * math.cos(alpha) + L * math.sin(alpha)
-    Fz = -D * math.sin(alpha) - L * math.cos(alpha)
+    Fx = -D * xp.cos(alpha) + L * xp.sin(alpha)
+    Fz = -D * xp.sin(alpha) - L * xp.cos(alpha)
     M = qS * c * Cm + (P["zac"] - zcg) * Fx - (P["xac"] - xcg) * Fz + (P["zhub"] - zcg) * T
-    Vd = (T * math.cos(alpha) - D - mass * P["g"] * math.sin(gam)) / mass
+    Vd = (T * xp.cos(alpha) - D - mass * P["g"] * xp.sin(gam)) / mass
     return Vd, ad, M / Jy
 
 
