@@ -24,6 +24,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from trimopt.errors import InputError, ProblemFileError
+from trimopt.io.ocp_problem_file import FlapModesProblemFile
 from trimopt.io.problem_grammar import ProblemSource, read_problem_table
 from trimopt.optimal.mission import MISSION_FLAP_MODES, MISSION_OBJECTIVES, Mission
 from trimopt.physics.fuel import FUEL_MODELS
@@ -55,31 +56,11 @@ _SFC_KEY = {"sfc_power": "sfc_kg_J", "sfc_thrust": "sfc_kg_N_s"}
 
 
 @dataclass(frozen=True)
-class MissionProblemFile:
-    """A mission problem file: the mission and the flap modes the file asks for.
+class MissionProblemFile(FlapModesProblemFile):
+    """A mission problem file: the :class:`~trimopt.optimal.mission.Mission` and its flap
+    modes (the shape of :class:`~trimopt.io.ocp_problem_file.FlapModesProblemFile`)."""
 
-    Attributes
-    ----------
-    name, description : str
-        From ``[problem]``.
-    problem : Mission
-        The mission (with ``flap`` the first of ``flap_modes``).
-    flap_modes : tuple of str
-        ``("free", "zero", "law")`` for ``flap = "compare"``, else the one mode.
-    path : str
-        The file read.
-    """
-
-    name: str
-    description: str
     problem: Mission
-    flap_modes: tuple[str, ...]
-    path: str = ""
-
-    @property
-    def compare(self) -> bool:
-        """Whether the file asks for the flap-mode comparison (``flap = "compare"``)."""
-        return len(self.flap_modes) > 1
 
 
 def read_mission_problem(name_or_path: str | Path) -> MissionProblemFile:

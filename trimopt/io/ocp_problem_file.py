@@ -22,7 +22,7 @@ from trimopt.io.problem_grammar import ProblemSource, read_problem_table
 from trimopt.optimal.ocp_problem import FLAP_MODES, TRANSCRIPTION_NAMES, SpeedChange
 from trimopt.results import DEG_TO_RAD
 
-__all__ = ["OCP_KEYS", "OCPProblemFile", "read_ocp_problem"]
+__all__ = ["OCP_KEYS", "FlapModesProblemFile", "OCPProblemFile", "read_ocp_problem"]
 
 OCP_KEYS = {
     # [ocp] key -> (SpeedChange field, unit factor to SI, or None for a word or an integer)
@@ -42,15 +42,18 @@ _CHOICES = {"objective": ("fuel", "drag"), "flap": FLAP_MODES + ("compare",),
 
 
 @dataclass(frozen=True)
-class OCPProblemFile:
-    """An OCP problem file: the manoeuvre and the flap modes the file asks for.
+class FlapModesProblemFile:
+    """A problem file that names a problem and the flap modes to solve it with.
+
+    The shared shape of the ``ocp`` and ``mission`` kinds (``flap = "compare"`` asks for
+    several modes of one problem).
 
     Attributes
     ----------
     name, description : str
         From ``[problem]``.
-    problem : SpeedChange
-        The manoeuvre (with ``flap`` the first of ``flap_modes``).
+    problem : object
+        The problem (with ``flap`` the first of ``flap_modes``).
     flap_modes : tuple of str
         ``("free", "zero", "law")`` for ``flap = "compare"``, else the one mode.
     path : str
@@ -59,7 +62,7 @@ class OCPProblemFile:
 
     name: str
     description: str
-    problem: SpeedChange
+    problem: object
     flap_modes: tuple[str, ...]
     path: str = ""
 
@@ -67,6 +70,13 @@ class OCPProblemFile:
     def compare(self) -> bool:
         """Whether the file asks for the flap-mode comparison (``flap = "compare"``)."""
         return len(self.flap_modes) > 1
+
+
+@dataclass(frozen=True)
+class OCPProblemFile(FlapModesProblemFile):
+    """An OCP problem file: the manoeuvre (a :class:`SpeedChange`) and its flap modes."""
+
+    problem: SpeedChange
 
 
 def read_ocp_problem(name_or_path: str | Path) -> OCPProblemFile:
