@@ -107,6 +107,8 @@ def test_trim_command_line(values, broken):
 
 def test_fuzz_reached_both_outcomes():
     """The generator is not all garbage: some command lines ran, some were refused."""
+    if not CODES:  # run alone (-k, random order): generate the cases here
+        test_trim_command_line()
     assert CODES.get(0, 0) + CODES.get(1, 0) >= 5 and CODES.get(2, 0) >= 5, CODES
 
 
