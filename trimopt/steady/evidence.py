@@ -12,6 +12,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
+import casadi as ca
 import numpy as np
 
 from trimopt.model import Model
@@ -123,12 +124,87 @@ def recheck_residual(model: Model, F: Any, xdot: Any) -> np.ndarray:
     return out
 
 
+def residual_scales(problem: Any, z: Any, c: Any) -> np.ndarray:
+    """The magnitude of the terms of every trim equation at ``(z, c)``: the round-off scale
+    its residual is judged against.
+
+    ``s_i = sum_k |dF_i/dw_k| |w_k|`` over the unknowns and the conditions ``w = (z, c)``:
+    the size of the first-order contributions to equation ``i``, in its own unit. A
+    residual can only be resolved to a relative ~1e-13..1e-12 of that size (more where a
+    table's spline sums large coefficients), so an equation whose terms are large (the
+    engine's power balance: ``omega_dot`` terms of ~700 rad/s^2 on the Aerosonde) cannot
+    reach an absolute 1e-10 on every machine. :func:`trim_status` accepts
+    ``|F_i| <= tol max(1, s_i)``: ``tol`` absolute for equations of unit-size terms,
+    ``tol`` relative to the terms above that.
+
+    Parameters
+    ----------
+    problem : TrimProblem
+        The problem (its symbolic ``F_sym``, ``z_sym``, ``c_sym``).
+    z : array_like (n_unknowns, N) or (n_unknowns,)
+        Unknowns of each point.
+    c : array_like (n_c, N) or (n_c,)
+        Conditions of each point.
+
+    Returns
+    -------
+    ndarray (n_eq, N)
+        ``s_i`` per equation and point (ones where the problem has no symbolic form).
+    """
+    z = np.asarray(z, float)
+    z = z.reshape(z.shape[0], -1)
+    N = z.shape[1]
+    if not hasattr(problem, "F_sym"):
+        return np.ones((len(problem.equations), N))
+    fn = getattr(problem, "_scale_fn", None)
+    if fn is None:
+        w = ca.vertcat(problem.z_sym, problem.c_sym)
+        S = ca.mtimes(ca.fabs(ca.jacobian(problem.F_sym, w)), ca.fabs(w))
+        fn = ca.Function("trim_residual_scales", [problem.z_sym, problem.c_sym], [S])
+        problem._scale_fn = fn
+    c = np.asarray(c, float).reshape(-1, N) if np.size(c) else np.zeros((0, N))
+    out = np.array((fn.map(N) if N > 1 else fn)(z, c), float).reshape(-1, N)
+    return np.where(np.isfinite(out), out, 1.0)
+
+
+def scales_at(problem: Any, values: Mapping[str, Any], c: Any) -> np.ndarray:
+    """:func:`residual_scales` at points given by their state and input values.
+
+    Parameters
+    ----------
+    problem : TrimProblem
+        The problem.
+    values : dict
+        ``name -> (N,)`` states and inputs of the points (``gamma`` from theta - alpha
+        when it is an unknown).
+    c : array_like (n_c, N)
+        Condition vectors of the points.
+
+    Returns
+    -------
+    ndarray (n_eq, N)
+    """
+    c = np.asarray(c, float)
+    N = c.shape[1] if c.ndim == 2 else 1
+    rows = []
+    for name in problem.unknowns:
+        if name == "gamma" and "gamma" not in values:
+            v = np.asarray(values["theta"], float) - np.asarray(values["alpha"], float)
+        else:
+            v = np.asarray(values[name], float)
+        rows.append(np.broadcast_to(v, (N,)))
+    return residual_scales(problem, np.array(rows).reshape(len(rows), N), c)
+
+
 def trim_status(problem: Any, residual: Any, F: Any, values: Mapping[str, Any], tol: float,
-                context: str = "", solver: str = "Newton") -> tuple[np.ndarray, np.ndarray]:
+                context: str = "", solver: str = "Newton",
+                scales: Any = None) -> tuple[np.ndarray, np.ndarray]:
     """The status and reason of every trimmed point: THE status logic of trim and tables.
 
-    A point is ``"not converged"`` when its residual is not finite or above ``tol``
-    (the reason names the equation with the largest residual), else ``"bound"`` when a
+    A point is ``"not converged"`` when its residual is not finite or an equation's
+    residual is above ``tol max(1, s_i)`` with ``s_i`` the magnitude of its terms
+    (:func:`residual_scales`; the independent re-check from ``f`` against the largest of
+    them), the reason naming the equation with the largest residual, else ``"bound"`` when a
     state, input or the mass is outside the model's bounds (the reason names each),
     else ``"converged"`` (reason ``""``).
 
@@ -148,6 +224,8 @@ def trim_status(problem: Any, residual: Any, F: Any, values: Mapping[str, Any], 
         Inserted after "... did not converge" (for example ``" in 30 iterations"``).
     solver : str
         The solver named in the reason (``"Newton"``, ``"Ipopt"``).
+    scales : array_like (n_eq, N), optional
+        :func:`residual_scales` of the points (default ones: ``tol`` absolute).
 
     Returns
     -------
@@ -161,7 +239,11 @@ def trim_status(problem: Any, residual: Any, F: Any, values: Mapping[str, Any], 
     N = residual.size
     status = np.full(N, "converged", dtype=object)
     reason = np.full(N, "", dtype=object)
-    bad = ~np.isfinite(residual) | (residual > tol)
+    S = np.ones_like(F) if scales is None else np.maximum(
+        np.asarray(scales, float).reshape(F.shape), 1.0)
+    with np.errstate(invalid="ignore"):
+        eq_bad = np.any(~(np.abs(F) <= tol * S), axis=0)
+        bad = ~np.isfinite(residual) | eq_bad | (residual > tol * np.max(S, axis=0))
     for i in np.flatnonzero(bad):
         Fi = np.where(np.isfinite(F[:, i]), F[:, i], np.inf)
         k = int(np.argmax(np.abs(Fi)))
@@ -197,10 +279,12 @@ def check_point(problem: Any, res: Any, tol: float) -> Any:
         ``res`` itself.
     """
     F = np.array([res.residuals[e] for e in problem.equations], float)
+    scales = np.array([res.scales.get(e, 1.0) for e in problem.equations], float)
     values = {**res.states, **res.inputs, "mass": res.conditions["mass"]}
     status, reason = trim_status(problem, res.residual, F, values, tol,
                                  context=f" in {res.iterations} iterations",
-                                 solver="Ipopt" if res.solver == "ipopt" else "Newton")
+                                 solver="Ipopt" if res.solver == "ipopt" else "Newton",
+                                 scales=scales[:, None])
     if status[0] != "converged":
         res.status, res.message = str(status[0]), str(reason[0])
     return res

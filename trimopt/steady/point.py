@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 
 from trimopt.results import Result, unit_keys
-from trimopt.steady.evidence import recheck_residual
+from trimopt.steady.evidence import recheck_residual, residual_scales
 
 __all__ = ["TrimResult", "trim_point"]
 
@@ -51,6 +51,10 @@ class TrimResult(Result):
         Human-readable summary (the reason when not converged).
     units : dict
         Unit of every model variable.
+    scales : dict
+        Magnitude of the terms of each equation
+        (:func:`trimopt.steady.evidence.residual_scales`), which its residual is judged
+        against.
     """
 
     model: str
@@ -70,6 +74,7 @@ class TrimResult(Result):
     status: str = "converged"
     message: str = ""
     units: dict = field(default_factory=dict)
+    scales: dict = field(default_factory=dict, repr=False)
 
     def _payload(self) -> dict:
         d: dict = {"model": self.model}
@@ -131,4 +136,6 @@ def trim_point(problem: Any, z: np.ndarray, c: np.ndarray, iterations: int,
                       inputs=m.as_dict("inputs", u), params=m.as_dict("params", p),
                       outputs=m.as_dict("outputs", y), x=x, u=u, p=p, residual=residual,
                       residuals=residuals, status="converged", iterations=int(iterations),
-                      solver=solver, free=tuple(problem.unknowns), units=dict(m.units))
+                      solver=solver, free=tuple(problem.unknowns), units=dict(m.units),
+                      scales=dict(zip(problem.equations,
+                                      residual_scales(problem, z, c)[:, 0].tolist())))

@@ -24,7 +24,7 @@ from numpy.typing import ArrayLike
 from trimopt.errors import InputError
 from trimopt.model import Model
 from trimopt.results import TabularResult, unit_keys
-from trimopt.steady.evidence import recheck_residual, trim_status
+from trimopt.steady.evidence import recheck_residual, residual_scales, trim_status
 from trimopt.steady.newton import solve_newton_batch
 from trimopt.steady.problem import TrimProblem, check_aircraft, validate_conditions
 
@@ -422,7 +422,8 @@ def _assemble_table(model, problem, ev, c, iters, axes, fixed, shape, cols, n, t
     values.update({n_: u[:, j] for j, n_ in enumerate(model.inputs)})
     values["mass"] = cols["mass"]
     status, reason = trim_status(problem, residual, F, values, tol, context=(
-        " (from the lift-balance start and from converged neighbours)"))
+        " (from the lift-balance start and from converged neighbours)"),
+        scales=residual_scales(problem, ev["z"], c) if "z" in ev else None)
     conditions = {"speed": cols["speed"], "altitude": cols["altitude"], "gamma": cols["gamma"],
                   "flap": cols["flap"], "mass": cols["mass"], "load_factor": np.full(N, n)}
     units = dict(model.units)

@@ -37,12 +37,12 @@ _LIN_NAMES = ("fc", "ysel", "A", "B", "C", "D")
 def _steady():
     # the few internals of steady/ and linear/ used here, imported in one place
     from trimopt.linear.linearization import _reduce, _select, _selected_function, linearize_batch
-    from trimopt.steady.evidence import outside_bounds, recheck_residual, trim_status
+    from trimopt.steady.evidence import outside_bounds, recheck_residual, scales_at, trim_status
     from trimopt.steady.tables import _problem
     from trimopt.steady.trimming import trim
 
     return {"problem": _problem, "trim": trim, "recheck": recheck_residual,
-            "outside": outside_bounds, "status": trim_status,
+            "outside": outside_bounds, "status": trim_status, "scales": scales_at,
             "select": _select, "selected": _selected_function, "reduce": _reduce,
             "linearize_batch": linearize_batch}
 
@@ -371,7 +371,7 @@ def finish_chunk(plan: BatchPlan, index: int, start: int, cols: dict, c: np.ndar
                       gamma=float(cols["gamma"][i]), load_factor=plan.load_factor,
                       flap=float(cols["flap"][i]), mass=float(cols["mass"][i]), tol=tol,
                       max_iter=plan.max_iter, raise_on_failure=False)
-        if not np.isfinite(r.residual) or r.residual > tol:
+        if r.status not in ("converged", "bound"):
             continue  # stays as the batch left it, marked "not converged"
         P["x"][i], P["u"][i] = r.x, r.u
         if model.np:
@@ -394,9 +394,10 @@ def finish_chunk(plan: BatchPlan, index: int, start: int, cols: dict, c: np.ndar
     reasons: dict[int, str] = {}
     idx = np.flatnonzero(suspect)
     if idx.size:
-        st, why = s["status"](pr, residual[idx], F[idx].T,
-                              {k: np.broadcast_to(v, (M,))[idx] for k, v in values.items()},
-                              tol, context=" (fused batch steps, then the single-point solver)")
+        vals = {k: np.broadcast_to(v, (M,))[idx] for k, v in values.items()}
+        st, why = s["status"](pr, residual[idx], F[idx].T, vals, tol,
+                              context=" (fused batch steps, then the single-point solver)",
+                              scales=s["scales"](pr, vals, c[:, idx]))
         for i, a, b in zip(idx, st, why):
             status[i] = STATUS_CODES.index(str(a))
             if b:
