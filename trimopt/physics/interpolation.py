@@ -24,6 +24,15 @@ import numpy as np
 __all__ = ["Spline1D", "Spline2D"]
 
 
+def _positive_part(d):
+    """``max(d, 0)`` as ``(d + |d|) / 2``: exactly ``fmax(d, 0)`` for every finite ``d``
+    (``2 d`` and the halving are exact in floating point; a NaN stays NaN), but compiled
+    to an add, an ``andpd`` and a multiply instead of a call of the C library's ``fmax``
+    (which gcc does not inline without ``-ffast-math``) or a branch on the knot
+    comparison."""
+    return 0.5 * (d + ca.fabs(d))
+
+
 class _Basis:
     """Truncated-power basis of the not-a-knot cubic spline on ``knots``."""
 
@@ -45,7 +54,8 @@ class _Basis:
     def __call__(self, x):
         t = (x - self.x0) / self.span
         if isinstance(t, (ca.SX, ca.MX)):
-            return ca.vertcat(1, t, t * t, t**3, *[ca.fmax(t - ti, 0) ** 3 for ti in self.inner])
+            return ca.vertcat(1, t, t * t, t**3,
+                              *[_positive_part(t - ti) ** 3 for ti in self.inner])
         return self._numeric(float(t))
 
 
