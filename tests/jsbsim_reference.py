@@ -87,10 +87,14 @@ class JSBSimReference:
         (trimopt's convention for such files); ``None`` to set ``fcs/flap-pos-deg`` only.
     elevator_norm : callable or None
         ``fcs/elevator-pos-norm`` as a function of the elevator (rad), when the file uses it.
+    elevator_rad : bool
+        False when the model's elevator input is the normalised position itself (a file
+        whose FCS writes no ``fcs/elevator-pos-rad``): JSBSim's radian position then stays
+        0, as in the file's own FCS.
     """
 
     def __init__(self, aircraft: str, gear: float = 1.0, flap_norm_per_deg=None,
-                 elevator_norm=None, extra_mass_kg: float = 0.0):
+                 elevator_norm=None, extra_mass_kg: float = 0.0, elevator_rad=True):
         self.tmp = tempfile.mkdtemp(prefix="trimopt-jsbsim-")
         pkg = self._pkg()
         src = pkg / "aircraft" / aircraft / f"{aircraft}.xml"
@@ -117,6 +121,7 @@ class JSBSimReference:
         self.gear = gear
         self.flap_norm_per_deg = flap_norm_per_deg
         self.elevator_norm = elevator_norm
+        self.elevator_rad = elevator_rad
         self.frames = 0
 
     @staticmethod
@@ -199,7 +204,7 @@ class JSBSimReference:
 
     def _surfaces(self, de, df, T):
         fdm = self.fdm
-        fdm["fcs/elevator-pos-rad"] = de
+        fdm["fcs/elevator-pos-rad"] = de if self.elevator_rad else 0.0
         if self.elevator_norm is not None:
             fdm["fcs/elevator-pos-norm"] = self.elevator_norm(de)
         fdm["fcs/flap-pos-deg"] = df / DEG

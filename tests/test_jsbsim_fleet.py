@@ -54,10 +54,11 @@ def test_survey_covers_the_package_and_refusals_name_a_feature():
 @pytest.mark.parametrize("name", [n for n, ok, _ in SURVEY if ok])
 def test_every_importing_airplane_trims_at_cruise(name):
     """Cruise at 1000 m and CL 0.4 (0.3 for the few whose elevator cannot hold 0.4 within
-    its limits, e.g. the x24b lifting body)."""
+    its limits, e.g. the x24b lifting body; 0.6 for the SGS sailplane, whose lift table
+    starts at CL 0.43)."""
     m = load_jsbsim(name)
     h = 1000.0
-    for CL in (0.4, 0.3):
+    for CL in (0.4, 0.3, 0.6):
         V = cruise_speed(m, CL, h)
         if m.constants["n_engines"] == 0:  # glider: steady glide, gamma solved for
             r = trim(m, V, h, gamma=None, fix={"thrust": 0.0}, raise_on_failure=False)
@@ -81,7 +82,7 @@ def test_every_importing_airplane_trims_at_cruise(name):
     if "fcs/flap-pos-norm" in maps:
         fn = float(maps["fcs/flap-pos-norm"]([0.0, math.radians(1.0), 0.0]))
     ref = JSBSimReference(name, gear=m.nominal["gear"], flap_norm_per_deg=fn,
-                          elevator_norm=en)
+                          elevator_norm=en, elevator_rad=m.units["elevator"] == "rad")
     try:
         acc = ref.accelerations(r.x[:5], r.u)
     finally:
@@ -95,3 +96,15 @@ def test_docs_table_matches_the_survey():
     for name, ok, _ in SURVEY:
         assert name in rows, f"docs/jsbsim.md has no row for {name}"
         assert rows[name] == ("imports" if ok else "refused"), name
+
+
+def test_unwritten_elevator_forms_are_jsbsim_zeros():
+    # JSBSim sets only the elevator forms the FCS writes (the other stays 0): T38 writes
+    # only the norm, so its input is the norm; SGS never writes the norm, so it is 0
+    t38 = load_jsbsim("T38")
+    assert t38.units["elevator"] == "-" and t38.bounds["elevator"] == (-1.0, 0.583)
+    assert any("only as fcs/elevator-pos-norm" in n for n in t38.data.notes)
+    sgs = load_jsbsim("SGS")
+    assert sgs.units["elevator"] == "rad"
+    assert any("fcs/elevator-pos-norm = 0" in n for n in sgs.data.notes)
+    assert float(sgs.data.surface_maps["fcs/elevator-pos-norm"]([0.2, 0.0, 0.0])) == 0.0

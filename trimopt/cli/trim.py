@@ -168,7 +168,8 @@ def run(args: argparse.Namespace) -> int:
           f"gamma = {d['gamma_deg']:g} deg, mass = {d['mass_kg']:g} kg "
           f"({res.solver}, {res.iterations} iterations, residual {res.residual:.1e})")
     rows = [("alpha", "alpha_deg", "deg"), ("theta", "theta_deg", "deg"),
-            ("elevator", "elevator_deg", "deg"), ("flap", "flap_deg", "deg")]
+            ("elevator", "elevator_deg", "deg"), ("elevator", "elevator", "norm"),
+            ("flap", "flap_deg", "deg")]
     rows += [("thrust", "thrust_N", "N")]
     if "omega_rad_s" in d:  # the engine is part of the model
         rows += [("throttle", "throttle", "-"), ("fuel flow", "fuel_flow_kg_s", "kg/s")]

@@ -160,6 +160,11 @@ def _axes(aero, src):
     return force or "wind", mframe, axes
 
 
+def _writes(ac: JSBSimAircraft, prop: str) -> bool:
+    """Whether a component of the file's FCS (or systems) writes ``prop``."""
+    return ac.fcs.get(prop) is not None
+
+
 def _component_limits(ac: JSBSimAircraft, prop: str):
     """Limits on ``prop`` from the FCS chain writing it (clipto, aerosurface ranges)."""
     lo, hi = -math.inf, math.inf
@@ -298,6 +303,17 @@ def jsbsim_model(path: str | Path, *, bind: dict | None = None, gear: float | No
     qbar = 0.5 * rho * Vf**2
     flap_deg = df / DEG_TO_RAD
 
+    # ---- the elevator input ------------------------------------------------------------
+    # JSBSim's FCS sets each of fcs/elevator-pos-rad and fcs/elevator-pos-norm only where a
+    # component writes it; an unwritten one stays 0 (FGFCS::SetDePos sets one form only).
+    # A file whose FCS writes the elevator only as the normalised position (T38) is flown
+    # by that position: the input `elevator` is then fcs/elevator-pos-norm (unit "-") and
+    # the radian properties are JSBSim's 0.
+    elevator_norm_input = (_writes(ac, "fcs/elevator-pos-norm")
+                           and not _writes(ac, "fcs/elevator-pos-rad")
+                           and not _writes(ac, "fcs/elevator-pos-deg"))
+    de_rad = 0.0 if elevator_norm_input else de
+
     # ---- properties --------------------------------------------------------------------
     cg_in = ac.cg_in
     rp_b = (-(ac.aerorp_in[0] - cg_in[0]) / 12.0, 0.0, -(ac.aerorp_in[2] - cg_in[2]) / 12.0)
@@ -323,8 +339,8 @@ def jsbsim_model(path: str | Path, *, bind: dict | None = None, gear: float | No
         "velocities/vt-fps": Vf, "velocities/mach": Vf / asound,
         "velocities/ve-kts": ca.sqrt(2 * qbar / 0.0023768907688269184) / 1.6878098571,
         "aero/alphadot-rad_sec": ad, "aero/alphadot-deg_sec": ad / DEG_TO_RAD,
-        "fcs/elevator-pos-rad": de, "fcs/elevator-pos-deg": de / DEG_TO_RAD,
-        "fcs/mag-elevator-pos-rad": ca.fabs(de),
+        "fcs/elevator-pos-rad": de_rad, "fcs/elevator-pos-deg": de_rad / DEG_TO_RAD,
+        "fcs/mag-elevator-pos-rad": ca.fabs(de_rad),
         "fcs/flap-pos-deg": flap_deg, "fcs/flap-pos-rad": df,
         "gear/gear-pos-norm": gear_p,
         "atmosphere/rho-slugs_ft3": rho, "atmosphere/T-R": Tr, "atmosphere/P-psf": pr,
@@ -342,6 +358,11 @@ def jsbsim_model(path: str | Path, *, bind: dict | None = None, gear: float | No
     pos = {"fcs/elevator-pos-rad": de, "fcs/elevator-pos-deg": de / DEG_TO_RAD,
            "fcs/flap-pos-deg": flap_deg, "fcs/flap-pos-rad": df}
     notes = list(ac.inertia_notes)
+    if elevator_norm_input:
+        props["fcs/elevator-pos-norm"] = de
+        notes.append("the FCS writes the elevator only as fcs/elevator-pos-norm (nothing "
+                     "writes fcs/elevator-pos-rad, which JSBSim leaves at 0): the input "
+                     "elevator is that normalised position (unit -)")
     if table_smoothing > 0:
         notes.append(f"alpha-table kinks rounded over {table_smoothing:g} of their segments "
                      "(table_smoothing): equal to JSBSim only away from the breakpoints")
@@ -353,10 +374,17 @@ def jsbsim_model(path: str | Path, *, bind: dict | None = None, gear: float | No
             return props[prop]
         if prop == "fcs/elevator-pos-norm":
             e = _norm_map(ac, prop, ("fcs/elevator-pos-rad", "fcs/elevator-pos-deg"), pos, src)
+            if e is None and not _writes(ac, prop):
+                # nothing writes it: JSBSim reads 0 there, and so does the model (stated)
+                note = ("fcs/elevator-pos-norm = 0: no FCS component of the file writes it "
+                        "(JSBSim leaves it at 0)")
+                if note not in notes:
+                    notes.append(note)
+                return 0.0
             if e is None:
                 raise UnsupportedFeature(
-                    f"{src}: property fcs/elevator-pos-norm: no FCS component maps it from "
-                    "fcs/elevator-pos-rad", feature=prop)
+                    f"{src}: property fcs/elevator-pos-norm: the FCS writes it from a "
+                    "command, not from fcs/elevator-pos-rad", feature=prop)
             return e
         if prop == "fcs/flap-pos-norm":
             e = _norm_map(ac, prop, ("fcs/flap-pos-deg", "fcs/flap-pos-rad"), pos, src)
@@ -488,7 +516,13 @@ def jsbsim_model(path: str | Path, *, bind: dict | None = None, gear: float | No
                                  f"{fn.get_free()} in the equations")
 
     m_kg = ac.mass_lb * LB
-    e_lo, e_hi = _component_limits(ac, "fcs/elevator-pos-rad")
+    if elevator_norm_input:
+        e_lo, e_hi = _component_limits(ac, "fcs/elevator-pos-norm")
+        if not (math.isfinite(e_lo) and math.isfinite(e_hi)):
+            e_lo, e_hi = -1.0, 1.0
+            notes.append("elevator-pos-norm limits not found in the FCS: -1..1 assumed")
+    else:
+        e_lo, e_hi = _component_limits(ac, "fcs/elevator-pos-rad")
     if not (math.isfinite(e_lo) and math.isfinite(e_hi)):
         e_lo, e_hi = -30 * DEG_TO_RAD, 30 * DEG_TO_RAD
         notes.append("elevator limits not found in the FCS: +-30 deg assumed")
@@ -516,7 +550,8 @@ def jsbsim_model(path: str | Path, *, bind: dict | None = None, gear: float | No
     V_nom = math.sqrt(2 * m_kg * G_SI / (rho0 * S_m2 * 0.5))
     cls = aircraft_class or aircraft_class_of(m_kg, ac.augmented)
     units = {"V": "m/s", "alpha": "rad", "q": "rad/s", "theta": "rad", "h": "m", "x": "m",
-             "elevator": "rad", "flap": "rad", "thrust": "N", "mass": "kg", "gear": "-",
+             "elevator": "-" if elevator_norm_input else "rad", "flap": "rad",
+             "thrust": "N", "mass": "kg", "gear": "-",
              "CL": "-", "CD": "-", "Cm": "-", "L_D": "-", "lift": "N", "drag": "N",
              "fuel_flow": "kg/s", "load_factor": "-", "gamma": "rad", "mach": "-",
              "qbar": "Pa", "rho": "kg/m^3", "alpha_dot": "rad/s"}
