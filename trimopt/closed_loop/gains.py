@@ -35,26 +35,61 @@ __all__ = [
     "REQUIREMENTS",
     "GainCheck",
     "GainReport",
+    "SCALED_GRID",
     "check_gains",
+    "closed_loop_poles",
+    "default_gains",
     "design_gains",
+    "design_scales",
     "loop_analysis",
     "loop_plant",
     "pid_tf",
+    "power_input",
 ]
 
 #: design requirements (gain margin dB, phase margin deg, closed-loop damping)
 REQUIREMENTS = {"gm_dB": 6.0, "pm_deg": 45.0, "zeta": 0.3}
 
 
-def loop_plant(model: Any, speed: float, altitude: float, mass: float) -> Any:
-    """Linear plant ``(elevator, throttle) -> (V, h)`` at a trim point.
+def power_input(model: Any) -> str:
+    """The input the altitude loop drives: ``"throttle"`` (engine model, 0..1) or
+    ``"thrust"`` (thrust-input model, N).
 
     Parameters
     ----------
     model : Model
-        Engine model.
+        Aircraft model.
+
+    Returns
+    -------
+    str
+
+    Raises
+    ------
+    InputError
+        If the model has neither input.
+    """
+    if "throttle" in model.inputs:
+        return "throttle"
+    if "thrust" in model.inputs:
+        return "thrust"
+    raise InputError(f"model {model.name!r} has neither a throttle nor a thrust input: "
+                     f"its inputs are {', '.join(model.inputs)}")
+
+
+def loop_plant(model: Any, speed: float, altitude: float, mass: float,
+               flap: float = 0.0) -> Any:
+    """Linear plant ``(elevator, throttle | thrust) -> (V, h)`` at a trim point.
+
+    Parameters
+    ----------
+    model : Model
+        Engine model (states ``V, alpha, q, theta, h, omega``, input ``throttle``) or
+        thrust-input model (states ``V, alpha, q, theta, h``, input ``thrust`` in N).
     speed, altitude, mass : float
         Design point (m/s, m, kg).
+    flap : float
+        Flap of the trim (rad).
 
     Returns
     -------
@@ -63,9 +98,10 @@ def loop_plant(model: Any, speed: float, altitude: float, mass: float) -> Any:
     from trimopt.linear.linearization import linearize
     from trimopt.steady.trimming import trim
 
-    r = trim(model, speed, altitude, mass=mass)
-    lin = linearize(model, r, states="V,alpha,q,theta,h,omega", inputs="elevator,throttle",
-                    outputs="V,h")
+    r = trim(model, speed, altitude, mass=mass, flap=flap)
+    states = [n for n in ("V", "alpha", "q", "theta", "h", "omega") if n in model.states]
+    lin = linearize(model, r, states=",".join(states),
+                    inputs="elevator," + power_input(model), outputs="V,h")
     return lin.to_statespace()
 
 
@@ -233,29 +269,142 @@ def _with_other_closed(P, C_other, keep: int):
     return closed[keep, keep]
 
 
-def design_gains(model: Any, speed: float = 30.0, altitude: float = 200.0, mass: float = 11.0,
-                 grid: dict | None = None) -> GainReport:
-    """Grid search for the fastest gains meeting :data:`REQUIREMENTS` at a design point.
+#: dimensionless grid of the thrust-model design (:func:`design_gains`): airspeed
+#: ``kp = c / |G_eV(0)|``, ``ki = kp i w_p``, ``kd = kp d / w_p``; altitude
+#: ``kp = c w_p W / V`` (N/m), ``ki = kp i w_p``; ``w_p = sqrt(2) g / V`` the phugoid
+#: frequency estimate, ``G_eV(0)`` the static elevator-to-airspeed gain of the plant
+SCALED_GRID = {"c_V": (0.1, 0.2, 0.35, 0.5, 0.7, 1.0, 1.5, 2.0, 3.0),
+               "i_V": (0.03, 0.1, 0.3, 1.0), "d_V": (0.0, 0.3, 1.0, 3.0, 10.0),
+               "c_h": (0.03, 0.05, 0.1, 0.2, 0.3, 0.5, 1.0, 2.0),
+               "i_h": (0.01, 0.03, 0.1, 0.3)}
+_ENGINE_GRID = {"kp_V": [0.005, 0.01, 0.02, 0.04], "ki_V": [0.0005, 0.001, 0.002, 0.005],
+                "kd_V": [0.0, 0.01, 0.02, 0.05, 0.1], "kp_h": [0.002, 0.005, 0.01, 0.02],
+                "ki_h": [0.0001, 0.0002, 0.0005, 0.001]}
+G0 = 9.80665
+
+
+def _pid_ss(kp: float, ki: float, kd: float) -> tuple:
+    """``(Ak, Bk, Ck, Dk)`` of ``kp + ki/s + kd s/(tf s + 1)`` (tf as :func:`pid_tf`),
+    states only for the non-zero terms."""
+    Ak, Bk, Ck = [], [], []
+    Dk = kp
+    if ki:
+        Ak.append(0.0)
+        Bk.append(1.0)
+        Ck.append(ki)
+    if kd:
+        tf = max((kd / kp) / 10 if kp else 0.0, 0.02)
+        Ak.append(-1.0 / tf)
+        Bk.append(1.0 / tf)
+        Ck.append(-kd / tf)
+        Dk += kd / tf
+    return np.diag(Ak), np.array(Bk), np.array(Ck), Dk
+
+
+def closed_loop_poles(plant: Any, speed_gains: Sequence[float],
+                      altitude_gains: Sequence[float]) -> np.ndarray:
+    """Poles of the two loops closed on ``plant`` (numpy state space, no python-control
+    interconnection: the fast screen of :func:`design_gains`; same poles as
+    :func:`loop_analysis`).
+
+    Parameters
+    ----------
+    plant : control.StateSpace
+        ``(elevator, power) -> (V, h)`` with ``D = 0`` (:func:`loop_plant`).
+    speed_gains, altitude_gains : sequence of float
+        ``(kp, ki, kd)`` of each loop.
+
+    Returns
+    -------
+    ndarray
+        Closed-loop eigenvalues.
+    """
+    A, B, C = (np.asarray(plant.A), np.asarray(plant.B), np.asarray(plant.C))
+    kV, kh = _pid_ss(*speed_gains), _pid_ss(*altitude_gains)
+    nV, nh = kV[0].shape[0], kh[0].shape[0]
+    n = A.shape[0]
+    Dk = np.diag([kV[3], kh[3]])
+    N = n + nV + nh
+    M = np.zeros((N, N))
+    M[:n, :n] = A - B @ Dk @ C
+    if nV:
+        M[:n, n:n + nV] = np.outer(B[:, 0], kV[2])
+        M[n:n + nV, :n] = -np.outer(kV[1], C[0])
+        M[n:n + nV, n:n + nV] = kV[0]
+    if nh:
+        M[:n, n + nV:] = np.outer(B[:, 1], kh[2])
+        M[n + nV:, :n] = -np.outer(kh[1], C[1])
+        M[n + nV:, n + nV:] = kh[0]
+    return np.linalg.eigvals(M)
+
+
+def design_scales(plant: Any, speed: float, mass: float) -> dict:
+    """Scales of the dimensionless thrust-model design (:data:`SCALED_GRID`).
+
+    Parameters
+    ----------
+    plant : control.StateSpace
+        ``(elevator, thrust) -> (V, h)`` (:func:`loop_plant`).
+    speed, mass : float
+        Design airspeed (m/s) and mass (kg).
+
+    Returns
+    -------
+    dict
+        ``w_p`` (rad/s), ``G_eV0`` (m/s per rad, signed), ``W_over_V`` (N s/m).
+    """
+    A, B, C = (np.asarray(plant.A), np.asarray(plant.B), np.asarray(plant.C))
+    # the static elevator -> airspeed gain with the altitude state (the output h, a near
+    # integrator whose only feedback is the density gradient) left out
+    keep = [i for i in range(A.shape[0]) if C[1, i] == 0]
+    Ar, Br, Cr = A[np.ix_(keep, keep)], B[keep, 0], C[0, keep]
+    g_ev = float(-Cr @ np.linalg.solve(Ar, Br))
+    return {"w_p": math.sqrt(2.0) * G0 / speed, "G_eV0": g_ev,
+            "W_over_V": mass * G0 / speed}
+
+
+def design_gains(model: Any, speed: float | None = None, altitude: float = 200.0,
+                 mass: float | None = None, grid: dict | None = None,
+                 flap: float = 0.0) -> GainReport:
+    """The fastest gains meeting :data:`REQUIREMENTS` at a design point, by grid search.
+
+    ``grid`` given (absolute gains ``{"kp_V": [...], "ki_V": [...], "kd_V": [...],
+    "kp_h": [...], "ki_h": [...]}``): every point is analysed with :func:`loop_analysis`
+    (the engine model's default grid is the one that gave :data:`DEFAULT_GAINS`).
+
+    Thrust-input models (no grid given): the dimensionless :data:`SCALED_GRID` times the
+    aircraft's own scales (:func:`design_scales`; 5760 points). The closed-loop poles of
+    every point are screened with :func:`closed_loop_poles` (stable, damping >= 0.3), and
+    the candidates are analysed with :func:`loop_analysis` from the fastest slowest pole
+    down until one meets the margins. Altitude gains are per newton of thrust.
 
     Parameters
     ----------
     model : Model
-        Engine model.
-    speed, altitude, mass : float
-        Design point.
+        Engine or thrust-input model.
+    speed : float, optional
+        Design airspeed (m/s); default the model's nominal.
+    altitude : float
+        Design altitude (m).
+    mass : float, optional
+        Mass (kg); default the model's nominal.
     grid : dict, optional
-        ``{"kp_V": [...], "ki_V": [...], "kd_V": [...], "kp_h": [...], "ki_h": [...]}``.
+        Absolute gain grid (overrides the defaults).
+    flap : float
+        Flap of the design trim (rad).
 
     Returns
     -------
     GainReport
         The best report (status ``"invalid"`` if nothing on the grid meets them).
     """
-    g = {"kp_V": [0.005, 0.01, 0.02, 0.04], "ki_V": [0.0005, 0.001, 0.002, 0.005],
-         "kd_V": [0.0, 0.01, 0.02, 0.05, 0.1], "kp_h": [0.002, 0.005, 0.01, 0.02],
-         "ki_h": [0.0001, 0.0002, 0.0005, 0.001]}
+    speed = float(model.nominal["V"] if speed is None else speed)
+    mass = float(model.nominal["mass"] if mass is None else mass)
+    P = loop_plant(model, speed, altitude, mass, flap)
+    if grid is None and power_input(model) == "thrust":
+        return _design_scaled(P, speed, mass)
+    g = dict(_ENGINE_GRID)
     g.update(grid or {})
-    P = loop_plant(model, speed, altitude, mass)
     best = None
     for kpV, kiV, kdV, kph, kih in itertools.product(g["kp_V"], g["ki_V"], g["kd_V"],
                                                      g["kp_h"], g["ki_h"]):
@@ -269,6 +418,69 @@ def design_gains(model: Any, speed: float = 30.0, altitude: float = 200.0, mass:
     if best is None:
         raise InputError("no point of the gain grid could be analysed")
     return best
+
+
+def _design_scaled(P: Any, speed: float, mass: float, max_checked: int = 60) -> GainReport:
+    sc = design_scales(P, speed, mass)
+    wp, gev, wv = sc["w_p"], sc["G_eV0"], sc["W_over_V"]
+    if not (np.isfinite(gev) and abs(gev) > 0):
+        raise InputError(f"the static elevator-to-airspeed gain at {speed:g} m/s is {gev:g}: "
+                         "no airspeed loop can be designed on it")
+    g = SCALED_GRID
+    cands = []
+    for cV, iV, dV, ch, ih in itertools.product(g["c_V"], g["i_V"], g["d_V"], g["c_h"],
+                                                g["i_h"]):
+        kpV = cV / gev  # the sign of the plant's gain: negative feedback
+        gV = (kpV, kpV * iV * wp, kpV * dV / wp)
+        kph = ch * wp * wv
+        gh = (kph, kph * ih * wp, 0.0)
+        p = closed_loop_poles(P, gV, gh)
+        p = p[np.abs(p) > 1e-9]
+        if not p.size or np.max(p.real) >= 0:
+            continue
+        if np.min(-p.real / np.abs(p)) < REQUIREMENTS["zeta"]:
+            continue
+        cands.append((float(np.max(p.real)), gV, gh))
+    cands.sort(key=lambda c: c[0])
+    best = None
+    for _, gV, gh in cands[:max_checked]:
+        rep = loop_analysis(P, gV, gh, speed)
+        if rep.ok:
+            return rep
+        if best is None or rep.slowest < best.slowest:
+            best = rep
+    if best is None:
+        raise InputError(f"no gains of the design grid give a stable, damped loop at "
+                         f"{speed:g} m/s")
+    return best
+
+
+_DEFAULT_CACHE: dict = {}
+
+
+def default_gains(model: Any, speed: float, altitude: float, mass: float,
+                  flap: float = 0.0) -> GainReport:
+    """:func:`design_gains` of a thrust-input model at a design point, cached per model
+    and point (the closed loop's default gains for such models).
+
+    Parameters
+    ----------
+    model : Model
+        Thrust-input model.
+    speed, altitude, mass : float
+        Design point (m/s, m, kg).
+    flap : float
+        Flap of the design trim (rad).
+
+    Returns
+    -------
+    GainReport
+    """
+    key = (model.name, model.states, model.inputs, round(float(speed), 9),
+           round(float(altitude), 6), round(float(mass), 6), round(float(flap), 9))
+    if key not in _DEFAULT_CACHE:
+        _DEFAULT_CACHE[key] = design_gains(model, speed, altitude, mass, flap=flap)
+    return _DEFAULT_CACHE[key]
 
 
 @dataclass
