@@ -1,7 +1,8 @@
 """``trimopt simulate``: closed-loop flight with the thesis's controllers and cruise flap.
 
 ``trimopt simulate [PROBLEM] --speed 30 --altitude 200 --flap-on-at 120 --json`` trims
-the engine model, closes the airspeed PID (elevator) and altitude loop (throttle), runs
+the engine model, closes the airspeed PID (elevator) and altitude loop (throttle; the
+thrust in N on a thrust-input model such as ``--model jsbsim:c172x``), runs
 the flap law (Eq. 4.1, an optimal schedule, or off) and prints the final state. A
 problem file of kind ``closed_loop`` sets the scenario (explicit options win); with
 several ``[[case]]`` tables every case runs (``--case LABEL`` picks one) and ``--json``
@@ -56,7 +57,13 @@ def register(sub: Any) -> None:
     p = sub.add_parser("simulate", help="closed-loop simulation with the cruise-flap law")
     p.add_argument("problem", nargs="?", default=None,
                    help="problem file of kind closed_loop (embedded name or path)")
-    p.add_argument("--model", default=None, help="model (default aerosonde-adaptive)")
+    p.add_argument("--model", default=None,
+                   help="model (default aerosonde-adaptive); jsbsim:NAME for an imported "
+                        "aircraft (thrust input)")
+    p.add_argument("--propulsion", choices=["engine", "thrust"], default=None,
+                   help="engine: the altitude loop drives the throttle (fuel burned); "
+                        "thrust: it drives the thrust in N, mass constant (default: engine "
+                        "where the model file has one, else the model's)")
     p.add_argument("--speed", type=finite_float, default=None, help="airspeed m/s (30)")
     p.add_argument("--altitude", type=finite_float, default=None, help="altitude m (200)")
     p.add_argument("--mass", type=finite_float, default=None, help="mass kg (model's)")
@@ -117,7 +124,7 @@ def run(args: Any) -> int:
                                      for c in args.altitude_command]
     results = run_scenario(args.problem, model=args.model, speed=args.speed,
                            altitude=args.altitude, mass=args.mass, case=args.case,
-                           overrides=over, jit=args.jit)
+                           overrides=over, jit=args.jit, propulsion=args.propulsion)
     first = results[0][1]
     if args.csv:
         first.to_csv(args.csv)
@@ -141,10 +148,13 @@ def run(args: Any) -> int:
         print(f"  final V {f['speed_m_s']:.4f} m/s, h {f['altitude_m']:.3f} m, "
               f"alpha {f['alpha_deg']:.3f} deg, elevator {f['elevator_deg']:.3f} deg, "
               f"flap {f['flap_deg']:.3f} deg, throttle {f['throttle']:.4f}, "
-              f"mass {f['mass_kg']:.4f} kg")
-        print(f"  CL {f['CL']:.4f}, CD {f['CD']:.5f}, drag {f['drag_N']:.3f} N; peak |V - V_cmd|"
-              f" after flap on {r.peak_speed_deviation:.3f} m/s; fuel burned "
-              f"{r.fuel_burned * 1000:.2f} g")
+              f"thrust {f['thrust_N']:.6g} N, mass {f['mass_kg']:.6g} kg")
+        fuel = (f"fuel burned {r.fuel_burned * 1000:.2f} g" if r.propulsion == "engine"
+                else "no fuel model (mass constant)")
+        print(f"  CL {f['CL']:.4f}, CD {f['CD']:.5f}, drag {f['drag_N']:.6g} N; peak |V - V_cmd|"
+              f" after flap on {r.peak_speed_deviation:.3f} m/s; {fuel}")
+        for note in r.notes[1:]:
+            print(f"  {note}")
     if args.csv:
         print(f"  wrote {args.csv}")
     return _exit(n_bad, len(results))

@@ -25,7 +25,8 @@ DEFAULTS = {"duration_s": 300.0, "flap_law": "eq41", "flap_on_at_s": 0.0,
 def run_scenario(problem: Any = None, *, model: str | None = None, speed: float | None = None,
                  altitude: float | None = None, mass: float | None = None,
                  case: str | None = None, overrides: dict | None = None,
-                 jit: bool = False, record_dt: float = 0.1) -> list:
+                 jit: bool = False, record_dt: float = 0.1,
+                 propulsion: str | None = None) -> list:
     """Run a scenario: every case of a problem file, or one run from options.
 
     Parameters
@@ -35,7 +36,9 @@ def run_scenario(problem: Any = None, *, model: str | None = None, speed: float 
     model : str, optional
         Model name (default the problem's, else ``aerosonde-adaptive``).
     speed, altitude, mass : float, optional
-        Initial condition (default the problem's, else 30 m/s, 200 m, the model's mass).
+        Initial condition (default the problem's, else 30 m/s, 200 m for the engine model;
+        a thrust-input model's nominal speed and altitude, ``model.nominal["V"]`` and
+        ``["h"]``; the model's mass).
     case : str, optional
         Run only the case with this label.
     overrides : dict, optional
@@ -44,6 +47,11 @@ def run_scenario(problem: Any = None, *, model: str | None = None, speed: float 
         JIT-compile the run Functions.
     record_dt : float
         Time between recorded rows (s).
+    propulsion : {"engine", "thrust"}, optional
+        How the model is loaded (default the problem's ``[model] propulsion``, else
+        ``"engine"`` where the model file has an engine, otherwise the model's own:
+        ``thrust`` for imported JSBSim aircraft). With ``thrust`` the altitude loop
+        drives the thrust and the schedule objective defaults to ``drag`` (no fuel model).
 
     Returns
     -------
@@ -51,21 +59,24 @@ def run_scenario(problem: Any = None, *, model: str | None = None, speed: float 
         ``(label, result)`` per case.
     """
     from trimopt.closed_loop.simulation import LoopSettings, optimal_schedule, simulate
-    from trimopt.io.catalog import load_model
 
     base = {"model": "aerosonde-adaptive", "speed": 30.0, "altitude": 200.0, "mass": None,
             "flap_deg": 0.0}
     cases = [{}]
+    given: set = set()
     if problem is not None:
         from trimopt.io.closed_loop_problem import read_closed_loop_problem
 
         pr = read_closed_loop_problem(problem)
         base["model"] = pr.model.get("name", base["model"])
+        if propulsion is None:
+            propulsion = pr.model.get("propulsion")
         c = pr.condition
         for k1, k2 in (("speed_m_s", "speed"), ("altitude_m", "altitude"),
                        ("mass_kg", "mass"), ("flap_deg", "flap_deg")):
             if k1 in c:
                 base[k2] = float(c[k1])
+                given.add(k2)
         cases = pr.cases
         if case is not None:
             cases = [c for c in pr.cases if c.get("label") == case]
@@ -77,7 +88,12 @@ def run_scenario(problem: Any = None, *, model: str | None = None, speed: float 
     for k, v in (("model", model), ("speed", speed), ("altitude", altitude), ("mass", mass)):
         if v is not None:
             base[k] = v
-    m = load_model(base["model"], propulsion="engine")
+    m = _load(base["model"], propulsion)
+    thrust_model = "m_fuel" not in m.states
+    if thrust_model:  # no problem file, no option: the model's own nominal condition
+        for k, nk, v in (("speed", "V", speed), ("altitude", "h", altitude)):
+            if v is None and (problem is None or k not in given):
+                base[k] = float(m.nominal[nk])
     if base["mass"] is None:
         base["mass"] = m.nominal["mass"]
     out = []
@@ -88,12 +104,22 @@ def run_scenario(problem: Any = None, *, model: str | None = None, speed: float 
         o.update({k: v for k, v in (overrides or {}).items() if v is not None})
         if not (isinstance(o["duration_s"], (int, float)) and o["duration_s"] > 0):
             raise InputError(f"duration {o['duration_s']!r} s must be > 0")
+        if thrust_model and o["schedule_objective"] == "fuel":
+            explicit = "schedule_objective" in c or (overrides or {}).get(
+                "schedule_objective") is not None
+            if explicit:
+                raise InputError(f"schedule_objective 'fuel': model {m.name!r} has no fuel "
+                                 "model (thrust input); use 'drag' or 'thrust'")
+            o["schedule_objective"] = "drag"
         sched = None
         if o["flap_law"] == "schedule":
             key = (o["schedule_objective"], o["schedule_variable"])
             if key not in schedules:
-                schedules[key] = optimal_schedule(m, base["altitude"], base["mass"],
-                                                  objective=key[0], variable=key[1])
+                # the engine Aerosonde keeps its 22-36 m/s schedule speeds; other
+                # models solve the schedule around the initial speed
+                schedules[key] = optimal_schedule(
+                    m, base["altitude"], base["mass"], objective=key[0], variable=key[1],
+                    speed=float(base["speed"]) if thrust_model else None)
             sched = schedules[key]
         dt = float(o["dt_s"])
         st = LoopSettings(dt=dt, substeps=int(o["substeps"]), method=o["method"],
@@ -113,3 +139,21 @@ def run_scenario(problem: Any = None, *, model: str | None = None, speed: float 
                        seed=o["seed"])
         out.append((c.get("label", ""), res))
     return out
+
+
+def _load(name: str, propulsion: str | None) -> Any:
+    """The model for a closed loop: ``propulsion`` as given; default the engine where the
+    model file has one (the thesis's loop), else the model's own propulsion."""
+    from trimopt.errors import ModelFileError
+    from trimopt.io.catalog import load_model
+
+    if propulsion is not None:
+        if propulsion not in ("engine", "thrust"):
+            raise InputError(f"propulsion {propulsion!r}: use engine or thrust")
+        return load_model(name, propulsion=propulsion)
+    if str(name).startswith("jsbsim:") or str(name).lower().endswith(".xml"):
+        return load_model(name)
+    try:
+        return load_model(name, propulsion="engine")
+    except ModelFileError:
+        return load_model(name)

@@ -47,6 +47,7 @@ from trimopt.results import TabularResult, unit_keys
 __all__ = [
     "DEFAULT_GAINS",
     "FLAP_LAWS",
+    "THRUST_LIMIT_FACTOR",
     "BatchSummary",
     "ClosedLoop",
     "LoopSettings",
@@ -60,6 +61,9 @@ FLAP_LAWS = ("eq41", "schedule", "off")
 #: airspeed PID on the elevator (rad per m/s, rad per m s, rad s per m) and altitude PI on
 #: the throttle (per m, per m s); see trimopt.closed_loop.gains and docs/closed_loop.md
 DEFAULT_GAINS = {"speed": (0.01, 0.002, 0.05), "altitude": (0.005, 0.0002, 0.0)}
+#: thrust-input models without a finite thrust bound: the altitude loop's upper thrust
+#: limit (and thrust scale) in multiples of the initial trim thrust
+THRUST_LIMIT_FACTOR = 2.5
 _REASONS = {1: "the airspeed left the model's range", 2: "the angle of attack left the "
             "model's range", 3: "the altitude left the atmosphere model's range",
             4: "the engine speed left the engine tables", 5: "a value became NaN or inf"}
@@ -93,10 +97,17 @@ class LoopSettings:
         Window (s) and sample time (s) of the CL moving average.
     flap_rate : float
         Flap rate limit (rad/s).
-    speed_gains : (kp, ki, kd)
-        Airspeed PID on the elevator.
-    altitude_gains : (kp, ki, kd)
-        Altitude loop on the throttle (``ki = kd = 0``: proportional hold).
+    speed_gains : (kp, ki, kd) or None
+        Airspeed PID on the elevator. None: :data:`DEFAULT_GAINS` for the engine model,
+        :func:`trimopt.closed_loop.gains.default_gains` (designed on the linear model of
+        the aircraft at the initial trim) for a thrust-input model.
+    altitude_gains : (kp, ki, kd) or None
+        Altitude loop on the throttle (per unit throttle) or on the thrust (per newton)
+        (``ki = kd = 0``: proportional hold). None: as ``speed_gains``.
+    thrust_limit_factor : float
+        Thrust-input models whose thrust bound is infinite: the altitude loop's thrust
+        limit is this factor times the initial trim thrust (and the thrust scale of the
+        ``throttle`` column).
     speed_loop, altitude_loop : bool
         Off holds the elevator (throttle) at its trim value (the flap-only case).
     schedule : (xs, ys) or None
@@ -125,8 +136,9 @@ class LoopSettings:
     cl_window: float = 30.0
     cl_ts: float = 0.5
     flap_rate: float = 5 * DEG_TO_RAD
-    speed_gains: tuple = DEFAULT_GAINS["speed"]
-    altitude_gains: tuple = DEFAULT_GAINS["altitude"]
+    speed_gains: tuple | None = None
+    altitude_gains: tuple | None = None
+    thrust_limit_factor: float = THRUST_LIMIT_FACTOR
     speed_loop: bool = True
     altitude_loop: bool = True
     schedule: tuple | None = None
@@ -160,6 +172,12 @@ def _check_settings(s: LoopSettings) -> None:
         raise InputError(f"schedule variable {s.schedule_variable!r}: use CL or V")
     if not (isinstance(s.record_every, int) and s.record_every >= 1):
         raise InputError(f"record_every = {s.record_every!r} must be an integer >= 1")
+    if not (s.thrust_limit_factor > 1 and math.isfinite(s.thrust_limit_factor)):
+        raise InputError(f"thrust_limit_factor = {s.thrust_limit_factor} must be > 1")
+    for name in ("speed_gains", "altitude_gains"):
+        g = getattr(s, name)
+        if g is not None and not (len(g) == 3 and all(math.isfinite(v) for v in g)):
+            raise InputError(f"{name} = {g!r} must be three finite numbers (kp, ki, kd)")
 
 
 # Rows recorded per tick (units for the result's columns).
@@ -180,24 +198,58 @@ class ClosedLoop:
     parameter vector ``P`` (gains, trim feed-forward, limits, schedule) ->
     ``S_final`` and the recorded rows.
 
+    The altitude loop drives the engine's ``throttle`` (0..1) or, on a thrust-input
+    model (input ``thrust`` in N, no fuel state: the mass is the constant parameter), the
+    thrust itself; see docs/closed_loop.md, "Thrust-input and imported aircraft".
+
     Parameters
     ----------
     model : Model
-        Aircraft model with the engine (states ``... omega, m_fuel``, input ``throttle``).
+        Aircraft model with the engine (states ``... omega, m_fuel``, input ``throttle``)
+        or with a ``thrust`` input.
     settings : LoopSettings
         Loop structure.
     speed, altitude : float
         Design airspeed (m/s; the turbulence filters' speed) and altitude (m).
+    mass : float, optional
+        Design mass (kg) of the thrust-model gain design (default the model's nominal).
+    flap0 : float
+        Design flap (rad) of the thrust-model gain design.
     """
 
-    def __init__(self, model, settings: LoopSettings, speed: float, altitude: float):
+    def __init__(self, model, settings: LoopSettings, speed: float, altitude: float,
+                 mass: float | None = None, flap0: float = 0.0):
+        from trimopt.closed_loop.gains import default_gains, power_input
+
         _check_settings(settings)
-        if "throttle" not in model.inputs or "m_fuel" not in model.states:
-            raise InputError(f"model {model.name!r} has no engine: load it with "
-                             "propulsion='engine' (throttle input, fuel state)")
-        self.model, self.s = model, settings
+        power = power_input(model)
+        if power == "throttle" and "m_fuel" not in model.states:
+            raise InputError(f"model {model.name!r} has a throttle input but no fuel state "
+                             "m_fuel: load it with propulsion='engine'")
+        self.power = power
+        self.engine = power == "throttle"
+        self.model = model
         self.speed, self.altitude = float(speed), float(altitude)
         s = settings
+        gains_report = None
+        if self.engine:
+            gV = DEFAULT_GAINS["speed"] if s.speed_gains is None else s.speed_gains
+            gh = DEFAULT_GAINS["altitude"] if s.altitude_gains is None else s.altitude_gains
+        else:
+            if s.speed_gains is None or s.altitude_gains is None:
+                m0 = float(model.nominal["mass"] if mass is None else mass)
+                gains_report = default_gains(model, speed, altitude, m0, flap0)
+            gV = gains_report.speed_gains if s.speed_gains is None else s.speed_gains
+            gh = gains_report.altitude_gains if s.altitude_gains is None else s.altitude_gains
+        #: the gain design behind the defaults of a thrust model (None: gains given)
+        self.gains_report = gains_report
+        s = replace(s, speed_gains=tuple(map(float, gV)), altitude_gains=tuple(map(float, gh)))
+        self.s = s
+        # the altitude loop's output limits: 0..1 throttle; thrust models: the model's
+        # thrust bounds, an infinite upper bound replaced at parameters() time by
+        # thrust_limit_factor x the trim thrust
+        lo_T, hi_T = (0.0, 1.0) if self.engine else model.bounds.get(power, (0.0, math.inf))
+        self.power_bounds = (float(lo_T) if math.isfinite(lo_T) else 0.0, float(hi_T))
         self.blocks = {
             "cl_avg": bk.moving_average(s.cl_window, s.cl_ts, name="cl_average"),
             "law": bk.flap_law(0.0, 1.0),
@@ -208,7 +260,8 @@ class ClosedLoop:
             "couple": bk.coupling(0.0),
             "pid_V": bk.pid(*s.speed_gains, s.dt, u_min=model.bounds["elevator"][0],
                             u_max=model.bounds["elevator"][1], name="airspeed_pid"),
-            "pid_h": bk.pid(*s.altitude_gains, s.dt, u_min=0.0, u_max=1.0,
+            "pid_h": bk.pid(*s.altitude_gains, s.dt, u_min=self.power_bounds[0],
+                            u_max=self.power_bounds[1],
                             name="altitude_pid"),
         }
         if s.schedule is not None:
@@ -238,6 +291,8 @@ class ClosedLoop:
         pnames += ["pid_h:" + n for n in self.blocks["pid_h"].params]
         pnames += ["elevator0", "throttle0", "flap0", "k_couple", "CL_ideal0", "theta_f",
                    "flap_rate", "law_sel", "speed_loop", "altitude_loop", "t_on"]
+        if not self.engine:  # "throttle0" holds the trim thrust (N)
+            pnames += ["thrust_scale"] + ["model:" + n for n in m.params]
         if "sched" in self.blocks:
             pnames += ["sched:" + n for n in self.blocks["sched"].params]
         self.param_names = pnames
@@ -296,8 +351,14 @@ class ClosedLoop:
         elev = ca.if_else(pv("speed_loop") > 0.5, elev_pid,
                           ca.fmin(ca.fmax(ff_e, lo_e), hi_e))
         thr = ca.if_else(pv("altitude_loop") > 0.5, thr_pid, pv("throttle0"))
-        u = ca.vertcat(elev, flap, thr)
-        p = ca.DM(0, 1) if m.np == 0 else ca.DM(m.nominal.get("mass", 0.0))
+        by_name = {"elevator": elev, "flap": flap, self.power: thr}
+        u = ca.vertcat(*[by_name[n] for n in m.inputs])
+        if m.np == 0:
+            p = ca.DM(0, 1)
+        elif self.engine:
+            p = ca.DM(m.nominal.get("mass", 0.0))
+        else:  # the mass (and any other model parameter) from P
+            p = ca.vertcat(*[pv("model:" + n) for n in m.params])
         y = m.g(x, u, p)
         yi = {n: i for i, n in enumerate(m.outputs)}
 
@@ -346,7 +407,9 @@ class ClosedLoop:
 
         flags = S[sl["flags"]]  # diverged, time, reason
         checks = [(1, xn[ix["V"]], m.bounds["V"]), (2, xn[ix["alpha"]], m.bounds["alpha"]),
-                  (3, xn[ix["h"]], ALTITUDE_RANGE), (4, xn[ix["omega"]], m.bounds["omega"])]
+                  (3, xn[ix["h"]], ALTITUDE_RANGE)]
+        if "omega" in ix:
+            checks.append((4, xn[ix["omega"]], m.bounds["omega"]))
         reason = 0 * t
         for code, v, (lo, hi) in reversed(checks):
             reason = ca.if_else((v < lo) + (v > hi), code, reason)
@@ -387,11 +450,14 @@ class ClosedLoop:
                 parts.append(S[sl[key]])
         S_next = ca.vertcat(*parts)
         row = {"t": t, "V": V, "alpha": x[ix["alpha"]], "q": x[ix["q"]],
-               "theta": x[ix["theta"]], "h": h, "omega": x[ix["omega"]],
-               "mass": y[yi["mass"]], "elevator": elev, "flap": flap, "throttle": thr,
+               "theta": x[ix["theta"]], "h": h,
+               "omega": x[ix["omega"]] if "omega" in ix else ca.DM(np.nan),
+               "mass": y[yi["mass"]], "elevator": elev, "flap": flap,
+               "throttle": thr if self.engine else thr / pv("thrust_scale"),
                "CL": y[yi["CL"]], "CL_avg": CL_avg, "CD": y[yi["CD"]],
                "drag": y[yi["drag"]], "thrust": y[yi["thrust"]],
-               "fuel_flow": y[yi["fuel_flow"]], "flap_target": target, "V_cmd": V_cmd,
+               "fuel_flow": y[yi["fuel_flow"]] if "fuel_flow" in yi else 0 * t,
+               "flap_target": target, "V_cmd": V_cmd,
                "h_cmd": h_cmd, "u_gust": gw[0], "w_gust": gw[1], "diverged": flags[0]}
         R = ca.vertcat(*[row[n] for n, _ in ROWS])
         # common-subexpression elimination merges the model evaluations that share
@@ -490,7 +556,7 @@ class ClosedLoop:
         S[sl["rate"]] = B["rate"].initial(flap0, [flap0])
         S[sl["pid_V"]] = B["pid_V"].initial(trim_point.inputs["elevator"],
                                             [0.0, trim_point.states["V"], 0.0])
-        S[sl["pid_h"]] = B["pid_h"].initial(trim_point.inputs["throttle"],
+        S[sl["pid_h"]] = B["pid_h"].initial(trim_point.inputs[self.power],
                                             [0.0, trim_point.states["h"], 0.0])
         S[sl["CL_meas"]] = CL
         return S
@@ -499,10 +565,14 @@ class ClosedLoop:
                    law_constants: tuple[float, float]) -> np.ndarray:
         """The parameter vector ``P`` for a run from ``trim_point``.
 
+        Thrust-input models: the feed-forward ``throttle0`` is the trim thrust (N), the
+        altitude loop's limits are :meth:`thrust_limits`, ``thrust_scale`` their upper
+        end and the model parameters (mass) those of the trim.
+
         Parameters
         ----------
         trim_point : TrimResult
-            Initial trim (its elevator and throttle are the feed-forward).
+            Initial trim (its elevator and throttle or thrust are the feed-forward).
         coupling_gain : float
             Elevator per flap (rad/rad); used only when coupling is on.
         law_constants : (float, float)
@@ -515,8 +585,13 @@ class ClosedLoop:
         s, B = self.s, self.blocks
         vals = dict(zip(("pid_V:" + n for n in B["pid_V"].params), B["pid_V"].p0))
         vals.update(zip(("pid_h:" + n for n in B["pid_h"].params), B["pid_h"].p0))
+        if not self.engine:
+            lo, hi = self.thrust_limits(trim_point)
+            vals.update({"pid_h:u_min": lo, "pid_h:u_max": hi, "thrust_scale": hi})
+            vals.update({"model:" + n: float(v)
+                         for n, v in zip(self.model.params, np.atleast_1d(trim_point.p))})
         vals.update({"elevator0": trim_point.inputs["elevator"],
-                     "throttle0": trim_point.inputs["throttle"],
+                     "throttle0": trim_point.inputs[self.power],
                      "flap0": trim_point.inputs["flap"],
                      "k_couple": coupling_gain if s.coupling else 0.0,
                      "CL_ideal0": law_constants[0], "theta_f": law_constants[1],
@@ -527,6 +602,28 @@ class ClosedLoop:
         if "sched" in B:
             vals.update(zip(("sched:" + n for n in B["sched"].params), B["sched"].p0))
         return np.array([vals[n] for n in self.param_names], float)
+
+    def thrust_limits(self, trim_point: Any) -> tuple[float, float]:
+        """Output limits (N) of the altitude loop of a thrust-input model: the model's
+        thrust bounds; an infinite upper bound (imported JSBSim aircraft) is replaced by
+        ``thrust_limit_factor`` x the trim thrust.
+
+        Parameters
+        ----------
+        trim_point : TrimResult
+            Initial trim.
+
+        Returns
+        -------
+        (float, float)
+        """
+        lo, hi = self.power_bounds
+        if not math.isfinite(hi):
+            hi = self.s.thrust_limit_factor * float(trim_point.inputs[self.power])
+        if not hi > lo:
+            raise InputError(f"thrust limits {lo:g} .. {hi:g} N: the trim thrust "
+                             f"{trim_point.inputs[self.power]:g} N leaves no range")
+        return float(lo), float(hi)
 
     def exogenous(self, duration: float, speed: float, altitude: float,
                   speed_commands: Sequence = (), altitude_commands: Sequence = (),
@@ -616,6 +713,15 @@ class Simulation(TabularResult):
         Time to build (and compile) the run Function.
     flap_limit_time : float or None
         First recorded time the flap sat at one of its limits (None: never).
+    propulsion : {"engine", "thrust"}
+        What the altitude loop drives: the engine's throttle, or the thrust (N) of a
+        thrust-input model (then ``throttle`` is thrust / ``thrust_scale``).
+    thrust_limits : (float, float) or None
+        Thrust-input models: the altitude loop's thrust limits (N).
+    gains : dict
+        ``{"speed": (kp, ki, kd), "altitude": (kp, ki, kd)}`` flown.
+    notes : list of str
+        Remarks on the run (e.g. no fuel model: mass constant, fuel burned 0).
     """
 
     model: str
@@ -632,6 +738,21 @@ class Simulation(TabularResult):
     status: str = "converged"
     message: str = ""
     units: dict = field(default_factory=lambda: dict(ROWS))
+    propulsion: str = "engine"
+    thrust_limits: tuple | None = None
+    gains: dict = field(default_factory=dict)
+    notes: list = field(default_factory=list)
+
+    @property
+    def thrust_scale(self) -> float | None:
+        """Thrust (N) that the ``throttle`` column of a thrust-input model is relative
+        to (the upper thrust limit); None for the engine model.
+
+        Returns
+        -------
+        float or None
+        """
+        return None if self.thrust_limits is None else float(self.thrust_limits[1])
 
     @property
     def realtime_factor(self) -> float:
@@ -651,7 +772,8 @@ class Simulation(TabularResult):
                 out["t_s"] = self.columns[n]
                 continue
             if n == "omega":  # a shaft speed, not an angular rate of the airframe
-                out["omega_rad_s"] = self.columns[n]
+                if self.propulsion == "engine":
+                    out["omega_rad_s"] = self.columns[n]
                 continue
             out.update(unit_keys(n, self.columns[n], unit))
         return out
@@ -668,8 +790,8 @@ class Simulation(TabularResult):
                 "elevator_rad": f["elevator"], "elevator_deg": f["elevator"] / DEG_TO_RAD,
                 "flap_rad": f["flap"], "flap_deg": f["flap"] / DEG_TO_RAD,
                 "throttle": f["throttle"], "mass_kg": f["mass"], "CL": f["CL"],
-                "CD": f["CD"], "drag_N": f["drag"], "fuel_flow_kg_s": f["fuel_flow"],
-                "time_s": f["t"]}
+                "CD": f["CD"], "drag_N": f["drag"], "thrust_N": f["thrust"],
+                "fuel_flow_kg_s": f["fuel_flow"], "time_s": f["t"]}
 
     def _payload(self) -> dict:
         return {"model": self.model, "status": self.status, "message": self.message,
@@ -679,7 +801,14 @@ class Simulation(TabularResult):
                 "duration_s": self.duration, "flap_law": self.settings.flap_law,
                 "coupling_gain": self.coupling_gain,
                 "flap_limit_time_s": self.flap_limit_time,
-                "dt_s": self.settings.dt, "substeps": self.settings.substeps}
+                "dt_s": self.settings.dt, "substeps": self.settings.substeps,
+                "propulsion": self.propulsion,
+                "thrust_limits_N": None if self.thrust_limits is None
+                else list(self.thrust_limits),
+                "thrust_scale_N": self.thrust_scale,
+                "speed_gains": list(self.gains.get("speed", ())),
+                "altitude_gains": list(self.gains.get("altitude", ())),
+                "notes": list(self.notes)}
 
     def at(self, t: float) -> dict:
         """The recorded row nearest to time ``t``.
@@ -707,11 +836,12 @@ def simulate(model: Any, speed: float, altitude: float, *, mass: float | None = 
     Parameters
     ----------
     model : Model
-        Aircraft model with the engine (``load_model(name, propulsion="engine")``).
+        Aircraft model with the engine (``load_model(name, propulsion="engine")``) or a
+        thrust-input model (``propulsion="thrust"``, imported JSBSim aircraft).
     speed, altitude : float
         Initial trim and commands (m/s, m).
     mass : float, optional
-        Initial mass (kg), default the model's.
+        Initial mass (kg), default the model's (constant for a thrust-input model).
     duration : float
         Simulated time (s).
     flap0 : float
@@ -737,16 +867,14 @@ def simulate(model: Any, speed: float, altitude: float, *, mass: float | None = 
     s = replace(settings or LoopSettings(), **overrides)
     if not (duration > 0 and math.isfinite(duration)):
         raise InputError(f"duration = {duration} s must be > 0")
-    for name, cmds, (lo, hi) in (("speed", speed_commands, model.bounds["V"]),
-                                 ("altitude", altitude_commands, (0.0, 11000.0))):
-        for tc, v in cmds:
-            if not (math.isfinite(tc) and math.isfinite(v) and lo <= v <= hi):
-                raise InputError(f"{name} command {v:g}@{tc:g}: the value must lie in "
-                                 f"[{lo:g}, {hi:g}] and the time be finite")
+    _check_commands(model, speed_commands, altitude_commands)
     t0 = time.perf_counter()
     if loop is None:
-        loop = ClosedLoop(model, s, speed, altitude)
+        loop = ClosedLoop(model, s, speed, altitude, mass=mass, flap0=flap0)
     tp = trim(model, speed, altitude, mass=mass, flap=flap0)
+    if not loop.engine:
+        _check_trimmable(model, speed, altitude, tp, speed_commands, altitude_commands,
+                         loop.thrust_limits(tp))
     lc = law_constants(model)
     if lc is None:
         if s.flap_law == "eq41":
@@ -766,10 +894,52 @@ def simulate(model: Any, speed: float, altitude: float, *, mass: float | None = 
     S_end, R = fn(S0, E, P)
     wall = time.perf_counter() - t1
     return _result(model, loop, np.array(S_end).ravel(), np.array(R), E, wall,
-                   build, k if s.coupling else 0.0)
+                   build, k if s.coupling else 0.0, tp)
 
 
-def _result(model, loop: ClosedLoop, S_end, R, E, wall, build, k) -> Simulation:
+def _check_commands(model: Any, speed_commands: Sequence, altitude_commands: Sequence) -> None:
+    """Command values inside the model's speed bounds and the atmosphere."""
+    from trimopt.physics.atmosphere import ALTITUDE_RANGE
+
+    alt = (0.0, 11000.0) if "m_fuel" in model.states else ALTITUDE_RANGE
+    for name, cmds, (lo, hi) in (("speed", speed_commands, model.bounds["V"]),
+                                 ("altitude", altitude_commands, alt)):
+        for tc, v in cmds:
+            if not (math.isfinite(tc) and math.isfinite(v) and lo <= v <= hi):
+                raise InputError(f"{name} command {v:g}@{tc:g}: the value must lie in "
+                                 f"[{lo:g}, {hi:g}] and the time be finite")
+
+
+def _check_trimmable(model: Any, speed: float, altitude: float, tp: Any,
+                     speed_commands: Sequence, altitude_commands: Sequence,
+                     limits: tuple[float, float]) -> None:
+    """Thrust-input models (whose speed bounds are wide, e.g. 1-1500 m/s for JSBSim
+    imports): every commanded speed (at the initial altitude) and altitude (at the
+    initial speed) must have a level trim at the initial mass and flap, with its thrust
+    inside the altitude loop's limits and its elevator inside the elevator bounds."""
+    from trimopt.steady.trimming import trim
+
+    mass, flap = tp.conditions["mass"], tp.inputs["flap"]
+    for name, cmds in (("speed", speed_commands), ("altitude", altitude_commands)):
+        for tc, v in cmds:
+            V, h = (v, altitude) if name == "speed" else (speed, v)
+            r = trim(model, V, h, mass=mass, flap=flap, raise_on_failure=False)
+            if not r.ok:
+                raise InputError(f"{name} command {v:g}@{tc:g}: model {model.name!r} has no "
+                                 f"level trim at {V:g} m/s, {h:g} m ({r.message or r.status})")
+            T = float(r.inputs["thrust"])
+            if not limits[0] <= T <= limits[1]:
+                raise InputError(f"{name} command {v:g}@{tc:g}: the level trim at {V:g} m/s, "
+                                 f"{h:g} m needs thrust {T:.6g} N, outside the altitude "
+                                 f"loop's limits {limits[0]:g} .. {limits[1]:.6g} N")
+            lo, hi = model.bounds["elevator"]
+            if not lo <= r.inputs["elevator"] <= hi:
+                raise InputError(f"{name} command {v:g}@{tc:g}: the level trim at {V:g} m/s, "
+                                 f"{h:g} m needs elevator {r.inputs['elevator']:.4g} rad, "
+                                 f"outside [{lo:g}, {hi:g}] rad")
+
+
+def _result(model, loop: ClosedLoop, S_end, R, E, wall, build, k, tp) -> Simulation:
     s = loop.s
     cols = {n: R[i] for i, (n, _) in enumerate(ROWS)}
     flags = S_end[loop.slices["flags"]]
@@ -779,11 +949,21 @@ def _result(model, loop: ClosedLoop, S_end, R, E, wall, build, k) -> Simulation:
     # final row: the state at the end with the inputs of the last recorded tick
     final = {n: float(v[-1]) for n, v in cols.items()}
     final.update({"t": float(E[0, -1] + s.dt), "V": float(x_end[ix["V"]]),
-                  "alpha": float(x_end[ix["alpha"]]), "h": float(x_end[ix["h"]]),
-                  "mass": float(model.data.sections["mass"]["mass_empty"]
-                                + x_end[ix["m_fuel"]])})
-    m_fuel0 = cols["mass"][0]
-    fuel = float(m_fuel0 - final["mass"])
+                  "alpha": float(x_end[ix["alpha"]]), "h": float(x_end[ix["h"]])})
+    notes = []
+    if loop.engine:
+        final["mass"] = float(model.data.sections["mass"]["mass_empty"] + x_end[ix["m_fuel"]])
+        m_fuel0 = cols["mass"][0]
+        fuel = float(m_fuel0 - final["mass"])
+        limits = None
+    else:
+        final["mass"] = float(tp.conditions["mass"])
+        fuel = 0.0
+        limits = loop.thrust_limits(tp)
+        notes.append(f"model {model.name!r} has no fuel model: the mass is held at "
+                     f"{final['mass']:g} kg and fuel_burned is 0")
+        notes.append(f"the altitude loop commands thrust within {limits[0]:g} .. "
+                     f"{limits[1]:g} N; throttle = thrust / {limits[1]:g} N")
     if flags[0] > 0.5:
         status = "diverged"
         message = f"{_REASONS.get(int(round(flags[2])), 'diverged')} at t = {flags[1]:.2f} s"
@@ -793,20 +973,31 @@ def _result(model, loop: ClosedLoop, S_end, R, E, wall, build, k) -> Simulation:
         status, message = "converged", ""
     peak = float(S_end[loop.slices["peak"]][0])
     lo, hi = model.bounds["flap"]
-    at_lim = np.flatnonzero((cols["flap"] <= lo + 1e-9) | (cols["flap"] >= hi - 1e-9))
+    f0 = float(tp.inputs["flap"])  # a limit the run starts on is not "reached"
+    at_lim = np.flatnonzero(((cols["flap"] <= lo + 1e-9) & (f0 > lo + 1e-9))
+                            | ((cols["flap"] >= hi - 1e-9) & (f0 < hi - 1e-9)))
     if at_lim.size and status == "converged":
         message = (f"the flap reached its limit at t = {cols['t'][at_lim[0]]:.1f} s "
                    "(the run stayed inside the model's range)")
+    if notes and status == "converged":
+        message = "; ".join(([message] if message else []) + notes[:1])
     return Simulation(flap_limit_time=float(cols["t"][at_lim[0]]) if at_lim.size else None,
                       model=model.name, columns=cols, final=final, status=status,
                       message=message, peak_speed_deviation=peak, fuel_burned=fuel,
                       wall_seconds=wall, duration=float(E.shape[1] * s.dt), settings=s,
-                      coupling_gain=k, build_seconds=build)
+                      coupling_gain=k, build_seconds=build,
+                      propulsion="engine" if loop.engine else "thrust", thrust_limits=limits,
+                      gains={"speed": s.speed_gains, "altitude": s.altitude_gains},
+                      notes=notes)
+
+
+#: the engine Aerosonde's schedule speeds (where it trims level at 200 m, thesis Ch. 4)
+ENGINE_SCHEDULE_SPEEDS = tuple(np.arange(22.0, 36.1, 1.0))
 
 
 def optimal_schedule(model: Any, altitude: float, mass: float, *, objective: str = "fuel",
-                     variable: str = "CL",
-                     speeds: Sequence[float] = tuple(np.arange(22.0, 36.1, 1.0))) -> tuple:
+                     variable: str = "CL", speeds: Sequence[float] | None = None,
+                     speed: float | None = None) -> tuple:
     """Knots of the minimum-``objective`` flap schedule (:func:`trimopt.flap_schedule`)
     for the ``schedule`` flap law: flap against the trim CL (or speed), converged points
     only, sorted increasing.
@@ -821,8 +1012,12 @@ def optimal_schedule(model: Any, altitude: float, mass: float, *, objective: str
         What the schedule minimises.
     variable : {"CL", "V"}
         Interpolation variable.
-    speeds : sequence of float
-        Speeds (m/s) at which the schedule is solved.
+    speeds : sequence of float, optional
+        Speeds (m/s) at which the schedule is solved. Default: 9 speeds over 0.75-1.25 x
+        ``speed`` when it is given, else :data:`ENGINE_SCHEDULE_SPEEDS` (22-36 m/s, the
+        engine Aerosonde's).
+    speed : float, optional
+        The speed the schedule is flown around (m/s).
 
     Returns
     -------
@@ -830,6 +1025,13 @@ def optimal_schedule(model: Any, altitude: float, mass: float, *, objective: str
         Knots and flap values (rad).
     """
     from trimopt.optimal.schedule import flap_schedule
+
+    if speeds is None:
+        speeds = ENGINE_SCHEDULE_SPEEDS if speed is None else \
+            tuple(float(speed) * np.linspace(0.75, 1.25, 9))
+    if objective == "fuel" and "m_fuel" not in model.states:
+        raise InputError(f"schedule objective 'fuel': model {model.name!r} has no fuel "
+                         "model; use 'drag' or 'thrust'")
 
     sch = flap_schedule(model, np.asarray(speeds, float), altitude, mass=mass,
                         objective=objective)
@@ -912,7 +1114,7 @@ def simulate_batch(model: Any, speed: float, altitude: float, seeds: Sequence[in
     Parameters
     ----------
     model : Model
-        Engine model.
+        Engine or thrust-input model (fuel burned 0 without a fuel model).
     speed, altitude : float
         Trim and commands (m/s, m).
     seeds : sequence of int
@@ -942,12 +1144,16 @@ def simulate_batch(model: Any, speed: float, altitude: float, seeds: Sequence[in
     from trimopt.steady.trimming import trim
 
     s = replace(settings or LoopSettings(), **overrides)
-    loop = loop or ClosedLoop(model, s, speed, altitude)
+    _check_commands(model, speed_commands, altitude_commands)
+    loop = loop or ClosedLoop(model, s, speed, altitude, mass=mass)
     tp = trim(model, speed, altitude, mass=mass)
     k = bk.coupling_gain(model, speed, altitude, tp.conditions["mass"]) if s.coupling else 0.0
     if s.coupling_gain is not None:
         k = s.coupling_gain
     S0 = loop.initial_state(tp)
+    if s.flap_law == "eq41" and law_constants(model) is None:
+        raise InputError(f"model {model.name!r} has no [flap_polar] data: the Eq. 4.1 "
+                         "law is not defined for it (use flap law off or schedule)")
     P = loop.parameters(tp, coupling_gain=k, law_constants=law_constants(model) or (0, 1))
     Es = [loop.exogenous(duration, speed, altitude, speed_commands, altitude_commands, sd)
           for sd in seeds]
@@ -964,11 +1170,15 @@ def simulate_batch(model: Any, speed: float, altitude: float, seeds: Sequence[in
     ri = {n_: i for i, (n_, _) in enumerate(ROWS)}
     ix = {n_: i for i, n_ in enumerate(model.states)}
     pl = S_end[loop.slices["plant"], :]
-    me = model.data.sections["mass"]["mass_empty"]
     flags = S_end[loop.slices["flags"], :]
+    if loop.engine:
+        me = model.data.sections["mass"]["mass_empty"]
+        fuel = Rr[ri["mass"], :, 0] - (me + pl[ix["m_fuel"]])
+    else:  # no fuel model: the mass is constant
+        fuel = np.zeros(N)
     return BatchSummary(
         seeds=np.asarray(seeds), peak_speed_deviation=S_end[loop.slices["peak"], :][0],
-        fuel_burned=Rr[ri["mass"], :, 0] - (me + pl[ix["m_fuel"]]),
+        fuel_burned=fuel,
         speed_std=Rr[ri["V"]].std(axis=1), altitude_std=Rr[ri["h"]].std(axis=1),
         final_speed=pl[ix["V"]], final_altitude=pl[ix["h"]], wall_seconds=wall,
         duration=n * s.dt,

@@ -46,7 +46,7 @@ class ClosedLoopProblem:
     name, description : str
         From ``[problem]``.
     model : dict
-        ``[model]`` (``name``).
+        ``[model]`` (``name``, optional ``propulsion``: ``engine`` or ``thrust``).
     condition : dict
         ``[condition]`` (``speed_m_s``, ``altitude_m``, ``mass_kg``, ``flap_deg``).
     cases : list of dict
@@ -99,7 +99,11 @@ def read_closed_loop_problem(name_or_path: str | Path) -> ClosedLoopProblem:
     check_keys(table, ("problem", "model", "condition", "simulate", "case"), file=path,
                where="", error=ProblemFileError)
     model = table.get("model", {})
-    check_keys(model, ("name",), file=path, where="model", error=ProblemFileError)
+    check_keys(model, ("name", "propulsion"), file=path, where="model",
+               error=ProblemFileError)
+    if model.get("propulsion", "engine") not in ("engine", "thrust"):
+        raise ProblemFileError(f"{path}: model.propulsion = {model['propulsion']!r} must be "
+                               "'engine' or 'thrust'")
     cond = table.get("condition", {})
     check_keys(cond, ("speed_m_s", "altitude_m", "mass_kg", "flap_deg"), file=path,
                where="condition", error=ProblemFileError)
