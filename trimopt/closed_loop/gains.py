@@ -15,7 +15,7 @@ the elevator with the altitude loop closed, and at the throttle with the airspee
 closed. :func:`design_gains` searches a grid for the gains with the fastest slowest
 closed-loop pole among those with both gain margins >= 6 dB, both phase margins >= 45 deg
 and closed-loop damping >= 0.3 (every pole), and :func:`check_gains` re-evaluates a set of
-gains at each speed of a range (22-38 m/s by default).
+gains at each speed of a range (0.8-1.2 x the model's nominal speed by default).
 """
 
 from __future__ import annotations
@@ -523,8 +523,8 @@ class GainCheck(TabularResult):
 
 
 def check_gains(model: Any, speed_gains: Sequence[float], altitude_gains: Sequence[float], *,
-                speeds: Sequence[float] = tuple(range(22, 39, 2)), altitude: float = 200.0,
-                mass: float = 11.0) -> GainCheck:
+                speeds: Sequence[float] | None = None, altitude: float = 200.0,
+                mass: float | None = None) -> GainCheck:
     """Analyse fixed gains at every speed of a range.
 
     Parameters
@@ -533,10 +533,12 @@ def check_gains(model: Any, speed_gains: Sequence[float], altitude_gains: Sequen
         Engine model.
     speed_gains, altitude_gains : sequence of float
         ``(kp, ki, kd)`` of each loop.
-    speeds : sequence of float
-        Speeds (m/s), default 22, 24, ..., 38.
-    altitude, mass : float
-        Altitude (m) and mass (kg).
+    speeds : sequence of float, optional
+        Speeds (m/s); default 0.8, 0.9, ..., 1.2 x the model's nominal speed.
+    altitude : float
+        Altitude (m).
+    mass : float, optional
+        Mass (kg); default the model's nominal.
 
     Returns
     -------
@@ -544,6 +546,9 @@ def check_gains(model: Any, speed_gains: Sequence[float], altitude_gains: Sequen
     """
     from trimopt.errors import TrimError
 
+    if speeds is None:
+        speeds = tuple(float(model.nominal["V"]) * np.array([0.8, 0.9, 1.0, 1.1, 1.2]))
+    mass = float(model.nominal["mass"] if mass is None else mass)
     reps = []
     for V in speeds:
         try:

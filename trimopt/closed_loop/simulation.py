@@ -868,6 +868,12 @@ def simulate(model: Any, speed: float, altitude: float, *, mass: float | None = 
     if not (duration > 0 and math.isfinite(duration)):
         raise InputError(f"duration = {duration} s must be > 0")
     _check_commands(model, speed_commands, altitude_commands)
+    lc = law_constants(model)
+    if lc is None:
+        if s.flap_law == "eq41":
+            raise InputError(f"model {model.name!r} has no [flap_polar] data: the Eq. 4.1 "
+                             "law is not defined for it (use --flap-law off or schedule)")
+        lc = (0.0, 1.0)
     t0 = time.perf_counter()
     if loop is None:
         loop = ClosedLoop(model, s, speed, altitude, mass=mass, flap0=flap0)
@@ -875,12 +881,6 @@ def simulate(model: Any, speed: float, altitude: float, *, mass: float | None = 
     if not loop.engine:
         _check_trimmable(model, speed, altitude, tp, speed_commands, altitude_commands,
                          loop.thrust_limits(tp))
-    lc = law_constants(model)
-    if lc is None:
-        if s.flap_law == "eq41":
-            raise InputError(f"model {model.name!r} has no [flap_polar] data: the Eq. 4.1 "
-                             "law is not defined for it (use --flap-law off or schedule)")
-        lc = (0.0, 1.0)
     k = s.coupling_gain
     if k is None:
         k = bk.coupling_gain(model, speed, altitude, tp.conditions["mass"], flap0) \
