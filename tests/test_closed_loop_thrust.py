@@ -23,7 +23,8 @@ import pytest
 
 from trimopt import load_model
 from trimopt.closed_loop.gains import check_gains, loop_analysis, loop_plant
-from trimopt.closed_loop.simulation import ClosedLoop, LoopSettings, simulate
+from trimopt.closed_loop.simulation import THRUST_LIMIT_FACTOR, ClosedLoop, LoopSettings
+from trimopt.closed_loop.simulation import simulate
 from trimopt.errors import InputError
 from trimopt.steady.trimming import trim
 
@@ -133,9 +134,10 @@ def test_speed_command_settles_on_trim_with_schedule(c172):
         want, start = getattr(ref, base)[key], getattr(ref0, base)[key]
         assert abs(got - want) <= decay * abs(want - start) + 1e-9, (key, got, want)
     assert abs(f["h"] - h) < 1.0
-    # throttle = thrust / thrust scale, the scale 2.5 x the initial trim thrust (no bound)
+    # throttle = thrust / thrust scale, the scale 2 x the initial trim thrust (no bound)
     lo, hi = r.thrust_limits
-    assert lo == 0.0 and hi == pytest.approx(2.5 * ref0.inputs["thrust"], rel=1e-12)
+    assert lo == 0.0 and hi == pytest.approx(THRUST_LIMIT_FACTOR * ref0.inputs["thrust"],
+                                             rel=1e-12)
     assert f["throttle"] == pytest.approx(f["thrust"] / hi, rel=1e-12)
 
 
@@ -165,7 +167,7 @@ def test_thrust_limits_from_model_bounds(aero):
 def test_jsbsim_input_errors(c172):
     """Eq. 4.1 needs [flap_polar] data (JSBSim files have none); a speed command whose
     level trim needs more thrust than the loop's limit (300 m/s: ~32 kN against
-    2.5 x 1046 N) or has no trim (20 m/s: beyond the elevator and alpha bounds) is an
+    2 x 1046 N) or has no trim (20 m/s: beyond the elevator and alpha bounds) is an
     InputError before the run (the imported speed bounds, 1-1500 m/s, do not catch them)."""
     with pytest.raises(InputError, match=r"flap_polar"):
         simulate(c172, 50.0, 1500.0, duration=1.0, flap_law="eq41")

@@ -88,6 +88,9 @@ def register(sub: Any) -> None:
     p.add_argument("--substeps", type=int, default=None, help="RK4 steps per tick (1)")
     p.add_argument("--method", choices=["rk4", "rk2", "euler", "cvodes"], default=None,
                    help="plant integration (rk4; cvodes = the tight reference)")
+    p.add_argument("--thrust-limit-factor", type=finite_float, default=None,
+                   help="thrust-input models without a finite thrust bound (JSBSim): the "
+                        "altitude loop's thrust limit in multiples of the trim thrust (2)")
     p.add_argument("--case", default=None, help="run only this case of the problem file")
     p.add_argument("--jit", action="store_true", help="JIT-compile the run Function")
     p.add_argument("--json", action="store_true", help="print one JSON object")
@@ -115,7 +118,8 @@ def run(args: Any) -> int:
             "flap_on_at_s": args.flap_on_at, "flap_period_s": args.flap_period,
             "coupling": None if args.coupling is None else args.coupling == "on",
             "turbulence": args.turbulence, "seed": args.seed, "dt_s": args.dt,
-            "substeps": args.substeps, "method": args.method}
+            "substeps": args.substeps, "method": args.method,
+            "thrust_limit_factor": args.thrust_limit_factor}
     if args.speed_command:
         over["speed_commands"] = [parse_command(c, "--speed-command")
                                   for c in args.speed_command]

@@ -19,7 +19,7 @@ DEFAULTS = {"duration_s": 300.0, "flap_law": "eq41", "flap_on_at_s": 0.0,
             "flap_period_s": 1.0, "coupling": True, "speed_commands": [],
             "altitude_commands": [], "turbulence": None, "seed": 0, "speed_loop": True,
             "altitude_loop": True, "schedule_objective": "fuel", "schedule_variable": "CL",
-            "dt_s": 0.01, "substeps": 1, "method": "rk4"}
+            "dt_s": 0.01, "substeps": 1, "method": "rk4", "thrust_limit_factor": 2.0}
 
 
 def run_scenario(problem: Any = None, *, model: str | None = None, speed: float | None = None,
@@ -130,6 +130,7 @@ def run_scenario(problem: Any = None, *, model: str | None = None, speed: float 
                           altitude_loop=bool(o["altitude_loop"]), schedule=sched,
                           schedule_variable=o["schedule_variable"],
                           turbulence=o["turbulence"], jit=bool(jit),
+                          thrust_limit_factor=float(o["thrust_limit_factor"]),
                           record_every=max(1, int(round(record_dt / dt))))
         res = simulate(m, float(base["speed"]), float(base["altitude"]),
                        mass=float(base["mass"]), duration=float(o["duration_s"]),

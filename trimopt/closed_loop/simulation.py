@@ -63,7 +63,7 @@ FLAP_LAWS = ("eq41", "schedule", "off")
 DEFAULT_GAINS = {"speed": (0.01, 0.002, 0.05), "altitude": (0.005, 0.0002, 0.0)}
 #: thrust-input models without a finite thrust bound: the altitude loop's upper thrust
 #: limit (and thrust scale) in multiples of the initial trim thrust
-THRUST_LIMIT_FACTOR = 2.5
+THRUST_LIMIT_FACTOR = 2.0
 _REASONS = {1: "the airspeed left the model's range", 2: "the angle of attack left the "
             "model's range", 3: "the altitude left the atmosphere model's range",
             4: "the engine speed left the engine tables", 5: "a value became NaN or inf"}

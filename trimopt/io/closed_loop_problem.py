@@ -27,12 +27,13 @@ __all__ = ["SIMULATE_KEYS", "ClosedLoopProblem", "read_closed_loop_problem"]
 SIMULATE_KEYS = ("duration_s", "flap_law", "flap_on_at_s", "flap_period_s", "coupling",
                  "speed_commands", "altitude_commands", "turbulence", "seed", "speed_loop",
                  "altitude_loop", "schedule_objective", "schedule_variable", "dt_s",
-                 "substeps", "method")
+                 "substeps", "method", "thrust_limit_factor")
 _TYPES = {"duration_s": (int, float), "flap_law": str, "flap_on_at_s": (int, float),
           "flap_period_s": (int, float), "coupling": bool, "speed_commands": list,
           "altitude_commands": list, "turbulence": str, "seed": int, "speed_loop": bool,
           "altitude_loop": bool, "schedule_objective": str, "schedule_variable": str,
-          "dt_s": (int, float), "substeps": int, "method": str}
+          "dt_s": (int, float), "substeps": int, "method": str,
+          "thrust_limit_factor": (int, float)}
 
 
 @dataclass
