@@ -27,12 +27,13 @@ __all__ = ["SIMULATE_KEYS", "ClosedLoopProblem", "read_closed_loop_problem"]
 SIMULATE_KEYS = ("duration_s", "flap_law", "flap_on_at_s", "flap_period_s", "coupling",
                  "speed_commands", "altitude_commands", "turbulence", "seed", "speed_loop",
                  "altitude_loop", "schedule_objective", "schedule_variable", "dt_s",
-                 "substeps", "method")
+                 "substeps", "method", "thrust_limit_factor")
 _TYPES = {"duration_s": (int, float), "flap_law": str, "flap_on_at_s": (int, float),
           "flap_period_s": (int, float), "coupling": bool, "speed_commands": list,
           "altitude_commands": list, "turbulence": str, "seed": int, "speed_loop": bool,
           "altitude_loop": bool, "schedule_objective": str, "schedule_variable": str,
-          "dt_s": (int, float), "substeps": int, "method": str}
+          "dt_s": (int, float), "substeps": int, "method": str,
+          "thrust_limit_factor": (int, float)}
 
 
 @dataclass
@@ -46,7 +47,7 @@ class ClosedLoopProblem:
     name, description : str
         From ``[problem]``.
     model : dict
-        ``[model]`` (``name``).
+        ``[model]`` (``name``, optional ``propulsion``: ``engine`` or ``thrust``).
     condition : dict
         ``[condition]`` (``speed_m_s``, ``altitude_m``, ``mass_kg``, ``flap_deg``).
     cases : list of dict
@@ -99,7 +100,11 @@ def read_closed_loop_problem(name_or_path: str | Path) -> ClosedLoopProblem:
     check_keys(table, ("problem", "model", "condition", "simulate", "case"), file=path,
                where="", error=ProblemFileError)
     model = table.get("model", {})
-    check_keys(model, ("name",), file=path, where="model", error=ProblemFileError)
+    check_keys(model, ("name", "propulsion"), file=path, where="model",
+               error=ProblemFileError)
+    if model.get("propulsion", "engine") not in ("engine", "thrust"):
+        raise ProblemFileError(f"{path}: model.propulsion = {model['propulsion']!r} must be "
+                               "'engine' or 'thrust'")
     cond = table.get("condition", {})
     check_keys(cond, ("speed_m_s", "altitude_m", "mass_kg", "flap_deg"), file=path,
                where="condition", error=ProblemFileError)
