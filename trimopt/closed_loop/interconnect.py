@@ -23,6 +23,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
+from trimopt.closed_loop.simulation import fixed_step
 from trimopt.errors import InputError
 
 __all__ = ["EXTERNAL", "interconnect_loop", "plant_step", "state_from_loop"]
@@ -52,20 +53,7 @@ def plant_step(loop: Any) -> ca.Function:
                          "or euler")
     x, u = ca.SX.sym("x", m.nx), ca.SX.sym("u", m.nu)
     p = ca.DM(0, 1) if m.np == 0 else ca.DM(m.nominal.get("mass", 0.0))
-    h = s.dt / s.substeps
-    xn = x
-    for _ in range(s.substeps):
-        if s.method == "rk4":
-            k1 = m.f(xn, u, p)
-            k2 = m.f(xn + h / 2 * k1, u, p)
-            k3 = m.f(xn + h / 2 * k2, u, p)
-            k4 = m.f(xn + h * k3, u, p)
-            xn = xn + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-        elif s.method == "rk2":
-            k1 = m.f(xn, u, p)
-            xn = xn + h * m.f(xn + h / 2 * k1, u, p)
-        else:
-            xn = xn + h * m.f(xn, u, p)
+    xn = fixed_step(m.f, x, u, p, s.dt, s.method, s.substeps)
     CL = m.g(x, u, p)[list(m.outputs).index("CL")]
     return ca.Function("plant_step", [x, u], [xn, CL], {"cse": True})
 

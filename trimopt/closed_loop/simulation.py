@@ -52,6 +52,7 @@ __all__ = [
     "ClosedLoop",
     "LoopSettings",
     "Simulation",
+    "fixed_step",
     "optimal_schedule",
     "simulate",
     "simulate_batch",
@@ -187,6 +188,44 @@ ROWS = (("t", "s"), ("V", "m/s"), ("alpha", "rad"), ("q", "rad/s"), ("theta", "r
         ("thrust", "N"), ("fuel_flow", "kg/s"), ("flap_target", "rad"), ("V_cmd", "m/s"),
         ("h_cmd", "m"), ("u_gust", "m/s"), ("w_gust", "m/s"), ("diverged", "-"))
 EXO = ("t", "V_cmd", "h_cmd", "hit_cl", "hit_flap", "noise_u", "noise_w1", "noise_w2")
+
+
+def fixed_step(f: ca.Function, x: Any, u: Any, p: Any, dt: float, method: str = "rk4",
+               substeps: int = 1) -> Any:
+    """The plant's state after ``dt`` with the inputs held, by ``substeps`` fixed steps.
+
+    Parameters
+    ----------
+    f : casadi.Function
+        The model's ``f(x, u, p) -> xdot``.
+    x, u, p : casadi.SX or casadi.MX
+        State, held inputs and parameters.
+    dt : float
+        Step of the loop (s).
+    method : {"rk4", "rk2", "euler"}
+        Classical fourth-order Runge-Kutta, explicit midpoint or forward Euler.
+    substeps : int
+        Steps of ``dt / substeps`` each.
+
+    Returns
+    -------
+    casadi.SX or casadi.MX
+        The state after ``dt``.
+    """
+    h = dt / substeps
+    xn = x
+    for _ in range(substeps):
+        if method == "rk4":
+            k1 = f(xn, u, p)
+            k2 = f(xn + h / 2 * k1, u, p)
+            k3 = f(xn + h / 2 * k2, u, p)
+            k4 = f(xn + h * k3, u, p)
+            xn = xn + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        elif method == "rk2":  # explicit midpoint
+            xn = xn + h * f(xn + h / 2 * f(xn, u, p), u, p)
+        else:
+            xn = xn + h * f(xn, u, p)
+    return xn
 
 
 class ClosedLoop:
@@ -378,25 +417,13 @@ class ClosedLoop:
                               for i, n in enumerate(m.states)])
         else:
             g_next, wind, xj, gw = g, w_prev, x, ca.DM.zeros(2)
-        hstep = s.dt / s.substeps
-        xn = xj
         if s.method == "cvodes":
             X, U = ca.MX.sym("X", m.nx), ca.MX.sym("U", m.nu)
             integ = ca.integrator("plant", "cvodes", {"x": X, "p": U, "ode": m.f(X, U, p)},
                                   0.0, s.dt, {"abstol": 1e-10, "reltol": 1e-10})
             xn = integ(x0=xj, p=u)["xf"]
-        for _ in range(s.substeps if s.method != "cvodes" else 0):
-            if s.method == "rk4":
-                k1 = m.f(xn, u, p)
-                k2 = m.f(xn + hstep / 2 * k1, u, p)
-                k3 = m.f(xn + hstep / 2 * k2, u, p)
-                k4 = m.f(xn + hstep * k3, u, p)
-                xn = xn + hstep / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-            elif s.method == "rk2":  # explicit midpoint
-                k1 = m.f(xn, u, p)
-                xn = xn + hstep * m.f(xn + hstep / 2 * k1, u, p)
-            else:
-                xn = xn + hstep * m.f(xn, u, p)
+        else:
+            xn = fixed_step(m.f, xj, u, p, s.dt, s.method, s.substeps)
         if self.gust is not None:
             shift = ca.DM.zeros(m.nx)
             xn = xn + ca.vertcat(*[s.dt * wind[1] if n == "h" else s.dt * wind[0]
