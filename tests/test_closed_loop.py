@@ -336,3 +336,23 @@ def test_problem_file_errors_name_the_key(tmp_path):
                  '[simulate]\nspeed_commands = [[1.0]]\n')
     with pytest.raises(ProblemFileError, match="speed_commands"):
         read_closed_loop_problem(f)
+
+
+def test_call_numpy_equals_the_function_call():
+    # the zero-copy FunctionBuffer path gives exactly what the ordinary call gives, for
+    # matrices (column-major layout), vectors and an empty input
+    import casadi as ca
+
+    from trimopt.closed_loop.simulation import call_numpy
+
+    X, v, e = ca.SX.sym("X", 3, 5), ca.SX.sym("v", 4), ca.SX.sym("e", 0, 1)
+    f = ca.Function("f", [X, v, e], [ca.sin(X) @ ca.DM.ones(5, 1) * v[:3],
+                                     ca.mtimes(v.T, ca.DM(np.arange(8.0).reshape(4, 2)))])
+    rng = np.random.default_rng(1)
+    A, b = rng.normal(size=(3, 5)), rng.normal(size=4)
+    got = call_numpy(f, A, b, np.zeros(0))
+    ref = f(A, b, ca.DM(0, 1))
+    for g, r in zip(got, ref):
+        assert g.shape == r.shape and np.array_equal(g, np.array(r))
+    with pytest.raises(InputError, match="does not match"):
+        call_numpy(f, A.T, b, np.zeros(0))

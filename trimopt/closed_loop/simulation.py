@@ -52,6 +52,7 @@ __all__ = [
     "ClosedLoop",
     "LoopSettings",
     "Simulation",
+    "call_numpy",
     "fixed_step",
     "optimal_schedule",
     "simulate",
@@ -188,6 +189,69 @@ ROWS = (("t", "s"), ("V", "m/s"), ("alpha", "rad"), ("q", "rad/s"), ("theta", "r
         ("thrust", "N"), ("fuel_flow", "kg/s"), ("flap_target", "rad"), ("V_cmd", "m/s"),
         ("h_cmd", "m"), ("u_gust", "m/s"), ("w_gust", "m/s"), ("diverged", "-"))
 EXO = ("t", "V_cmd", "h_cmd", "hit_cl", "hit_flap", "noise_u", "noise_w1", "noise_w2")
+
+
+def call_numpy(fn: ca.Function, *args: Any) -> list[np.ndarray]:
+    """Evaluate a Function of dense arguments on numpy arrays without converting them.
+
+    A call ``fn(a, b, ...)`` with numpy arrays converts each into a CasADi ``DM`` element
+    by element, ~90 ns per entry: for the exogenous rows of a 300 s run (8 x 30,000) that
+    is ~20 ms, a third of the compiled run itself. CasADi's ``FunctionBuffer`` evaluates
+    on the arrays' memory directly; this passes column-major copies (one ``memcpy``-speed
+    transpose each) and returns column-major outputs, with the same numbers as ``fn``.
+
+    Parameters
+    ----------
+    fn : casadi.Function
+        A Function whose inputs and outputs are dense.
+    *args : array_like
+        One array per input, of the input's shape (vectors may be 1-D); an input of
+        ``k`` columns given with ``k/j`` columns is repeated ``j`` times, as CasADi does
+        for mapped Functions.
+
+    Returns
+    -------
+    list of ndarray
+        The outputs, each of the output's shape.
+
+    Raises
+    ------
+    InputError
+        If the number of arguments or a shape does not match.
+    RuntimeError
+        If the evaluation fails.
+    """
+    if len(args) != fn.n_in():
+        raise InputError(f"{fn.name()} takes {fn.n_in()} inputs, not {len(args)}")
+    buf, evaluate = fn.buffer()
+    keep = []
+    for i, a in enumerate(args):
+        sp = fn.sparsity_in(i)
+        r, c = sp.size1(), sp.size2()
+        arr = np.asarray(a, float)
+        if arr.ndim == 1:
+            arr = arr.reshape(1, -1) if (r == 1 and arr.size == c and c > 1) else \
+                arr.reshape(-1, 1)
+        if arr.ndim == 2 and arr.shape[0] == r and arr.shape[1] and c % arr.shape[1] == 0:
+            arr = np.tile(arr, (1, c // arr.shape[1]))  # CasADi's repmat of mapped inputs
+        if arr.shape != (r, c) or not sp.is_dense():
+            raise InputError(f"{fn.name()} input {fn.name_in(i)}: {np.shape(a)} does not "
+                             f"match {r}x{c}")
+        col = np.asfortranarray(arr)
+        keep.append(col)
+        if col.size:  # an empty input stays a null pointer
+            buf.set_arg(i, memoryview(col.ravel(order="K")))
+    outs = []
+    for i in range(fn.n_out()):
+        sp = fn.sparsity_out(i)
+        out = np.zeros((sp.size1(), sp.size2()), order="F")
+        outs.append(out)
+        if out.size:
+            buf.set_res(i, memoryview(out.ravel(order="K")))
+    evaluate()
+    if buf.ret() != 0:
+        raise RuntimeError(f"{fn.name()}: evaluation failed (return code {buf.ret()})")
+    return outs
 
 
 def fixed_step(f: ca.Function, x: Any, u: Any, p: Any, dt: float, method: str = "rk4",
@@ -918,7 +982,7 @@ def simulate(model: Any, speed: float, altitude: float, *, mass: float | None = 
     fn = loop.run_fn(E.shape[1])
     build = time.perf_counter() - t0
     t1 = time.perf_counter()
-    S_end, R = fn(S0, E, P)
+    S_end, R = call_numpy(fn, S0, E, P)
     wall = time.perf_counter() - t1
     return _result(model, loop, np.array(S_end).ravel(), np.array(R), E, wall,
                    build, k if s.coupling else 0.0, tp)
@@ -1189,7 +1253,7 @@ def simulate_batch(model: Any, speed: float, altitude: float, seeds: Sequence[in
     N = len(seeds)
     mapped = fn.map(N, parallel, workers) if parallel == "thread" else fn.map(N, parallel)
     t1 = time.perf_counter()
-    S_end, R = mapped(S0, np.hstack(Es), P)
+    S_end, R = call_numpy(mapped, S0, np.hstack(Es), P)
     wall = time.perf_counter() - t1
     S_end, R = np.array(S_end), np.array(R)
     nrec = R.shape[1] // N
