@@ -44,3 +44,20 @@ def test_multirate_switch_same_rows(eng):
     for name in a.columns:
         np.testing.assert_allclose(a.columns[name], b.columns[name], rtol=1e-12, atol=1e-13,
                                    err_msg=name)
+
+
+def test_jit_compiled_run_is_bit_identical_to_the_virtual_machine():
+    # the JIT flags (JIT_FLAGS: -O3 -march=native -ffp-contract=off -fno-math-errno) keep
+    # IEEE arithmetic: no contraction into fused multiply-adds, no -ffast-math
+    import shutil
+
+    from trimopt.closed_loop.simulation import LoopSettings, simulate
+
+    if not (shutil.which("gcc") or shutil.which("cc")):
+        pytest.skip("no C compiler")
+    m = load_model("aerosonde-adaptive", propulsion="engine")
+    runs = [simulate(m, 30.0, 200.0, mass=11.0, duration=20.0,
+                     settings=LoopSettings(flap_on_at=5.0, record_every=50, jit=jit),
+                     speed_commands=[(10.0, 31.0)]) for jit in (False, True)]
+    for k in ("V", "h", "elevator", "flap", "throttle", "mass", "CL_avg"):
+        assert np.array_equal(runs[0].columns[k], runs[1].columns[k]), k

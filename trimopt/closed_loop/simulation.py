@@ -47,6 +47,7 @@ from trimopt.results import TabularResult, unit_keys
 __all__ = [
     "DEFAULT_GAINS",
     "FLAP_LAWS",
+    "JIT_FLAGS",
     "THRUST_LIMIT_FACTOR",
     "BatchSummary",
     "ClosedLoop",
@@ -189,6 +190,16 @@ ROWS = (("t", "s"), ("V", "m/s"), ("alpha", "rad"), ("q", "rad/s"), ("theta", "r
         ("thrust", "N"), ("fuel_flow", "kg/s"), ("flap_target", "rad"), ("V_cmd", "m/s"),
         ("h_cmd", "m"), ("u_gust", "m/s"), ("w_gust", "m/s"), ("diverged", "-"))
 EXO = ("t", "V_cmd", "h_cmd", "hit_cl", "hit_flap", "noise_u", "noise_w1", "noise_w2")
+
+
+#: C compiler flags of the JIT-compiled run: -O3 (not the -O1 of the trim batches: the
+#: tick is ~3.9k lines of straight scalar code called 30k times per run, -O3 runs it
+#: 1.2-1.8x faster); -march=native (the code is compiled on the machine that runs it) with
+#: -ffp-contract=off (no fused multiply-adds, which would round differently) and
+#: -fno-math-errno (sqrt as one instruction; errno is never read): 1.13x more, the same
+#: IEEE arithmetic. No -ffast-math. The compiled run gives bit-identical states to the
+#: uncompiled Function (tests/test_closed_loop_multirate.py, benchmarks/closed_loop.py).
+JIT_FLAGS = ("-O3", "-march=native", "-ffp-contract=off", "-fno-math-errno")
 
 
 def call_numpy(fn: ca.Function, *args: Any) -> list[np.ndarray]:
@@ -607,13 +618,17 @@ class ClosedLoop:
             from trimopt.steady.problem import jit_options
 
             opts = jit_options("trimopt_closed_loop")
-            # -O3 (not the -O1 of the trim batches): the tick is ~3.7k lines of straight
-            # scalar code called 30k times per run; -O3 runs it 1.2-1.8x faster with the
-            # same IEEE arithmetic (no -ffast-math, no FMA contraction: identical results
-            # to the uncompiled Function, see benchmarks/closed_loop.py)
+            opts["jit_options"] = {**opts["jit_options"], "flags": list(JIT_FLAGS)}
+        try:
+            fn = ca.Function("closed_loop_run", [S0, E_all, P], [Sh[:, -1], R],
+                             ["S0", "exo", "P"], ["S_final", "rows"], opts)
+        except RuntimeError:
+            if not self.s.jit:
+                raise
+            # a compiler without one of the tuning flags: plain -O3
             opts["jit_options"] = {**opts["jit_options"], "flags": ["-O3"]}
-        fn = ca.Function("closed_loop_run", [S0, E_all, P], [Sh[:, -1], R],
-                         ["S0", "exo", "P"], ["S_final", "rows"], opts)
+            fn = ca.Function("closed_loop_run", [S0, E_all, P], [Sh[:, -1], R],
+                             ["S0", "exo", "P"], ["S_final", "rows"], opts)
         self._cache[n_ticks] = fn
         return fn
 
