@@ -88,7 +88,7 @@ def _solve(args: argparse.Namespace) -> FlapModeComparison:
         modes = FLAP_MODES if args.flap == "compare" else (args.flap,)
     prob = replace(pf.problem, flap=modes[0], **over).validate()
     check_work("OCP intervals", prob.intervals, args.max_intervals, "--max-intervals")
-    model = load_model_for(prob.model, "ocp", propulsion=prob.propulsion)
+    model = load_model_for(prob.model, "ocp", **prob.model_options())
     log = None
     if not args.json:
         print(f"trimopt ocp: {len(modes)} solve(s) ({', '.join(modes)}), N = {prob.intervals},"

@@ -8,7 +8,7 @@ from typing import Callable
 from trimopt.errors import ModelFileError
 from trimopt.io.schema import embedded_names, read_toml, resolve_file, take_value
 
-__all__ = ["load_model", "load_model_data", "model_kind", "list_models", "MODEL_KINDS"]
+__all__ = ["load_model", "load_model_data", "model_kind", "list_models", "MODEL_KINDS", "is_jsbsim"]
 
 
 def _aircraft(table, path, **kw):
@@ -70,10 +70,24 @@ def model_kind(name_or_path: str | Path) -> tuple[str, Path, dict]:
     return kind, path, table
 
 
-def _is_jsbsim(name_or_path: str | Path) -> bool:
-    """``jsbsim:<name>`` or a path to an ``.xml`` file: a JSBSim aircraft."""
+def is_jsbsim(name_or_path: str | Path) -> bool:
+    """Whether a model name or path is a JSBSim aircraft.
+
+    Parameters
+    ----------
+    name_or_path : str or Path
+        A model name or path.
+
+    Returns
+    -------
+    bool
+        ``jsbsim:<name>`` or a path to an ``.xml`` file.
+    """
     s = str(name_or_path)
     return s.startswith("jsbsim:") or s.lower().endswith(".xml")
+
+
+_is_jsbsim = is_jsbsim
 
 
 def load_model(name_or_path: str | Path, **options: object) -> object:

@@ -9,7 +9,7 @@
                  transcription = "collocation" | "multiple_shooting", speed_start_m_s,
                  speed_end_m_s, horizon_s, intervals, degree, flap_rate_max_deg_s,
                  altitude_band_m, regularisation, max_substep_s, tol, speed_margin_m_s,
-                 thrust_max_N
+                 thrust_max_N, table_smoothing
 """
 
 from __future__ import annotations
@@ -34,6 +34,7 @@ OCP_KEYS = {
     "altitude_band_m": ("altitude_band", 1.0), "regularisation": ("regularisation", 1.0),
     "max_substep_s": ("max_substep", 1.0), "tol": ("tol", 1.0),
     "speed_margin_m_s": ("speed_margin", 1.0), "thrust_max_N": ("thrust_max", 1.0),
+    "table_smoothing": ("table_smoothing", 1.0),
 }
 """Keys of ``[ocp]``: the :class:`SpeedChange` field each sets and its factor to SI."""
 

@@ -44,12 +44,57 @@ from trimopt.model import Model
 from trimopt.physics.thin_airfoil import cruise_flap_law
 from trimopt.results import RAD_TO_DEG
 
-__all__ = ["FLAP_MODES", "OCP", "TRANSCRIPTION_NAMES", "SpeedChange"]
+__all__ = ["FLAP_MODES", "OCP", "OCP_TABLE_SMOOTHING", "SPEED_MARGIN_FRACTION",
+           "TRANSCRIPTION_NAMES", "SpeedChange", "cost_unit"]
 
 FLAP_MODES = ("free", "zero", "law")
 """How the flap moves: optimised, held at zero, or on the Eq. 4.1 law at every node."""
 TRANSCRIPTION_NAMES = ("collocation", "multiple_shooting")
 """The transcriptions of :mod:`trimopt.optimal.transcription`, by name."""
+
+OCP_TABLE_SMOOTHING = 0.1
+"""``table_smoothing`` of a JSBSim model the OCP loads itself (docs/jsbsim.md, "OCP"):
+the kinks of its alpha tables rounded over a tenth of their segments. The trims of the
+c172x at 50 and 55 m/s lie outside those bands, so they equal the exact tables' (tested);
+trim, linearize and the other analyses keep loading the exact tables."""
+
+SPEED_MARGIN_FRACTION = 1.0 / 60.0
+"""Default widening of the speed band on each side, as a fraction of the speed change."""
+
+
+def cost_unit(rate: float, horizon: float, fallback: float | None = None) -> float:
+    """The unit in which the OCP measures its objective: a power of ten.
+
+    The power of ten nearest (in log) to a tenth of ``rate * horizon``, the objective of
+    holding the trim over the horizon, so that the scaled objective is of order 10 for
+    any aircraft (the integrated drag of the 11 kg Aerosonde over 100 s: 100 N s; of the
+    1.1 t Cessna 172 over 60 s: 1e4 N s). A power of ten rather than the value itself:
+    the unit also weighs the control-rate regularisation, which should not move with
+    every digit of the trim (and for the Aerosonde the unit is what it always was,
+    100 N s and 1e-3 kg, so its optima are unchanged).
+
+    Parameters
+    ----------
+    rate : float
+        Running cost at the trim (N or kg/s).
+    horizon : float
+        s.
+    fallback : float, optional
+        A typical running cost used when ``rate`` is not a positive finite number
+        (:func:`trimopt.optimal.schedule.objective_scale`).
+
+    Returns
+    -------
+    float
+        The unit, N s or kg.
+    """
+    if not (math.isfinite(rate) and rate > 0):
+        if fallback is None:
+            raise InputError(f"running cost at the trim = {rate!r}: must be a positive "
+                             "finite number to set the objective's unit")
+        rate = fallback
+    return 10.0 ** round(math.log10(rate * horizon / 10.0))
+
 
 # ---------------------------------------------------------------------------------------
 # Problem description
@@ -97,11 +142,20 @@ class SpeedChange:
         the free flap, see :mod:`trimopt.optimal.schedule`). On one branch every function is
         smooth. ``"auto"`` takes the sign the start and end trims share (positive for
         the Aerosonde from 25 m/s up), or ``"free"`` if they differ.
-    speed_margin : float
-        m/s by which the speed band is widened on both sides. At t = 0 the start trim has
-        dV/dt = 0 and the throttle acts on V only through the shaft dynamics, so a band
-        edge exactly at the start speed is degenerate (Ipopt reports a false local
-        infeasibility); 0.05 m/s removes that and changes the fuel by < 0.1 %.
+    speed_margin : float, optional
+        m/s by which the speed band is widened on both sides; default (``None``)
+        ``|speed_end - speed_start| / 60`` (:data:`SPEED_MARGIN_FRACTION`: 0.05 m/s for
+        30 -> 33 m/s). At t = 0 the start trim has dV/dt = 0 and the throttle acts on V
+        only through the shaft dynamics, so a band edge exactly at the start speed is
+        degenerate (Ipopt reports a false local infeasibility); the margin removes that
+        and changes the fuel by < 0.1 % (a fixed fraction of the speed change, so of the
+        kinetic energy the manoeuvre adds, for any aircraft).
+    table_smoothing : float, optional
+        For a JSBSim model (piecewise-linear tables) loaded by the OCP: the
+        ``table_smoothing`` it is loaded with (:func:`trimopt.load_model`); default
+        (``None``) :data:`OCP_TABLE_SMOOTHING`, 0 for the exact tables. Ipopt stalls on
+        the kinks of the exact tables (docs/jsbsim.md, "OCP"); the result notes the
+        smoothing. Ignored for other models and for a model passed in.
     thrust_max : float, optional
         N, upper bound of the total thrust (``propulsion="thrust"``), tighter than the
         model's. Required when the model gives no finite bound (JSBSim models: the
@@ -136,11 +190,12 @@ class SpeedChange:
     max_substep: float = 0.125
     tol: float = 1e-8
     elevator_sign: str = "auto"
-    speed_margin: float = 0.05
+    speed_margin: float | None = None
     expand: bool = False
     ipopt_options: tuple = ()
     compiled: bool = False
     thrust_max: float | None = None
+    table_smoothing: float | None = None
 
     def validate(self) -> SpeedChange:
         """Check every field; raise :class:`InputError` naming the first one not allowed.
@@ -174,12 +229,23 @@ class SpeedChange:
             bad("intervals", self.intervals, "must be an integer in [2, 100000]")
         if not (isinstance(self.degree, int) and 1 <= self.degree <= 9):
             bad("degree", self.degree, "must be an integer in [1, 9]")
-        if not (math.isfinite(self.speed_margin) and 0 <= self.speed_margin < 1):
-            bad("speed_margin", self.speed_margin, "must lie in [0, 1) m/s")
+        dV = abs(self.speed_end - self.speed_start)
+        if self.speed_margin is not None and not (
+                isinstance(self.speed_margin, (int, float))
+                and math.isfinite(self.speed_margin) and 0 <= self.speed_margin < dV):
+            bad("speed_margin", self.speed_margin,
+                f"must lie in [0, {dV:g}) m/s (below the speed change), or be None for "
+                "the default |speed_end - speed_start| / 60")
         if self.elevator_sign not in ("auto", "positive", "negative", "free"):
             bad("elevator_sign", self.elevator_sign, "use auto, positive, negative or free")
         if not (self.regularisation >= 0 and math.isfinite(self.regularisation)):
             bad("regularisation", self.regularisation, "must be >= 0")
+        if self.table_smoothing is not None and not (
+                isinstance(self.table_smoothing, (int, float))
+                and 0.0 <= self.table_smoothing <= 0.5):
+            bad("table_smoothing", self.table_smoothing,
+                "must lie in [0, 0.5] (0: exact tables), or be None for the default "
+                f"{OCP_TABLE_SMOOTHING:g}")
         if self.thrust_max is not None:
             if self.propulsion != "thrust":
                 bad("thrust_max", self.thrust_max, "only with propulsion 'thrust'")
@@ -187,6 +253,23 @@ class SpeedChange:
                     and math.isfinite(self.thrust_max) and self.thrust_max > 0):
                 bad("thrust_max", self.thrust_max, "must be a positive finite number (N)")
         return self
+
+    def model_options(self) -> dict:
+        """The options :func:`trimopt.load_model` loads ``self.model`` with for the OCP.
+
+        Returns
+        -------
+        dict
+            ``propulsion``, and for a JSBSim aircraft ``table_smoothing``
+            (:data:`OCP_TABLE_SMOOTHING` unless the field says otherwise).
+        """
+        from trimopt.io.catalog import is_jsbsim
+
+        out: dict = {"propulsion": self.propulsion}
+        if is_jsbsim(self.model):
+            out["table_smoothing"] = (OCP_TABLE_SMOOTHING if self.table_smoothing is None
+                                      else float(self.table_smoothing))
+        return out
 
     def describe(self) -> str:
         """One line describing the manoeuvre.
@@ -230,7 +313,8 @@ class OCP:
         from trimopt.io.catalog import load_model
 
         self.prob = prob.validate()
-        m = self.model = model or load_model(prob.model, propulsion=prob.propulsion)
+        m = self.model = model or load_model(prob.model, **prob.model_options())
+        self.notes = _table_notes(m)
         if "flap" not in m.inputs:
             raise InputError(f"model {m.name!r} has no flap input")
         mlo, mhi = m.bounds.get("mass", (0.0, math.inf))
@@ -254,7 +338,13 @@ class OCP:
         ix = self.ix
         x = ca.vertcat(X[:ix], 0, X[ix:nx - 1])
         flap = X[nx - 1]
-        u = ca.vertcat(U[0], flap, U[2])
+        # mode "zero": the model sees the constant 0, not the flap variable. The flap
+        # nodes are fixed at 0 but the collocation points only through the (linear) flap
+        # defects, so iterates carry flap values of +-1e-40; where a table has a
+        # breakpoint at 0 (JSBSim's flap tables start there and clamp) its one-sided
+        # slopes then alternate between iterations and Ipopt's dual infeasibility never
+        # settles (c172x: Error_In_Step_Computation, docs/jsbsim.md)
+        u = ca.vertcat(U[0], 0.0 if prob.flap == "zero" else flap, U[2])
         # thrust model: the mass is a constant parameter (the engine model burns fuel);
         # every other parameter (JSBSim's gear position ...) at the model's nominal value
         ps = [prob.mass if n == "mass" else m.nominal.get(n, 0.0) for n in m.params]
@@ -268,7 +358,6 @@ class OCP:
         self.Q = ca.Function("ocp_quad", [X, U], [xdot[ix]], ["X", "U"], ["Qdot"])
         self.Y = ca.Function("ocp_outputs", [X, U], [y], ["X", "U"], ["y"])
         self.p = p
-        self.cost_scale = 1e-3 if prob.objective == "fuel" else 100.0
         # terminal trim residuals: rates that vanish in steady level flight
         si = {n: i for i, n in enumerate(m.states)}
         rate_names = ["V", "alpha", "q"] + (["omega"] if self.engine else [])
@@ -294,9 +383,48 @@ class OCP:
             self.law_fn = None
         self._bounds()
         self._trims()
-        self.scale_x = np.array([max(abs(m.nominal.get(n, 1.0)), 1e-3)
-                                 for n in self.states[:-2]] + [0.1, self.cost_scale])
-        self.scale_u = np.array([0.05, 0.02, m.nominal[self.thrust_name]])
+        self._scales()
+
+    # -- scales -------------------------------------------------------------------------
+    def _scales(self):
+        """Scales of the NLP variables and the objective, from the model and the trims.
+
+        - ``cost``: :func:`cost_unit` of the running cost (drag or fuel flow) averaged
+          over the start and end trims, times the horizon;
+        - states and the thrust (or throttle): the model's nominal value (the importer
+          derives it from the aircraft: speed, thrust from the weight ...), or where the
+          model has none the larger magnitude at the two trims;
+        - angles and angular rates (alpha, theta, q, elevator, flap, flap rate): the
+          nominal value (0.05 rad, 0.1 rad/s, ...) or 0.05 rad, 0.02 rad/s: angles do not
+          grow with the aircraft;
+        - the floor 1e-3 of the unit keeps a state nominally zero from a zero scale.
+
+        The control-rate regularisation is measured in these units (scaled controls,
+        scaled objective), so they are part of the problem's definition, not only of
+        Ipopt's conditioning: for the Aerosonde they equal the former fixed values.
+        """
+        from trimopt.optimal.schedule import objective_scale
+
+        m, prob = self.model, self.prob
+        ic = self.states.index("cost")
+        rates = [float(self.F(x, u)[ic]) for x, u in ((self.x0, self.u_trim0),
+                                                        (self.x1, self.u_trim1))]
+        typical = objective_scale(m, "fuel" if prob.objective == "fuel" else "drag")
+        self.cost_scale = cost_unit(0.5 * sum(rates), prob.horizon, typical)
+        angle = {"alpha": 0.05, "theta": 0.05, "q": 0.1, "flap": 0.1, "elevator": 0.05}
+
+        def unit(name, trims=()):
+            v = m.nominal.get(name)
+            if not v:  # no nominal value: the angle's default, or the trims' magnitude
+                v = angle.get(name) or max([abs(float(t)) for t in trims] + [0.0]) or 1.0
+            return max(abs(float(v)), 1e-3)
+
+        self.scale_x = np.array([unit(n, (self.x0[i], self.x1[i]))
+                                 for i, n in enumerate(self.states[:-2])]
+                                + [unit("flap"), self.cost_scale])
+        it = self.controls.index(self.thrust_name)
+        self.scale_u = np.array([unit("elevator"), 0.02,
+                                 unit(self.thrust_name, (self.u_trim0[it], self.u_trim1[it]))])
 
     # -- bounds -------------------------------------------------------------------------
     def _bounds(self):
@@ -304,8 +432,10 @@ class OCP:
         nX = len(self.states)
         lo, hi = np.full(nX, -np.inf), np.full(nX, np.inf)
         si = {n: i for i, n in enumerate(self.states)}
-        lo[si["V"]] = min(prob.speed_start, prob.speed_end) - prob.speed_margin
-        hi[si["V"]] = max(prob.speed_start, prob.speed_end) + prob.speed_margin
+        self.speed_margin = (abs(prob.speed_end - prob.speed_start) * SPEED_MARGIN_FRACTION
+                             if prob.speed_margin is None else float(prob.speed_margin))
+        lo[si["V"]] = min(prob.speed_start, prob.speed_end) - self.speed_margin
+        hi[si["V"]] = max(prob.speed_start, prob.speed_end) + self.speed_margin
         lo[si["h"]], hi[si["h"]] = prob.altitude - prob.altitude_band, \
             prob.altitude + prob.altitude_band
         lo[si["alpha"]], hi[si["alpha"]] = m.bounds["alpha"]
@@ -321,8 +451,13 @@ class OCP:
         self.xc_lb[si["V"]], self.xc_ub[si["V"]] = -np.inf, np.inf
         if prob.flap == "zero":
             # fixed at the nodes; the flap rate then follows from the flap's dynamics
-            # (bounding both would leave redundant equations)
+            # (bounding both would leave redundant equations). The collocation points
+            # are not bounded either: the defects fix them at 0, and where 0 is the
+            # flap's lower bound (JSBSim aircraft) a bound there is active together with
+            # the equalities that fix the point (LICQ fails; the 737 stopped at
+            # Solved_To_Acceptable_Level with a flap defect of 3e-7)
             lo[si["flap"]] = hi[si["flap"]] = 0.0
+            self.xc_lb[si["flap"]], self.xc_ub[si["flap"]] = -np.inf, np.inf
         self.x_lb, self.x_ub = lo, hi
         r = prob.flap_rate_max
         elo, ehi = m.bounds["elevator"]
@@ -421,3 +556,16 @@ class OCP:
         U = (self.u_trim0[:, None] * (1 - s[:-1]) + self.u_trim1[:, None] * s[:-1])
         return X, U
 
+
+
+def _table_notes(m: Model) -> list[str]:
+    """What the result should say about a JSBSim model's tables (nothing for others)."""
+    if m.options.get("format") != "jsbsim":
+        return []
+    s = float(m.options.get("table_smoothing", 0.0))
+    if s > 0:
+        return [f"JSBSim alpha tables smoothed (table_smoothing = {s:g}): their kinks are "
+                f"rounded over {s:g} of the adjacent segments, the model equals JSBSim's "
+                "away from the breakpoints (docs/jsbsim.md, OCP)"]
+    return ["JSBSim tables exact (piecewise linear): Ipopt may stall on their kinks; "
+            "load the model with table_smoothing (docs/jsbsim.md, OCP)"]

@@ -59,6 +59,9 @@ class OCPResult(TabularResult):
         Summary; on failure names the violated groups.
     problem : dict
         The :class:`~trimopt.optimal.ocp_problem.SpeedChange` fields.
+    notes : list of str
+        What to know about the model as the OCP used it (a JSBSim model's tables
+        smoothed or exact).
     """
 
     model: str
@@ -81,6 +84,7 @@ class OCPResult(TabularResult):
     violations: dict = field(default_factory=dict)
     message: str = ""
     problem: dict = field(default_factory=dict)
+    notes: list = field(default_factory=list)
 
     @property
     def time_per_iteration(self) -> float:
@@ -112,7 +116,7 @@ class OCPResult(TabularResult):
                 "time_per_iteration_s": self.time_per_iteration,
                 "constraint_violation": self.constraint_violation,
                 "violations": dict(self.violations), "message": self.message,
-                "problem": self.problem}
+                "problem": self.problem, "notes": list(self.notes)}
 
     def summary(self) -> dict:
         """JSON-ready summary without the histories (the same as :meth:`to_dict`).

@@ -30,7 +30,9 @@ def solve_ocp(problem: SpeedChange, model: Model | None = None) -> OCPResult:
     problem : SpeedChange
         The manoeuvre (``problem.transcription`` picks the transcription).
     model : Model, optional
-        The model to use instead of loading ``problem.model`` with ``problem.propulsion``.
+        The model to use instead of loading ``problem.model`` with
+        ``problem.model_options()`` (``propulsion``; a JSBSim aircraft with its tables
+        smoothed, ``OCP_TABLE_SMOOTHING``).
 
     Returns
     -------
@@ -69,7 +71,7 @@ def compare_flap_modes(problem: SpeedChange, model: Model | None = None,
     bad = [m for m in modes if m not in FLAP_MODES]
     if bad or not modes:
         raise InputError(f"modes = {list(modes)!r}: choose from " + ", ".join(FLAP_MODES))
-    model = model or load_model(problem.model, propulsion=problem.propulsion)
+    model = model or load_model(problem.model, **problem.model_options())
     runs = {}
     for mode in modes:
         runs[mode] = solve_ocp(replace(problem, flap=mode), model)

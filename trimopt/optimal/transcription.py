@@ -210,7 +210,8 @@ class Transcription:
             iterations=int(st["iter_count"]), build_seconds=self.build_seconds,
             solve_seconds=solve_s, constraint_violation=max(viol.values()), violations=viol,
             message=msg,
-            problem={k: v for k, v in prob.__dict__.items() if not k.startswith("_")})
+            problem={k: v for k, v in prob.__dict__.items() if not k.startswith("_")},
+            notes=list(ocp.notes))
 
     def _violations(self, gval, Xs, Us) -> dict:
         """Largest violation per named group: constraints, then state and control bounds."""

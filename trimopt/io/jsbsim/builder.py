@@ -265,7 +265,8 @@ def jsbsim_model(path: str | Path, *, bind: dict | None = None, gear: float | No
     Returns
     -------
     Model
-        ``options["aircraft_class"]`` holds the class.
+        ``options["aircraft_class"]`` holds the class, ``options["table_smoothing"]``
+        the smoothing it was built with.
 
     Raises
     ------
@@ -544,7 +545,8 @@ def jsbsim_model(path: str | Path, *, bind: dict | None = None, gear: float | No
                   outputs=tuple(outs), f=f, g=g, units=units, bounds=bounds,
                   nominal=nominal, data=data,
                   options={"propulsion": "thrust", "drag": "jsbsim", "format": "jsbsim",
-                           "aircraft_class": cls, "alphadot_solution": method},
+                           "aircraft_class": cls, "alphadot_solution": method,
+                           "table_smoothing": float(table_smoothing)},
                   constants=constants, kinks=kinks, source=src)
     data.sections = _guess_sections(model, m_kg, S_m2, V_nom)
     return model
