@@ -58,6 +58,7 @@ __all__ = [
     "flap_schedule",
     "law_constants",
     "law_trim",
+    "mode_scales",
 ]
 
 # OBJECTIVES (objective name -> model output it minimises) is trim's, so that trim and
@@ -85,6 +86,42 @@ def objective_scale(model: Model, objective: str) -> float:
     weight = float(model.nominal.get("mass", 11.0)) * 9.80665
     thrust = weight / 10.0
     return thrust * 30.0 * 3e-7 if objective == "fuel" else thrust
+
+
+def mode_scales(model: Model) -> np.ndarray:
+    """Scales of the factors ``a1, a0`` (short period) and ``b1, b0`` (phugoid).
+
+    The factors of ``det(sI - A)`` (:func:`trimopt.optimal.hq_constraints.factor_guess`)
+    at the model's level trim at its nominal speed, altitude and mass with zero flap,
+    each rounded to the nearest power of ten (in log): ``2 zeta w`` and ``w^2`` of both
+    modes grow and shrink with the aircraft (Aerosonde 10, 100, 0.1, 0.1; c172x 10,
+    100, 0.01, 0.1; 737 1, 1, 0.01, 0.01). Only Ipopt's conditioning depends on them.
+    If that trim fails the matrix at the nominal states and inputs is used.
+
+    Parameters
+    ----------
+    model : Model
+        Longitudinal aircraft model.
+
+    Returns
+    -------
+    ndarray
+        ``[a1, a0, b1, b0]`` scales, each a power of ten, at least 1e-6.
+    """
+    from trimopt.steady.trimming import trim
+
+    nom = model.nominal
+    ps = [nom.get(n, 0.0) for n in model.params]
+    try:
+        r = trim(model, nom.get("V", 30.0), nom.get("h", 0.0), flap=0.0)
+        x, u = r.x, r.u
+    except Exception:  # no trim at the nominal point: the nominal values themselves
+        x = [nom.get(n, 0.0) for n in model.states]
+        u = [nom.get(n, 0.0) if n != "flap" else 0.0 for n in model.inputs]
+    A = np.array(sc.longitudinal_A(model, x, u, ps), float)
+    f = sc.factor_guess(A) if np.all(np.isfinite(A)) else np.full(4, np.nan)
+    f = np.where(np.isfinite(f), np.abs(f), 1.0)
+    return 10.0 ** np.round(np.log10(np.maximum(f, 1e-6)))
 
 
 def law_constants(model: Model) -> tuple[float, float] | None:
@@ -213,8 +250,11 @@ class ScheduleNLP:
         w = ca.SX.sym("w", 4)  # a1, a0 (short period), b1, b0 (phugoid)
         a1, a0, b1, b0 = w[0], w[1], w[2], w[3]
         res = sc.quadratic_factor_residual(coeffs, a1, a0, b1, b0)
-        # coefficient scales so each residual is of order one at the Aerosonde's modes
-        res_scale = [10.0, 100.0, 10.0, 10.0]
+        # scales of the factors from the model's own modes (mode_scales); each residual
+        # (the coefficients of s^3, s^2, s, 1) by the scale of its largest term: a1,
+        # a0, a0 b1, a0 b0 (for the Aerosonde 10, 100, 10, 10 as they had been fixed)
+        fs = self.factor_scales = mode_scales(model)
+        res_scale = [fs[0], fs[1], fs[1] * fs[2], fs[1] * fs[3]]
         g_list += [r / s for r, s in zip(res, res_scale)]
         self.g_names += ["factor_s3", "factor_s2", "factor_s1", "factor_s0"]
         lbg += [0.0] * 4
@@ -226,7 +266,7 @@ class ScheduleNLP:
         lbg += [0.0, 0.0, 0.0]
         ubg += [np.inf] * 3
         self.names += ["a1", "a0", "b1", "b0"]
-        self.scale = np.r_[self.scale, 10.0, 100.0, 0.1, 0.1]
+        self.scale = np.r_[self.scale, fs]
         lb += [-np.inf, 1e-6, -np.inf, 1e-8]
         ub += [np.inf] * 4
         self.coeff_fn = ca.Function("char_poly", [z, c], [ca.vertcat(*coeffs)])
