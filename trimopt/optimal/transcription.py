@@ -108,7 +108,13 @@ class Transcription:
                 # optimum: Ipopt without evaluations at N = 300 with the engine 1.39 ->
                 # 1.07 s, at N = 100 0.30 -> 0.24 s (same process, medians of 3). METIS
                 # had been chosen on an earlier formulation (10.4 -> 6.1 s then).
-                "ipopt.mumps_pivot_order": 0}
+                "ipopt.mumps_pivot_order": 0,
+                # no relaxation of the variable bounds: the models have kinks exactly at
+                # bounds (CDde |elevator| at the elevator-sign bound 0, JSBSim's flap
+                # tables at the flap's lower bound 0). With Ipopt's default relaxation
+                # (1e-8) iterates stepped 1e-9 across the bound, the slope flipped and the
+                # zero-flap fuel OCP took 125 iterations (24 now, the same optimum to 4e-8)
+                "ipopt.bound_relax_factor": 0.0}
         opts.update({f"ipopt.{k}": v for k, v in prob.ipopt_options})
         self.solver = ca.nlpsol(f"ocp_{self.name}", "ipopt", nlp, opts)
         self.lbg, self.ubg = np.concatenate(lbg), np.concatenate(ubg)
