@@ -557,7 +557,6 @@ class OCP:
         return X, U
 
 
-
 def _table_notes(m: Model) -> list[str]:
     """What the result should say about a JSBSim model's tables (nothing for others)."""
     if m.options.get("format") != "jsbsim":

@@ -112,10 +112,10 @@ def mode_scales(model: Model) -> np.ndarray:
 
     nom = model.nominal
     ps = [nom.get(n, 0.0) for n in model.params]
-    try:
-        r = trim(model, nom.get("V", 30.0), nom.get("h", 0.0), flap=0.0)
-        x, u = r.x, r.u
-    except Exception:  # no trim at the nominal point: the nominal values themselves
+    r = trim(model, nom.get("V", 30.0), nom.get("h", 0.0), flap=0.0, raise_on_failure=False)
+    x, u = r.x, r.u
+    if r.status not in ("converged", "acceptable") or not np.all(np.isfinite(np.r_[x, u])):
+        # no trim at the nominal point: the nominal values themselves
         x = [nom.get(n, 0.0) for n in model.states]
         u = [nom.get(n, 0.0) if n != "flap" else 0.0 for n in model.inputs]
     A = np.array(sc.longitudinal_A(model, x, u, ps), float)
