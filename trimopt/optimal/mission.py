@@ -138,7 +138,9 @@ class Mission:
     schedule_speeds, schedule_flap : tuple of float
         The fixed schedule of flap mode ``schedule`` (m/s, rad), a cubic spline in V.
     guess_speeds : tuple of float
-        m/s, speed axis of the trim table of the initial guess (default 14..40 m/s).
+        m/s, speed axis of the trim table of the initial guess (default: from half to
+        2.5 times the model's nominal speed within its speed bounds, in steps of a
+        thirtieth of the nominal speed; the Aerosonde: 15..50 m/s by 1 m/s).
     ipopt_options : tuple of (key, value)
         Extra Ipopt options.
     """
@@ -556,8 +558,9 @@ class MissionOCP:
                               0.5 * self.fuel0)
         masses = np.array([self.mass0, 0.5 * (self.mass0 + m_end), m_end])
         Vlo, Vhi = m.bounds["V"]
-        speeds = np.asarray(prob.guess_speeds or np.arange(max(14.0, Vlo),
-                                                           min(40.0, Vhi) + 1e-9, 1.0))
+        Vn = float(m.nominal["V"])
+        speeds = np.asarray(prob.guess_speeds or np.arange(
+            max(0.5 * Vn, Vlo), min(2.5 * Vn, Vhi) + 1e-9 * Vn, Vn / 30.0))
         tab = trim_table(m, speed=speeds, altitude=prob.altitude, flap=0.0, mass=masses)
         ok = (tab.status == "converged").reshape(len(speeds), 3)
         y = tab.y.reshape(len(speeds), 3, -1)
@@ -664,9 +667,14 @@ class MissionOCP:
         sx, sz : ndarray
         sC : float
         """
-        nom = {"V": 25.0, "h": max(abs(self.prob.altitude), 100.0), "alpha": 0.1,
-               "gamma": 0.05, "omega": 600.0, "elevator": 0.05, "flap": 0.1,
-               "throttle": 0.5, "thrust": 10.0, "m_burn": max(self.burn, 0.1)}
+        # states and forces scaled by the model's own nominal values (the Aerosonde:
+        # 30 m/s, 15 N, 600 rad/s), angles and throttle by fixed angle-sized values
+        mn = self.model.nominal
+        nom = {"V": float(mn["V"]), "h": max(abs(self.prob.altitude), 100.0),
+               "alpha": 0.1, "gamma": 0.05, "omega": float(mn.get("omega", 600.0)),
+               "elevator": 0.05, "flap": 0.1, "throttle": 0.5,
+               "thrust": float(mn.get("thrust", 0.1 * mn["mass"] * 9.80665)),
+               "m_burn": max(self.burn, 1e-3 * float(mn["mass"]))}
         sx = np.array([max(np.max(np.abs(X[i])), 1.0) if n in ("t", "x") else nom[n]
                        for i, n in enumerate(self.states)])
         sz = np.array([nom[n] for n in self.alg])
