@@ -394,7 +394,15 @@ class MissionOCP:
         from trimopt.io.catalog import load_model
 
         self.prob = prob = prob.validate()
-        m = self.model = model or load_model(prob.model, propulsion=prob.propulsion)
+        if model is None:
+            from trimopt.io.catalog import is_jsbsim
+            from trimopt.optimal.ocp_problem import OCP_TABLE_SMOOTHING
+
+            # an imported aircraft's piecewise-linear tables stall Ipopt at their kinks:
+            # loaded with the OCP's rounding of the alpha-table kinks (docs/jsbsim.md, OCP)
+            extra = {"table_smoothing": OCP_TABLE_SMOOTHING} if is_jsbsim(prob.model) else {}
+            model = load_model(prob.model, propulsion=prob.propulsion, **extra)
+        m = self.model = model
         self.engine = "omega" in m.states
         if self.engine != (prob.fuel_model == "engine"):
             raise InputError(f"fuel_model {prob.fuel_model!r} needs a model with propulsion "
@@ -405,8 +413,8 @@ class MissionOCP:
         msec = m.data.sections["mass"]
         self.g0 = m.data.sections["environment"]["g"]
         self.mass_empty = msec["mass_empty"]
-        cap = m.data.fuel_capacity
         if self.engine:
+            cap = m.data.fuel_capacity
             fuel = cap if prob.fuel is None else prob.fuel
             if fuel > cap + 1e-12:
                 raise InputError(f"fuel = {fuel:g} kg is not allowed: the tanks hold "
@@ -414,8 +422,13 @@ class MissionOCP:
             self.fuel0 = fuel
             self.mass0 = self.mass_empty + fuel
         else:
-            self.mass0 = msec["mass_gross"] if prob.mass is None else prob.mass
-            self.fuel0 = self.mass0 - self.mass_empty if prob.fuel is None else prob.fuel
+            # default: the file's gross mass (AeroSim: empty + full tanks) or, for an
+            # imported aircraft, its default mass with the fuel its tanks hold by default
+            gross = msec.get("mass_gross", float(m.nominal["mass"]))
+            self.mass0 = gross if prob.mass is None else prob.mass
+            contents = getattr(m.data, "fuel_contents", None)
+            self.fuel0 = (prob.fuel if prob.fuel is not None else contents
+                          if contents is not None else self.mass0 - self.mass_empty)
             if self.mass0 - self.fuel0 < self.mass_empty - 1e-12:
                 raise InputError(f"fuel = {self.fuel0:g} kg is not allowed: more than the "
                                  f"mass {self.mass0:g} kg less the empty mass")

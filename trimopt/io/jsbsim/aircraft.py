@@ -60,6 +60,8 @@ class JSBSimAircraft:
     augmented: bool
     notes: list = field(default_factory=list)
     root: Element | None = None
+    fuel_lb: float = 0.0
+    fuel_capacity_lb: float = 0.0
 
 
 def _loc(parent: Element, where: str, name: str | None = None) -> tuple:
@@ -165,11 +167,15 @@ def read_jsbsim_aircraft(path: str | Path) -> JSBSimAircraft:
     prop = root.find("propulsion")
     thrusters = []
     augmented = False
+    fuel_lb = fuel_cap_lb = 0.0
     if prop is not None:
         for i, tk in enumerate(prop.findall("tank")):
             tw = f"{src}: propulsion/tank {i}"
             cap = number(tk.find("capacity"), f"{tw}/capacity", "LBS", default=0.0)
             cont = number(tk.find("contents"), f"{tw}/contents", "LBS", default=0.0)
+            if (tk.get("type") or "FUEL").upper() == "FUEL":
+                fuel_lb += max(cont, 0.0)
+                fuel_cap_lb += max(cap, 0.0)
             if cont <= 0.0:
                 continue
             if tk.find("grain_config") is not None:
@@ -238,7 +244,8 @@ def read_jsbsim_aircraft(path: str | Path) -> JSBSimAircraft:
                           mass_lb=total, empty_lb=empty, cg_in=cg, iyy_slugft2=Iyy,
                           inertia_notes=notes, thrusters=thrusters, aero=aero,
                           fcs=_fcs_components(root), retractable_gear=retract,
-                          augmented=augmented, root=root)
+                          augmented=augmented, root=root, fuel_lb=fuel_lb,
+                          fuel_capacity_lb=max(fuel_cap_lb, fuel_lb))
 
 
 def _engine_augmented(aircraft_file: Path, engine: str) -> bool:

@@ -71,6 +71,16 @@ class JSBSimData:
     notes: list = field(default_factory=list)
     options: dict = field(default_factory=dict)
 
+    @property
+    def fuel_contents(self) -> float:
+        """kg of fuel in the tanks by default (part of the default mass)."""
+        return self.aircraft.fuel_lb * LB
+
+    @property
+    def fuel_capacity(self) -> float:
+        """kg of fuel the tanks hold."""
+        return self.aircraft.fuel_capacity_lb * LB
+
     def has(self, section: str) -> bool:
         """Whether a model-file section exists (JSBSim models have no engine tables).
 
@@ -509,6 +519,9 @@ def jsbsim_model(path: str | Path, *, bind: dict | None = None, gear: float | No
         "gamma": gamma, "mach": Vf / asound, "qbar": qbar * PSF,
         "rho": rho * 515.3788183931961, "alpha_dot": ad_sol, "mass": mass,
     }
+    # the pitching moment about the CG with the thrust moment, as the AeroSim models'
+    # Cm_cg (here Cm is that moment already)
+    outs["Cm_cg"] = outs["Cm"]
     f = ca.Function("f", [X, U, P], [xdot], ["x", "u", "p"], ["xdot"])
     g = ca.Function("g", [X, U, P], [ca.vertcat(*outs.values())], ["x", "u", "p"], ["y"])
     for fn in (f, g):
@@ -553,7 +566,8 @@ def jsbsim_model(path: str | Path, *, bind: dict | None = None, gear: float | No
     units = {"V": "m/s", "alpha": "rad", "q": "rad/s", "theta": "rad", "h": "m", "x": "m",
              "elevator": "-" if elevator_norm_input else "rad", "flap": "rad",
              "thrust": "N", "mass": "kg", "gear": "-",
-             "CL": "-", "CD": "-", "Cm": "-", "L_D": "-", "lift": "N", "drag": "N",
+             "CL": "-", "CD": "-", "Cm": "-", "Cm_cg": "-", "L_D": "-", "lift": "N",
+             "drag": "N",
              "fuel_flow": "kg/s", "load_factor": "-", "gamma": "rad", "mach": "-",
              "qbar": "Pa", "rho": "kg/m^3", "alpha_dot": "rad/s"}
     nominal = {"V": V_nom, "alpha": 0.05, "q": 0.1, "theta": 0.05, "h": 1000.0, "x": 1000.0,
