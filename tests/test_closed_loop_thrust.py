@@ -215,3 +215,19 @@ def test_cli_aerosonde_thrust_and_bad_input():
     rc, out, err = _main("simulate", "--propulsion", "thrust", "--duration", "5",
                          "--speed-command", "60@1")
     assert rc == 2 and len(err.strip().splitlines()) == 1, err
+
+
+def test_normalised_elevator_is_labelled_as_such(capsys):
+    # T38's input is fcs/elevator-pos-norm (unit "-"): the JSON says "elevator", never
+    # "elevator_rad", and the text output prints it as normalised
+    pytest.importorskip("jsbsim")
+    from trimopt.cli import main
+
+    args = ["simulate", "--model", "jsbsim:T38", "--speed", "120", "--altitude", "1000",
+            "--flap-law", "off", "--duration", "20"]
+    assert main(args + ["--json"]) == 0
+    final = json.loads(capsys.readouterr().out)["final"]
+    assert "elevator" in final and "elevator_rad" not in final
+    assert -1.0 <= final["elevator"] <= 0.583
+    assert main(args) == 0
+    assert "(normalised)" in capsys.readouterr().out

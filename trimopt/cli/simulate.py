@@ -149,8 +149,10 @@ def run(args: Any) -> int:
         print(f"{head}{r.model} closed loop, {r.duration:g} s: {r.status}"
               + (f" ({r.message})" if r.message else "")
               + f", realtime x{r.realtime_factor:.0f}")
+        elev = (f"{f['elevator_deg']:.3f} deg" if "elevator_deg" in f
+                else f"{f['elevator']:.4f} (normalised)")
         print(f"  final V {f['speed_m_s']:.4f} m/s, h {f['altitude_m']:.3f} m, "
-              f"alpha {f['alpha_deg']:.3f} deg, elevator {f['elevator_deg']:.3f} deg, "
+              f"alpha {f['alpha_deg']:.3f} deg, elevator {elev}, "
               f"flap {f['flap_deg']:.3f} deg, throttle {f['throttle']:.4f}, "
               f"thrust {f['thrust_N']:.6g} N, mass {f['mass_kg']:.6g} kg")
         fuel = (f"fuel burned {r.fuel_burned * 1000:.2f} g" if r.propulsion == "engine"

@@ -881,7 +881,7 @@ class Simulation(TabularResult):
                 if self.propulsion == "engine":
                     out["omega_rad_s"] = self.columns[n]
                 continue
-            out.update(unit_keys(n, self.columns[n], unit))
+            out.update(unit_keys(n, self.columns[n], self.units.get(n, unit)))
         return out
 
     def final_dict(self) -> dict:
@@ -892,8 +892,10 @@ class Simulation(TabularResult):
         dict
         """
         f = self.final
+        # the elevator in radians, or as the normalised position where that is the model's
+        # input (a JSBSim file whose FCS writes only fcs/elevator-pos-norm: key "elevator")
         return {"speed_m_s": f["V"], "altitude_m": f["h"], "alpha_deg": f["alpha"] / DEG_TO_RAD,
-                "elevator_rad": f["elevator"], "elevator_deg": f["elevator"] / DEG_TO_RAD,
+                **unit_keys("elevator", f["elevator"], self.units.get("elevator", "rad")),
                 "flap_rad": f["flap"], "flap_deg": f["flap"] / DEG_TO_RAD,
                 "throttle": f["throttle"], "mass_kg": f["mass"], "CL": f["CL"],
                 "CD": f["CD"], "drag_N": f["drag"], "thrust_N": f["thrust"],
@@ -1094,7 +1096,9 @@ def _result(model, loop: ClosedLoop, S_end, R, E, wall, build, k, tp) -> Simulat
                       coupling_gain=k, build_seconds=build,
                       propulsion="engine" if loop.engine else "thrust", thrust_limits=limits,
                       gains={"speed": s.speed_gains, "altitude": s.altitude_gains},
-                      notes=notes)
+                      notes=notes,
+                      units={**dict(ROWS), "elevator": model.units.get("elevator", "rad"),
+                             "flap": model.units.get("flap", "rad")})
 
 
 #: the engine Aerosonde's schedule speeds (where it trims level at 200 m, thesis Ch. 4)
