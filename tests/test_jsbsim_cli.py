@@ -124,3 +124,14 @@ def test_glider_trims_in_a_steady_glide_from_the_cli():
     assert max(abs(acc)) < 1e-6
     # L/D of a steady glide: tan(-gamma) = D/L
     assert math.tan(-math.radians(d["gamma_deg"])) == pytest.approx(1 / d["L_D"], rel=1e-6)
+
+
+def test_schedule_labels_a_normalised_elevator(capsys):
+    # T38's elevator input is the normalised position: never shown as degrees
+    from trimopt.cli import main
+
+    assert main(["schedule", "--model", "jsbsim:T38", "--speed", "110:130:10", "--altitude",
+                 "1000", "--scan-points", "0", "--json"]) == 0
+    pts = json.loads(capsys.readouterr().out)["points"]
+    assert all("elevator" in p and "elevator_deg" not in p for p in pts)
+    assert all(-1.0 <= p["elevator"] <= 0.583 for p in pts)

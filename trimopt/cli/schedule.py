@@ -165,7 +165,9 @@ def _print_table(sched: FlapSchedule, d: dict) -> None:
     print(f"{sched.model}: minimum-{sched.objective} flap schedule, h = {sched.altitude[0]:g} m,"
           f" NLP built in {sched.build_seconds:.3f} s, {len(sched)} points solved in "
           f"{sched.solve_seconds:.3f} s")
-    print(f"  {'V m/s':>6} {'flap deg':>9} {'law deg':>8} {'elev deg':>9} {'CD':>8} "
+    ekey = "elevator_deg" if sched.units.get("elevator", "rad") == "rad" else "elevator"
+    elabel = "elev deg" if ekey == "elevator_deg" else "elev norm"
+    print(f"  {'V m/s':>6} {'flap deg':>9} {'law deg':>8} {elabel:>9} {'CD':>8} "
           f"{'obj ' + unit:>9} {'vs 0 %':>7} {'vs law %':>8} {'iter':>4}  status / active")
 
     def f(v, fmt):
@@ -174,7 +176,7 @@ def _print_table(sched: FlapSchedule, d: dict) -> None:
 
     for p, i in zip(d["points"], range(len(sched))):
         print(f"  {p['speed_m_s']:>6.2f} {f(p['flap_deg'], '9.3f')} "
-              f"{f(p['flap_law_deg'], '8.3f')} {f(p['elevator_deg'], '9.3f')} "
+              f"{f(p['flap_law_deg'], '8.3f')} {f(p[ekey], '9.3f')} "
               f"{f(p['CD'], '8.5f')} {f(sched.value[i] * k, '9.4f')} "
               f"{f(p['saving_vs_zero_flap_pct'], '7.2f')} {f(p['saving_vs_law_pct'], '8.2f')} "
               f"{p['iterations']:>4}  {p['status']} {' '.join(p['active_bounds'])}")

@@ -606,7 +606,10 @@ class FlapSchedule(TabularResult):
         return {
             "speed_m_s": self.speed, "altitude_m": self.altitude, "mass_kg": self.mass,
             "gamma_deg": self.gamma * d, "flap_rad": self.flap, "flap_deg": self.flap * d,
-            "alpha_deg": self.alpha * d, "elevator_deg": self.elevator * d,
+            "alpha_deg": self.alpha * d,
+            # radians shown in degrees; a normalised elevator input (JSBSim T38) as it is
+            **({"elevator_deg": self.elevator * d}
+               if self.units.get("elevator", "rad") == "rad" else {"elevator": self.elevator}),
             "thrust_N": self.thrust, "throttle": self.throttle, "CL": self.CL, "CD": self.CD,
             "drag_N": self.drag, "fuel_flow_kg_s": self.fuel_flow,
             f"objective_{vu}": self.value, f"objective_zero_flap_{vu}": self.value_zero,
