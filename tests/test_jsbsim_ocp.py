@@ -249,3 +249,16 @@ def test_cli_ocp_on_c172x(tmp_path, c172x_run):
     assert any("table_smoothing" in n for n in run["notes"])
     # the same problem as the library's: the same optimum (deterministic, same build)
     assert math.isclose(run["objective_N_s"], c172x_run.objective_value, rel_tol=1e-9)
+
+
+def test_c172x_free_flap_ocp_equals_zero_flap(c172x_run):
+    # the c172x's minimum-drag flap is 0 deg at every speed (its lower bound, where the
+    # flap tables start): the free-flap optimum keeps the flap there and equals the
+    # zero-flap optimum to the NLP tolerance (measured: 6e-7 relative; the free mode's
+    # flap-rate regularisation and its extra state make the two NLPs differ at that level)
+    from dataclasses import replace
+
+    r = solve_ocp(replace(PROB, flap="free"))
+    assert r.ok, r.message
+    assert np.max(np.abs(r.states["flap"])) < 1e-8
+    assert r.objective_value == pytest.approx(c172x_run.objective_value, rel=1e-5)

@@ -228,7 +228,11 @@ class ScheduleNLP:
                 "ipopt.tol": tol, "ipopt.constr_viol_tol": 1e-10,
                 "ipopt.warm_start_init_point": "yes", "ipopt.warm_start_bound_push": 1e-9,
                 "ipopt.warm_start_mult_bound_push": 1e-9, "ipopt.mu_init": 1e-4,
-                "ipopt.max_iter": 200, "error_on_fail": False}
+                "ipopt.max_iter": 200, "error_on_fail": False,
+                # no bound relaxation: tables kink exactly at bounds (the JSBSim flap
+                # tables at 0 deg, |elevator| at 0), and iterates 1e-8 beyond a bound see
+                # the other slope (c172x: 400+ -> ~40 iterations, the same optimum)
+                "ipopt.bound_relax_factor": 0.0}
         self.solver = ca.nlpsol("flap_schedule", "ipopt",
                                 {"x": ws, "p": c, "f": Js, "g": G}, opts)
         self.out_fn = ca.Function("outputs", [ws, c], [ca.substitute(y, wz, wsub)])
