@@ -192,8 +192,8 @@ def test_c172x_ocp_converges_to_the_trim(c172x, c172x_run):
     assert abs(r.states["alpha"][-1] - ref.states["alpha"]) < 1e-7
     assert abs(r.controls["thrust"][-1] - ref.inputs["thrust"]) < 1e-6 * ref.inputs["thrust"]
     assert abs(r.controls["elevator"][-1] - ref.inputs["elevator"]) < 1e-7
-    # the thrust bound is respected (to Ipopt's bound relaxation, 1e-8 relative)
-    assert r.controls["thrust"].max() <= PROB.thrust_max * (1 + 1e-7)
+    # the thrust bound is respected exactly (the OCP turns Ipopt's bound relaxation off)
+    assert r.controls["thrust"].max() <= PROB.thrust_max
     # integrated drag between the steady drags of the start and end speeds times T
     D = r.outputs["drag"]
     assert D[0] * PROB.horizon * 0.95 < r.objective_value < D[-1] * PROB.horizon

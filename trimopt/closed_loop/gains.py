@@ -29,6 +29,7 @@ from typing import Any
 import numpy as np
 
 from trimopt.errors import InputError
+from trimopt.physics.atmosphere import G0
 from trimopt.results import Result, TabularResult
 
 __all__ = [
@@ -123,7 +124,7 @@ def pid_tf(kp: float, ki: float, kd: float, tf: float | None = None) -> Any:
     import control as ct
 
     if tf is None:
-        tf = max((kd / kp) / 10 if kp else 0.0, 0.02)
+        tf = _filter_time(kp, kd)
     s = ct.tf("s")
     C = kp + ki / s if ki else ct.tf([kp], [1])
     if kd:
@@ -280,7 +281,12 @@ SCALED_GRID = {"c_V": (0.1, 0.2, 0.35, 0.5, 0.7, 1.0, 1.5, 2.0, 3.0),
 _ENGINE_GRID = {"kp_V": [0.005, 0.01, 0.02, 0.04], "ki_V": [0.0005, 0.001, 0.002, 0.005],
                 "kd_V": [0.0, 0.01, 0.02, 0.05, 0.1], "kp_h": [0.002, 0.005, 0.01, 0.02],
                 "ki_h": [0.0001, 0.0002, 0.0005, 0.001]}
-G0 = 9.80665
+
+
+def _filter_time(kp: float, kd: float) -> float:
+    """Default time constant (s) of the derivative filter ``kd s/(tf s + 1)``: a tenth of
+    ``Td = kd/kp``, at least 0.02 s (two controller ticks, as the discrete block)."""
+    return max((kd / kp) / 10 if kp else 0.0, 0.02)
 
 
 def _pid_ss(kp: float, ki: float, kd: float) -> tuple:
@@ -293,7 +299,7 @@ def _pid_ss(kp: float, ki: float, kd: float) -> tuple:
         Bk.append(1.0)
         Ck.append(ki)
     if kd:
-        tf = max((kd / kp) / 10 if kp else 0.0, 0.02)
+        tf = _filter_time(kp, kd)
         Ak.append(-1.0 / tf)
         Bk.append(1.0 / tf)
         Ck.append(-kd / tf)

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from typing import Any
 
+from trimopt.closed_loop.simulation import THRUST_LIMIT_FACTOR
 from trimopt.results import DEG_TO_RAD
 from trimopt.errors import InputError
 
@@ -19,7 +20,8 @@ DEFAULTS = {"duration_s": 300.0, "flap_law": "eq41", "flap_on_at_s": 0.0,
             "flap_period_s": 1.0, "coupling": True, "speed_commands": [],
             "altitude_commands": [], "turbulence": None, "seed": 0, "speed_loop": True,
             "altitude_loop": True, "schedule_objective": "fuel", "schedule_variable": "CL",
-            "dt_s": 0.01, "substeps": 1, "method": "rk4", "thrust_limit_factor": 2.0}
+            "dt_s": 0.01, "substeps": 1, "method": "rk4",
+            "thrust_limit_factor": THRUST_LIMIT_FACTOR}
 
 
 def run_scenario(problem: Any = None, *, model: str | None = None, speed: float | None = None,
@@ -146,13 +148,13 @@ def _load(name: str, propulsion: str | None) -> Any:
     """The model for a closed loop: ``propulsion`` as given; default the engine where the
     model file has one (the thesis's loop), else the model's own propulsion."""
     from trimopt.errors import ModelFileError
-    from trimopt.io.catalog import load_model
+    from trimopt.io.catalog import is_jsbsim, load_model
 
     if propulsion is not None:
         if propulsion not in ("engine", "thrust"):
             raise InputError(f"propulsion {propulsion!r}: use engine or thrust")
         return load_model(name, propulsion=propulsion)
-    if str(name).startswith("jsbsim:") or str(name).lower().endswith(".xml"):
+    if is_jsbsim(name):
         return load_model(name)
     try:
         return load_model(name, propulsion="engine")

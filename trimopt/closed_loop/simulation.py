@@ -969,19 +969,13 @@ def simulate(model: Any, speed: float, altitude: float, *, mass: float | None = 
     -------
     Simulation
     """
-    from trimopt.optimal.schedule import law_constants
     from trimopt.steady.trimming import trim
 
     s = replace(settings or LoopSettings(), **overrides)
     if not (duration > 0 and math.isfinite(duration)):
         raise InputError(f"duration = {duration} s must be > 0")
     _check_commands(model, speed_commands, altitude_commands)
-    lc = law_constants(model)
-    if lc is None:
-        if s.flap_law == "eq41":
-            raise InputError(f"model {model.name!r} has no [flap_polar] data: the Eq. 4.1 "
-                             "law is not defined for it (use --flap-law off or schedule)")
-        lc = (0.0, 1.0)
+    lc = _law_constants(model, s)
     t0 = time.perf_counter()
     if loop is None:
         loop = ClosedLoop(model, s, speed, altitude, mass=mass, flap0=flap0)
@@ -1003,6 +997,20 @@ def simulate(model: Any, speed: float, altitude: float, *, mass: float | None = 
     wall = time.perf_counter() - t1
     return _result(model, loop, np.array(S_end).ravel(), np.array(R), E, wall,
                    build, k if s.coupling else 0.0, tp)
+
+
+def _law_constants(model: Any, s: LoopSettings) -> tuple[float, float]:
+    """Eq. 4.1's ``CL_ideal0, theta_f`` of the model; a model without ``[flap_polar]``
+    data (imported aircraft) cannot fly that law (placeholders for the other laws)."""
+    from trimopt.optimal.schedule import law_constants
+
+    lc = law_constants(model)
+    if lc is not None:
+        return lc
+    if s.flap_law == "eq41":
+        raise InputError(f"model {model.name!r} has no [flap_polar] data: the Eq. 4.1 "
+                         "law is not defined for it (use flap law off or schedule)")
+    return (0.0, 1.0)
 
 
 def _check_commands(model: Any, speed_commands: Sequence, altitude_commands: Sequence) -> None:
@@ -1250,21 +1258,18 @@ def simulate_batch(model: Any, speed: float, altitude: float, seeds: Sequence[in
     -------
     BatchSummary
     """
-    from trimopt.optimal.schedule import law_constants
     from trimopt.steady.trimming import trim
 
     s = replace(settings or LoopSettings(), **overrides)
     _check_commands(model, speed_commands, altitude_commands)
+    lc = _law_constants(model, s)
     loop = loop or ClosedLoop(model, s, speed, altitude, mass=mass)
     tp = trim(model, speed, altitude, mass=mass)
     k = bk.coupling_gain(model, speed, altitude, tp.conditions["mass"]) if s.coupling else 0.0
     if s.coupling_gain is not None:
         k = s.coupling_gain
     S0 = loop.initial_state(tp)
-    if s.flap_law == "eq41" and law_constants(model) is None:
-        raise InputError(f"model {model.name!r} has no [flap_polar] data: the Eq. 4.1 "
-                         "law is not defined for it (use flap law off or schedule)")
-    P = loop.parameters(tp, coupling_gain=k, law_constants=law_constants(model) or (0, 1))
+    P = loop.parameters(tp, coupling_gain=k, law_constants=lc)
     Es = [loop.exogenous(duration, speed, altitude, speed_commands, altitude_commands, sd)
           for sd in seeds]
     n = Es[0].shape[1]

@@ -8,7 +8,8 @@ from typing import Callable
 from trimopt.errors import ModelFileError
 from trimopt.io.schema import embedded_names, read_toml, resolve_file, take_value
 
-__all__ = ["load_model", "load_model_data", "model_kind", "list_models", "MODEL_KINDS", "is_jsbsim"]
+__all__ = ["MODEL_KINDS", "is_jsbsim", "list_models", "load_model", "load_model_data",
+           "model_kind"]
 
 
 def _aircraft(table, path, **kw):
@@ -87,9 +88,6 @@ def is_jsbsim(name_or_path: str | Path) -> bool:
     return s.startswith("jsbsim:") or s.lower().endswith(".xml")
 
 
-_is_jsbsim = is_jsbsim
-
-
 def load_model(name_or_path: str | Path, **options: object) -> object:
     """Load a model file and build its model.
 
@@ -121,7 +119,7 @@ def load_model(name_or_path: str | Path, **options: object) -> object:
     >>> m.states
     ('V', 'alpha', 'q', 'theta', 'h', 'x')
     """
-    if _is_jsbsim(name_or_path):
+    if is_jsbsim(name_or_path):
         from trimopt.io.jsbsim import load_jsbsim
 
         return load_jsbsim(name_or_path, **options)
@@ -145,7 +143,7 @@ def load_model_data(name_or_path: str | Path, **options: object) -> object:
     AircraftData or AirfoilFlapData or JSBSimData
         The checked parameters in SI units and radians.
     """
-    if _is_jsbsim(name_or_path):
+    if is_jsbsim(name_or_path):
         from trimopt.io.jsbsim import load_jsbsim
 
         return load_jsbsim(name_or_path, **options).data

@@ -395,13 +395,11 @@ class MissionOCP:
 
         self.prob = prob = prob.validate()
         if model is None:
-            from trimopt.io.catalog import is_jsbsim
-            from trimopt.optimal.ocp_problem import OCP_TABLE_SMOOTHING
+            from trimopt.optimal.ocp_problem import ocp_model_options
 
             # an imported aircraft's piecewise-linear tables stall Ipopt at their kinks:
-            # loaded with the OCP's rounding of the alpha-table kinks (docs/jsbsim.md, OCP)
-            extra = {"table_smoothing": OCP_TABLE_SMOOTHING} if is_jsbsim(prob.model) else {}
-            model = load_model(prob.model, propulsion=prob.propulsion, **extra)
+            # loaded as the speed-change OCP loads it (docs/jsbsim.md, OCP)
+            model = load_model(prob.model, **ocp_model_options(prob.model, prob.propulsion))
         m = self.model = model
         self.engine = "omega" in m.states
         if self.engine != (prob.fuel_model == "engine"):
@@ -686,7 +684,7 @@ class MissionOCP:
         nom = {"V": float(mn["V"]), "h": max(abs(self.prob.altitude), 100.0),
                "alpha": 0.1, "gamma": 0.05, "omega": float(mn.get("omega", 600.0)),
                "elevator": 0.05, "flap": 0.1, "throttle": 0.5,
-               "thrust": float(mn.get("thrust", 0.1 * mn["mass"] * 9.80665)),
+               "thrust": float(mn.get("thrust", 0.1 * mn["mass"] * self.g0)),
                "m_burn": max(self.burn, 1e-3 * float(mn["mass"]))}
         sx = np.array([max(np.max(np.abs(X[i])), 1.0) if n in ("t", "x") else nom[n]
                        for i, n in enumerate(self.states)])

@@ -45,7 +45,7 @@ from trimopt.physics.thin_airfoil import cruise_flap_law
 from trimopt.results import RAD_TO_DEG
 
 __all__ = ["FLAP_MODES", "OCP", "OCP_TABLE_SMOOTHING", "SPEED_MARGIN_FRACTION",
-           "TRANSCRIPTION_NAMES", "SpeedChange", "cost_unit"]
+           "TRANSCRIPTION_NAMES", "SpeedChange", "cost_unit", "ocp_model_options"]
 
 FLAP_MODES = ("free", "zero", "law")
 """How the flap moves: optimised, held at zero, or on the Eq. 4.1 law at every node."""
@@ -57,6 +57,36 @@ OCP_TABLE_SMOOTHING = 0.1
 the kinks of its alpha tables rounded over a tenth of their segments. The trims of the
 c172x at 50 and 55 m/s lie outside those bands, so they equal the exact tables' (tested);
 trim, linearize and the other analyses keep loading the exact tables."""
+
+def ocp_model_options(name: str, propulsion: str,
+                      table_smoothing: float | None = None) -> dict:
+    """The options :func:`trimopt.load_model` loads a model with for an optimal-control
+    problem (the speed-change OCP and the missions).
+
+    Parameters
+    ----------
+    name : str
+        Model name or path.
+    propulsion : str
+        ``engine`` or ``thrust``.
+    table_smoothing : float, optional
+        For a JSBSim aircraft: the kinks of its alpha tables rounded over this fraction of
+        their segments; default (``None``) :data:`OCP_TABLE_SMOOTHING`, 0 for the exact
+        tables (on which Ipopt stalls, docs/jsbsim.md, "OCP").
+
+    Returns
+    -------
+    dict
+        ``propulsion``, and ``table_smoothing`` for a JSBSim aircraft.
+    """
+    from trimopt.io.catalog import is_jsbsim
+
+    out: dict = {"propulsion": propulsion}
+    if is_jsbsim(name):
+        out["table_smoothing"] = (OCP_TABLE_SMOOTHING if table_smoothing is None
+                                  else float(table_smoothing))
+    return out
+
 
 SPEED_MARGIN_FRACTION = 1.0 / 60.0
 """Default widening of the speed band on each side, as a fraction of the speed change."""
@@ -263,13 +293,7 @@ class SpeedChange:
             ``propulsion``, and for a JSBSim aircraft ``table_smoothing``
             (:data:`OCP_TABLE_SMOOTHING` unless the field says otherwise).
         """
-        from trimopt.io.catalog import is_jsbsim
-
-        out: dict = {"propulsion": self.propulsion}
-        if is_jsbsim(self.model):
-            out["table_smoothing"] = (OCP_TABLE_SMOOTHING if self.table_smoothing is None
-                                      else float(self.table_smoothing))
-        return out
+        return ocp_model_options(self.model, self.propulsion, self.table_smoothing)
 
     def describe(self) -> str:
         """One line describing the manoeuvre.
