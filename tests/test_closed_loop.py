@@ -238,6 +238,33 @@ def test_turbulence_batch_is_seeded_and_matches_single_runs(eng):
     assert np.std(one.columns["w_gust"]) > 0.1
 
 
+def test_gain_batch_matches_single_runs_with_those_gains(eng):
+    # a Monte Carlo over gains maps the one run Function over parameter columns; each
+    # run must be the run simulate() makes with a loop built with those gains (the PID's
+    # anti-windup and filter constants worked out from them as by the block itself)
+    # (the third set is too aggressive: the engine leaves its tables, in both)
+    sets = [((0.01, 0.002, 0.05), (0.005, 0.0002, 0.0)),
+            ((0.015, 0.0015, 0.02), (0.004, 0.0001, 0.0)),
+            ((0.02, 0.001, 0.0), (0.01, 0.0005, 0.0))]
+    kw = dict(mass=11.0, duration=20.0, flap_on_at=2.0, record_every=10,
+              speed_commands=[(5.0, 31.0)])
+    b = simulate_batch(eng, 30.0, 200.0, [0], gains=sets, **kw)
+    assert list(b.status) == ["converged", "converged", "diverged"]
+    np.testing.assert_array_equal(b.speed_gains, [g[0] for g in sets])
+    np.testing.assert_array_equal(b.altitude_gains, [g[1] for g in sets])
+    for j, (gV, gh) in enumerate(sets):
+        one = simulate(eng, 30.0, 200.0, speed_gains=gV, altitude_gains=gh, **kw)
+        assert one.status == b.status[j]
+        assert one.final["V"] == pytest.approx(b.final_speed[j], rel=1e-13, abs=1e-12)
+        assert one.final["h"] == pytest.approx(b.final_altitude[j], rel=1e-13)
+        assert one.peak_speed_deviation == pytest.approx(b.peak_speed_deviation[j],
+                                                         rel=1e-12)
+    # the two gain sets fly differently (the batch did vary the gains)
+    assert abs(b.final_speed[0] - b.final_speed[1]) > 1e-4
+    with pytest.raises(InputError, match="gains"):
+        simulate_batch(eng, 30.0, 200.0, [0, 1], gains=sets, **kw)
+
+
 # ----------------------------------------------------------------------------- gains
 def test_gains_meet_margins_at_design_point(eng):
     """The default gains (from design_gains' grid search) meet GM >= 6 dB, PM >= 45 deg

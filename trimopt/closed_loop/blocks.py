@@ -51,6 +51,7 @@ __all__ = [
     "flap_law",
     "moving_average",
     "pid",
+    "pid_params",
     "piecewise_linear",
     "proportional",
     "rate_limiter",
@@ -233,13 +234,7 @@ def pid(kp: float, ki: float, kd: float, ts: float, *, u_min: float = -np.inf,
     -------
     Block
     """
-    if kb is None:
-        if kp and ki and kd:
-            kb = 1.0 / np.sqrt((kp / ki) * (kd / kp))
-        else:
-            kb = ki / kp if kp else 0.0
-    if tf is None:
-        tf = max((kd / kp) / 10 if kp else 0.0, 2 * ts)
+    params = pid_params(kp, ki, kd, ts, u_min=u_min, u_max=u_max, kb=kb, tf=tf)
 
     def law(x, u, p):
         r, y, ff = u[0], u[1], u[2]
@@ -254,7 +249,39 @@ def pid(kp: float, ki: float, kd: float, ts: float, *, u_min: float = -np.inf,
 
     return _block(name, ts, 0.0, ("r", "y", "ff"),
                   ("kp", "ki", "kd", "kb", "tf", "u_min", "u_max"),
-                  [kp, ki, kd, kb, tf, u_min, u_max], [0.0, 0.0, 0.0], 1, law)
+                  params, [0.0, 0.0, 0.0], 1, law)
+
+
+def pid_params(kp: float, ki: float, kd: float, ts: float, *, u_min: float = -np.inf,
+               u_max: float = np.inf, kb: float | None = None,
+               tf: float | None = None) -> list[float]:
+    """The parameter vector ``kp, ki, kd, kb, tf, u_min, u_max`` of a :func:`pid` block,
+    with the defaults of ``kb`` and ``tf`` worked out from the gains (so a loop can be
+    mapped over gains with the same parameters a block built with them has).
+
+    Parameters
+    ----------
+    kp, ki, kd : float
+        Gains.
+    ts : float
+        Sample time (s).
+    u_min, u_max : float
+        Output limits.
+    kb, tf : float, optional
+        Back-calculation gain and derivative filter time (defaults as :func:`pid`).
+
+    Returns
+    -------
+    list of float
+    """
+    if kb is None:
+        if kp and ki and kd:
+            kb = 1.0 / np.sqrt((kp / ki) * (kd / kp))
+        else:
+            kb = ki / kp if kp else 0.0
+    if tf is None:
+        tf = max((kd / kp) / 10 if kp else 0.0, 2 * ts)
+    return [float(v) for v in (kp, ki, kd, kb, tf, u_min, u_max)]
 
 
 def proportional(kp: float, ts: float, *, u_min: float = -np.inf, u_max: float = np.inf,

@@ -1165,7 +1165,7 @@ def optimal_schedule(model: Any, altitude: float, mass: float, *, objective: str
 
 @dataclass
 class BatchSummary(TabularResult):
-    """One row per run of a batch (Monte Carlo over turbulence seeds).
+    """One row per run of a batch (Monte Carlo over turbulence seeds or gains).
 
     Attributes
     ----------
@@ -1181,6 +1181,8 @@ class BatchSummary(TabularResult):
         End state (m/s, m).
     status : ndarray
         ``converged`` or ``diverged`` per run.
+    speed_gains, altitude_gains : ndarray (N, 3)
+        ``kp, ki, kd`` of each run's airspeed and altitude loops.
     wall_seconds : float
         Time of the one mapped call (s).
     duration : float
@@ -1200,6 +1202,8 @@ class BatchSummary(TabularResult):
     duration: float
     status: np.ndarray = field(default_factory=lambda: np.array([], dtype=object))
     message: str = ""
+    speed_gains: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    altitude_gains: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
 
     def table_columns(self) -> dict:
         """Columns with units in the keys.
@@ -1211,7 +1215,10 @@ class BatchSummary(TabularResult):
         return {"seed": self.seeds, "peak_speed_deviation_m_s": self.peak_speed_deviation,
                 "fuel_burned_kg": self.fuel_burned, "speed_std_m_s": self.speed_std,
                 "altitude_std_m": self.altitude_std, "final_speed_m_s": self.final_speed,
-                "final_altitude_m": self.final_altitude, "status": self.status}
+                "final_altitude_m": self.final_altitude, "status": self.status,
+                **{f"{loop}_{k}": g[:, i] for loop, g in (("speed", self.speed_gains),
+                                                          ("altitude", self.altitude_gains))
+                   if len(g) for i, k in enumerate(("kp", "ki", "kd"))}}
 
     def _payload(self) -> dict:
         return {"runs": len(self.seeds), "wall_seconds": self.wall_seconds,
@@ -1226,8 +1233,15 @@ def simulate_batch(model: Any, speed: float, altitude: float, seeds: Sequence[in
                    settings: LoopSettings | None = None, speed_commands: Sequence = (),
                    altitude_commands: Sequence = (), parallel: str = "serial",
                    workers: int = 1, loop: ClosedLoop | None = None,
-                   **overrides: Any) -> BatchSummary:
-    """Many runs of the same loop (one per turbulence seed) through *one* mapped Function.
+                   gains: Sequence | None = None, **overrides: Any) -> BatchSummary:
+    """Many runs of the same loop (one per turbulence seed, or per set of gains) through
+    *one* mapped Function.
+
+    The gains are parameters of the run Function, so a Monte Carlo over gains maps the
+    same compiled Function over columns of parameters as one over seeds maps it over
+    columns of exogenous noise; each run is the run :func:`simulate` makes with those
+    gains in :class:`LoopSettings` (the PID's anti-windup and filter defaults worked out
+    from them, :func:`trimopt.closed_loop.blocks.pid_params`).
 
     Parameters
     ----------
@@ -1236,7 +1250,7 @@ def simulate_batch(model: Any, speed: float, altitude: float, seeds: Sequence[in
     speed, altitude : float
         Trim and commands (m/s, m).
     seeds : sequence of int
-        One run per seed.
+        One run per seed (a single seed is shared by every set of ``gains``).
     mass : float, optional
         Initial mass (kg).
     duration : float
@@ -1251,6 +1265,9 @@ def simulate_batch(model: Any, speed: float, altitude: float, seeds: Sequence[in
         Threads for ``parallel="thread"``.
     loop : ClosedLoop, optional
         A loop already built for these settings (reuses its compiled run Function).
+    gains : sequence of ((kp, ki, kd), (kp, ki, kd)), optional
+        Airspeed and altitude gains of each run (one set shared by every seed, or one
+        per seed); default the loop's.
     **overrides
         Fields of :class:`LoopSettings`.
 
@@ -1270,14 +1287,18 @@ def simulate_batch(model: Any, speed: float, altitude: float, seeds: Sequence[in
         k = s.coupling_gain
     S0 = loop.initial_state(tp)
     P = loop.parameters(tp, coupling_gain=k, law_constants=lc)
+    seeds = list(seeds)
+    G = _gain_columns(loop, P, gains, len(seeds))
+    N = G.shape[1]
+    if len(seeds) == 1 and N > 1:
+        seeds = seeds * N
     Es = [loop.exogenous(duration, speed, altitude, speed_commands, altitude_commands, sd)
           for sd in seeds]
     n = Es[0].shape[1]
     fn = loop.run_fn(n)
-    N = len(seeds)
     mapped = fn.map(N, parallel, workers) if parallel == "thread" else fn.map(N, parallel)
     t1 = time.perf_counter()
-    S_end, R = call_numpy(mapped, S0, np.hstack(Es), P)
+    S_end, R = call_numpy(mapped, S0, np.hstack(Es), G)
     wall = time.perf_counter() - t1
     S_end, R = np.array(S_end), np.array(R)
     nrec = R.shape[1] // N
@@ -1297,4 +1318,43 @@ def simulate_batch(model: Any, speed: float, altitude: float, seeds: Sequence[in
         speed_std=Rr[ri["V"]].std(axis=1), altitude_std=Rr[ri["h"]].std(axis=1),
         final_speed=pl[ix["V"]], final_altitude=pl[ix["h"]], wall_seconds=wall,
         duration=n * s.dt,
-        status=np.where(flags[0] > 0.5, "diverged", "converged").astype(object))
+        status=np.where(flags[0] > 0.5, "diverged", "converged").astype(object),
+        speed_gains=_gains_of(loop, G, "pid_V"), altitude_gains=_gains_of(loop, G, "pid_h"))
+
+
+def _gain_columns(loop: ClosedLoop, P: np.ndarray, gains: Sequence | None,
+                  n_seeds: int) -> np.ndarray:
+    """The parameter vector ``P`` as one column per run, with each run's gains."""
+    if gains is None:
+        return np.tile(np.asarray(P, float)[:, None], (1, n_seeds))
+    gains = list(gains)
+    if not gains or (n_seeds != 1 and len(gains) not in (1, n_seeds)):
+        raise InputError(f"gains: {len(gains)} sets for {n_seeds} seeds; give one set, one "
+                         "per seed, or a single seed")
+    N = max(n_seeds, len(gains))
+    if len(gains) == 1:
+        gains = gains * N
+    names = loop.param_names
+    cols = np.tile(np.asarray(P, float)[:, None], (1, N))
+    for j, g in enumerate(gains):
+        try:
+            gV, gh = (tuple(float(v) for v in part) for part in g)
+        except (TypeError, ValueError):
+            raise InputError(f"gains[{j}] = {g!r}: give ((kp, ki, kd), (kp, ki, kd)) "
+                             "for the airspeed and altitude loops") from None
+        for key, three in (("pid_V", gV), ("pid_h", gh)):
+            if len(three) != 3 or not all(math.isfinite(v) for v in three):
+                raise InputError(f"gains[{j}] {key}: {three!r} must be three finite "
+                                 "numbers (kp, ki, kd)")
+            lo = cols[names.index(key + ":u_min"), j]
+            hi = cols[names.index(key + ":u_max"), j]
+            vals = bk.pid_params(*three, loop.s.dt, u_min=lo, u_max=hi)
+            for pn, v in zip(loop.blocks[key].params, vals):
+                cols[names.index(f"{key}:{pn}"), j] = v
+    return cols
+
+
+def _gains_of(loop: ClosedLoop, G: np.ndarray, key: str) -> np.ndarray:
+    """``(N, 3)`` gains ``kp, ki, kd`` of block ``key`` in the parameter columns."""
+    names = loop.param_names
+    return np.array([G[names.index(f"{key}:{n}")] for n in ("kp", "ki", "kd")]).T
