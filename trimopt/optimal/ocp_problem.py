@@ -542,8 +542,9 @@ class OCP:
         X = self.x0[:, None] * (1 - s) + self.x1[:, None] * s
         si = {n: i for i, n in enumerate(self.states)}
         X[si["h"]] = self.prob.altitude
-        rates = np.array([np.array(self.F(X[:, k], self.u_trim0 * (1 - s[k]) + self.u_trim1
-                                          * s[k])).ravel() for k in range(len(s))]).T
+        # the rates at every node in one mapped call (the same operations per node)
+        Un = self.u_trim0[:, None] * (1 - s) + self.u_trim1[:, None] * s
+        rates = np.array(self.F.map(len(s))(X, Un))
         for name in ("cost",) + (("m_fuel",) if self.engine else ()):
             i = si[name]
             X[i] = self.x0[i] + np.r_[0, np.cumsum(0.5 * (rates[i, 1:] + rates[i, :-1])

@@ -115,7 +115,14 @@ class Transcription:
                 # tables at the flap's lower bound 0). With Ipopt's default relaxation
                 # (1e-8) iterates stepped 1e-9 across the bound, the slope flipped and the
                 # zero-flap fuel OCP took 125 iterations (24 now, the same optimum to 4e-8)
-                "ipopt.bound_relax_factor": 0.0}
+                "ipopt.bound_relax_factor": 0.0,
+                # MUMPS' workspace: 100 % above its own estimate instead of Ipopt's 1000 %.
+                # Memory only (the pivoting and the numbers are the same, bit for bit; a
+                # factorization that needs more is retried by Ipopt with more): allocating
+                # and touching ten times the estimate cost 0.16 s of system time at
+                # N = 300 with the engine (solve 1.80 -> 1.55 s, same 25 iterations and
+                # objective, benchmarks/ocp_cached.py)
+                "ipopt.mumps_mem_percent": 100}
         opts.update({f"ipopt.{k}": v for k, v in prob.ipopt_options})
         self.solver = ca.nlpsol(f"ocp_{self.name}", "ipopt", nlp, opts)
         self.lbg, self.ubg = np.concatenate(lbg), np.concatenate(ubg)
