@@ -216,3 +216,51 @@ def test_time_per_iteration_of_a_run_without_iterations():
     assert r.time_per_iteration == 0.25
     r = OCPResult(**{**fields, "iterations": 5, "solve_seconds": 0.25})
     assert r.time_per_iteration == 0.05
+
+
+def _derivatives_agree_with_casadi(tr, seed=0):
+    """The structured ``jac_g`` and ``hess_lag`` against CasADi's own AD of the same NLP
+    graph (``nlp_jac_g``, ``nlp_hess_l`` built by ``nlpsol`` without them), at a perturbed
+    guess with random multipliers: equal to rounding (the same Functions' derivatives
+    summed in another order)."""
+    import casadi as ca
+
+    ref = ca.nlpsol("reference", "ipopt", tr.nlp, {"print_time": False,
+                                                    "ipopt.print_level": 0,
+                                                    "ipopt.sb": "yes"})
+    rng = np.random.default_rng(seed)
+    lbx, ubx = tr._var_bounds()
+    w = np.clip(tr._guess(), lbx, ubx) * (1 + 0.01 * rng.standard_normal(lbx.size))
+    lam_g = rng.standard_normal(tr.lbg.size)
+    mine_j, ref_j = (s.get_function("nlp_jac_g") for s in (tr.solver, ref))
+    assert mine_j.name() != ref_j.name()  # the structured one is in use
+    J1 = np.array(ca.densify(mine_j(w, [])[1]))
+    J0 = np.array(ca.densify(ref_j(w, [])[1]))
+    assert np.max(np.abs(J1 - J0)) <= 1e-12 * np.max(np.abs(J0))
+    np.testing.assert_array_equal(np.array(mine_j(w, [])[0]), np.array(ref_j(w, [])[0]))
+    mine_h, ref_h = (s.get_function("nlp_hess_l") for s in (tr.solver, ref))
+    assert mine_h.sparsity_out(0).is_triu()
+    H1 = np.array(ca.densify(mine_h(w, [], 0.7, lam_g)))
+    H0 = np.array(ca.densify(ref_h(w, [], 0.7, lam_g)))
+    assert np.max(np.abs(H1 - H0)) <= 1e-12 * np.max(np.abs(H0))
+    return J0, H0
+
+
+@pytest.mark.parametrize("kw", [
+    {},
+    {"flap": "zero"},
+    {"flap": "law"},
+    {"transcription": "multiple_shooting", "horizon": 6.0},  # 8 RK4 sub-steps
+    {"propulsion": "engine", "objective": "fuel"},
+], ids=["free", "zero", "law", "shooting", "engine-fuel"])
+def test_structured_derivatives_equal_casadis(model, kw):
+    from trimopt.optimal.ocp_problem import OCP
+    from trimopt.optimal.transcription import TRANSCRIPTIONS
+
+    prob = replace(BASE, intervals=6, compiled=False, **kw)
+    m = model if "propulsion" not in kw else load_model("aerosonde-adaptive",
+                                                        propulsion="engine")
+    tr = TRANSCRIPTIONS[prob.transcription](OCP(prob, m))
+    J0, H0 = _derivatives_agree_with_casadi(tr)
+    # a check with teeth: the Hessian has curvature off the diagonal blocks' diagonals
+    assert np.count_nonzero(H0 - np.diag(np.diag(H0))) > 0

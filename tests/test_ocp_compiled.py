@@ -25,6 +25,15 @@ def test_compiled_interval_gives_the_same_ocp_solution(tmp_path, monkeypatch):
     assert abs(fast.objective_value - plain.objective_value) <= 1e-9 * abs(plain.objective_value)
     libs = list((tmp_path / "c").glob("*.so"))
     assert len(libs) == 1  # the radau interval with jac, adj1 and jac_adj1
+    # the structured Jacobian and Hessian from the library's jac and jac_adj1 equal
+    # CasADi's own differentiation of the same graph
+    from test_ocp import _derivatives_agree_with_casadi
+
+    from trimopt.optimal.ocp_problem import OCP
+    from trimopt.optimal.transcription import TRANSCRIPTIONS
+
+    cprob = replace(prob, compiled=True)
+    _derivatives_agree_with_casadi(TRANSCRIPTIONS[cprob.transcription](OCP(cprob)))
     # a new process finds it: forget what this one loaded and ask again
     monkeypatch.setattr(cache, "_LOADED", {})
     loaded = []

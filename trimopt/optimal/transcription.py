@@ -26,6 +26,7 @@ import numpy as np
 
 import trimopt.interrupts as interrupts
 from trimopt.model import model_name
+from trimopt.optimal.block_derivatives import BlockStructure
 from trimopt.optimal.ocp_problem import OCP
 from trimopt.optimal.ocp_result import OCPResult
 from trimopt.results import ipopt_status
@@ -42,7 +43,12 @@ _MAP_MODE, _MAP_THREADS = "serial", 1
 class Transcription:
     """Shared NLP assembly: variables, bounds, boundary conditions, objective, groups.
 
-    A subclass implements ``_dynamics(Xs, Us)`` (its defects) and names itself.
+    A subclass names itself, gives the shapes of its extra variables
+    (``_extra_shapes``) and implements ``_dynamics(w, Xs, extra, Us, add)``: it calls its
+    interval Function through ``self.structure`` (a
+    :class:`~trimopt.optimal.block_derivatives.BlockStructure`), adds its defect groups
+    with ``add`` and says where the interval's outputs enter them; it sets ``_qinc``, the
+    quadratures' increments per interval.
 
     Parameters
     ----------
@@ -59,12 +65,28 @@ class Transcription:
         self.N = N = prob.intervals
         self.h = prob.horizon / N
         self.t = np.linspace(0.0, prob.horizon, N + 1)
-        self.nX, self.nU = len(ocp.states), len(ocp.controls)
+        self.nX, self.nU = nX, nU = len(ocp.states), len(ocp.controls)
         sx, su = ca.DM(ocp.scale_x), ca.DM(ocp.scale_u)
         self.sx, self.su = sx, su
-        Xs = ca.MX.sym("X", self.nX, N + 1)  # scaled node states
-        Us = ca.MX.sym("U", self.nU, N)  # scaled controls
-        extra, g_dyn, dyn_names, qinc = self._dynamics(Xs, Us)
+        # one column of variables: the scaled node states, the transcription's extra
+        # variables (collocation points), the scaled controls; the index matrices say
+        # where each element sits, for the structured derivatives (block_derivatives)
+        self.n_extra = self._extra_shapes()
+        n_ex = sum(r * c for r, c in self.n_extra)
+        nw = nX * (N + 1) + n_ex + nU * N
+        w = ca.MX.sym("w", nw)
+        self.iX = np.arange(nX * (N + 1)).reshape(N + 1, nX).T
+        off = nX * (N + 1)
+        self.iextra = []
+        for r, c in self.n_extra:
+            self.iextra.append(off + np.arange(r * c).reshape(c, r).T)
+            off += r * c
+        self.iU = off + np.arange(nU * N).reshape(N, nU).T
+        Xs = ca.reshape(w[:nX * (N + 1)], nX, N + 1)  # scaled node states
+        extra = [ca.reshape(w[int(i[0, 0]):int(i[0, 0]) + i.size], *i.shape)
+                 for i in self.iextra]
+        Us = ca.reshape(w[off:], nU, N)  # scaled controls
+        self.structure = st = BlockStructure(nw, _MAP_MODE, _MAP_THREADS)
         g, lbg, ubg, groups = [], [], [], []
 
         def add(expr, lo, hi, group):
@@ -73,29 +95,32 @@ class Transcription:
             lbg.append(np.broadcast_to(lo, n).astype(float))
             ubg.append(np.broadcast_to(hi, n).astype(float))
             groups.append((group, n))
+            return st.rows(n)
 
-        for expr, name in zip(g_dyn, dyn_names):
-            add(expr, 0.0, 0.0, name)
+        self._dynamics(w, Xs, extra, Us, add)
         # the initial state (the mode's trim) is fixed through the bounds of node 0, so
         # Ipopt removes those variables instead of carrying redundant equalities
         # terminal speed and trim (with the last interval's control)
         iV = ocp.states.index("V")
-        add(Xs[iV, N] - prob.speed_end / ocp.scale_x[iV], 0.0, 0.0, "terminal speed")
-        XN = Xs[:, N] * sx
-        UN = Us[:, N - 1] * su
-        add(ocp.trim_fn(XN, UN), 0.0, 0.0, "terminal trim")
+        rows = add(Xs[iV, N] - prob.speed_end / ocp.scale_x[iV], 0.0, 0.0, "terminal speed")
+        st.linear(rows, [self.iX[iV, N]], 1.0)
+        xs, us = ca.SX.sym("xs", nX), ca.SX.sym("us", nU)
+        trim_s = ca.Function("end_trim_scaled", [xs, us],
+                             [ocp.trim_fn(xs * sx, us * su)])
+        b, (tr,) = st.call(trim_s, 1, w, [self.iX[:, N:N + 1], self.iU[:, N - 1:N]])
+        st.output(b, 0, add(tr, 0.0, 0.0, "terminal trim"))
         if ocp.law_fn is not None:
-            lawmap = ocp.law_fn.map(N, _MAP_MODE, _MAP_THREADS)
-            add(lawmap(Xs[:, :N] * ca.repmat(sx, 1, N), Us * ca.repmat(su, 1, N)) * 10,
-                0.0, 0.0, "flap law (Eq. 4.1)")
+            law_s = ca.Function("flap_law_scaled", [xs, us],
+                                [ocp.law_fn(xs * sx, us * su) * 10])
+            b, (lw,) = st.call(law_s, N, w, [self.iX[:, :N], self.iU])
+            st.output(b, 0, add(lw, 0.0, 0.0, "flap law (Eq. 4.1)"))
         # objective: the running cost's quadrature (scaled), plus the control-rate
         # regularisation
         dU = Us[:, 1:] - Us[:, :-1]
         reg = prob.regularisation * ca.sumsqr(dU) / self.h / prob.horizon
         J = Xs[ocp.states.index("cost"), N] + reg
-        w = ca.vertcat(ca.vec(Xs), *[ca.vec(e) for e in extra], ca.vec(Us))
-        self.qinc_fn = ca.Function("quadratures", [w], [qinc])
-        nlp = {"x": w, "f": J, "g": ca.vertcat(*g)}
+        self.qinc_fn = ca.Function("quadratures", [w], [self._qinc])
+        self.nlp = nlp = {"x": w, "f": J, "g": ca.vertcat(*g)}
         opts = {"expand": bool(prob.expand), "print_time": False, "error_on_fail": False,
                 "ipopt.print_level": 0, "ipopt.sb": "yes", "ipopt.tol": prob.tol,
                 "ipopt.constr_viol_tol": 1e-8, "ipopt.max_iter": 1000,
@@ -124,11 +149,21 @@ class Transcription:
                 # objective, benchmarks/ocp_cached.py)
                 "ipopt.mumps_mem_percent": 100}
         opts.update({f"ipopt.{k}": v for k, v in prob.ipopt_options})
+        if not prob.expand:
+            # the constraint Jacobian and the Lagrangian Hessian written down from the
+            # blocks' own derivatives instead of CasADi differentiating the whole graph
+            # (detecting and colouring both sparsities: 0.2-0.3 s at N = 300, the same
+            # derivatives to rounding; trimopt.optimal.block_derivatives)
+            opts["jac_g"] = st.jacobian(ca.Function("g", [w], [nlp["g"]]))
+            opts["hess_lag"] = st.hessian(ca.Function("f", [w], [J]))
         self.solver = ca.nlpsol(f"ocp_{self.name}", "ipopt", nlp, opts)
         self.lbg, self.ubg = np.concatenate(lbg), np.concatenate(ubg)
         self.groups = groups
-        self.n_extra = [e.shape for e in extra]
         self.build_seconds = time.perf_counter() - t0
+
+    def _extra_shapes(self) -> list[tuple[int, int]]:
+        """Shapes of the transcription's extra variables (none by default)."""
+        return []
 
     # variable bounds and guess, in the order of w
     def _var_bounds(self):
@@ -300,7 +335,10 @@ class Collocation(Transcription):
 
     name = "collocation"
 
-    def _dynamics(self, Xs, Us):
+    def _extra_shapes(self):
+        return [(self.nX, self.ocp.prob.degree * self.N)]
+
+    def _dynamics(self, w, Xs, extra, Us, add):
         ocp = self.ocp
         d = ocp.prob.degree
         N, nX = self.N, self.nX
@@ -322,11 +360,13 @@ class Collocation(Transcription):
         qinc = self.h * sum(B[j - 1] * ocp.Q(pts[j] * sx, uk * su) for j in range(1, d + 1))
         interval = _compiled(ca.Function("radau_interval", [xk, xc, uk],
                                          [ca.horzcat(*defects), xend, qinc]), ocp.prob)
-        Xc = ca.MX.sym("Xc", nX, d * N)
-        fmap = interval.map(N, _MAP_MODE, _MAP_THREADS)
-        defs, xends, qincs = fmap(Xs[:, :N], Xc, Us)
-        return [Xc], [defs, Xs[:, 1:] - xends], ["dynamics (collocation)", "continuity"], \
-            qincs
+        st = self.structure
+        b, (defs, xends, self._qinc) = st.call(interval, N, w,
+                                               [self.iX[:, :N], self.iextra[0], self.iU])
+        st.output(b, 0, add(defs, 0.0, 0.0, "dynamics (collocation)"))
+        rows = add(Xs[:, 1:] - xends, 0.0, 0.0, "continuity")
+        st.output(b, 1, rows, -1.0)
+        st.linear(rows, self.iX[:, 1:].T.ravel(), 1.0)
 
     def _end_indices(self, i):
         # the final node and the last Radau point of the last interval (tau = 1)
@@ -354,7 +394,7 @@ class MultipleShooting(Transcription):
 
     name = "multiple_shooting"
 
-    def _dynamics(self, Xs, Us):
+    def _dynamics(self, w, Xs, extra, Us, add):
         ocp = self.ocp
         M = max(1, int(math.ceil(self.h / ocp.prob.max_substep - 1e-9)))
         self.substeps = M
@@ -376,8 +416,11 @@ class MultipleShooting(Transcription):
             x = x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
             q = q + dt / 6 * (l1 + 2 * l2 + 2 * l3 + l4)
         step = _compiled(ca.Function("rk4_interval", [xk, uk], [x / sx, q]), ocp.prob)
-        xends, qincs = step.map(self.N, _MAP_MODE, _MAP_THREADS)(Xs[:, :self.N], Us)
-        return [], [Xs[:, 1:] - xends], ["continuity (RK4 shooting)"], qincs
+        st = self.structure
+        b, (xends, self._qinc) = st.call(step, self.N, w, [self.iX[:, :self.N], self.iU])
+        rows = add(Xs[:, 1:] - xends, 0.0, 0.0, "continuity (RK4 shooting)")
+        st.output(b, 0, rows, -1.0)
+        st.linear(rows, self.iX[:, 1:].T.ravel(), 1.0)
 
 
 TRANSCRIPTIONS = {"collocation": Collocation, "multiple_shooting": MultipleShooting}
