@@ -34,7 +34,7 @@ from typing import Any
 import numpy as np
 
 from trimopt.errors import InputError
-from trimopt.linear.modal import Mode, root_properties
+from trimopt.linear.modal import Mode, NamedModes
 from trimopt.results import Result, Summary, format_number, json_ready
 
 __all__ = ["LATERAL_STATES", "LateralMode", "LateralModes", "lateral_modes"]
@@ -89,9 +89,24 @@ class LateralMode(Mode):
                 d["phi_beta"] = self.phi_beta
         return json_ready(d)
 
+    def summary_row(self) -> str:
+        """The mode in one line of a summary.
+
+        Returns
+        -------
+        str
+            ``wn`` and ``zeta`` of an oscillation; the root and the time to double (or the
+            time constant) of a real mode.
+        """
+        if self.eigenvalue is None:
+            return f"wn {format_number(self.wn)} rad/s, zeta {format_number(self.zeta)}"
+        t = (f", t_double {format_number(LN2 / self.eigenvalue)} s" if self.eigenvalue > 0
+             else f", tau {format_number(self.tau_s)} s" if self.eigenvalue < 0 else "")
+        return f"root {format_number(self.eigenvalue)} 1/s{t}"
+
 
 @dataclass
-class LateralModes(Result):
+class LateralModes(NamedModes, Result):
     """The lateral modes of one linear model.
 
     Status ``"converged"``; the message names a mode that was not identified.
@@ -113,66 +128,16 @@ class LateralModes(Result):
     modes: list = field(default_factory=list)
     roll_spiral_coupled: bool = False
 
+    _kind = "lateral mode"
+
     @property
     def stable(self) -> bool:
         """Whether every lateral mode's roots have negative real parts."""
         return all(m.stable for m in self.modes)
 
-    @property
-    def message(self) -> str:
-        """Which of Dutch roll, roll and spiral were not identified ('' if all were)."""
-        want = ("dutch_roll", "roll_spiral") if self.roll_spiral_coupled else \
+    def _expected(self) -> tuple[str, ...]:
+        return ("dutch_roll", "roll_spiral") if self.roll_spiral_coupled else \
             ("dutch_roll", "roll", "spiral")
-        missing = [n for n in want if n not in self.names()]
-        return f"not identified: {', '.join(missing)}" if missing else ""
-
-    def __getitem__(self, name: str) -> LateralMode:
-        for m in self.modes:
-            if m.name == name:
-                return m
-        raise InputError(f"no lateral mode {name!r}; modes are " + ", ".join(self.names()))
-
-    def names(self) -> list[str]:
-        """Names of the modes.
-
-        Returns
-        -------
-        list of str
-            Dutch roll first, then roll, spiral (or roll_spiral), heading.
-        """
-        return [m.name for m in self.modes]
-
-    def to_list(self) -> list[dict]:
-        """The modes as JSON-ready dicts (the ``modes`` list of ``--lateral --json``).
-
-        Returns
-        -------
-        list of dict
-            :meth:`LateralMode.to_dict` of each mode.
-        """
-        return [m.to_dict() for m in self.modes]
-
-    def add_to(self, s: Summary) -> Summary:
-        """Add one row per mode to a summary.
-
-        Parameters
-        ----------
-        s : Summary
-            The summary to extend.
-
-        Returns
-        -------
-        Summary
-            ``s``.
-        """
-        for m in self.modes:
-            if m.eigenvalue is None:
-                s.add(m.name, f"wn {format_number(m.wn)} rad/s, zeta {format_number(m.zeta)}")
-            else:
-                t = (f", t_double {format_number(LN2 / m.eigenvalue)} s" if m.eigenvalue > 0
-                     else f", tau {format_number(m.tau_s)} s" if m.eigenvalue < 0 else "")
-                s.add(m.name, f"root {format_number(m.eigenvalue)} 1/s{t}")
-        return s
 
     def summary_table(self) -> Summary:
         """The lateral modes.
@@ -213,20 +178,9 @@ def _fraction(states, v, names) -> float:
     return float(np.sum(np.abs(v[idx]) ** 2)) / tot if tot > 0 else 0.0
 
 
-def _shape(states, v) -> tuple[dict, dict]:
-    k = int(np.argmax(np.abs(v)))
-    ref = v[k] / abs(v[k]) if abs(v[k]) > 0 else 1.0
-    mags = np.abs(v) / max(np.linalg.norm(v), 1e-300)
-    ph = np.degrees(np.angle(v / ref))
-    return dict(zip(states, mags.tolist())), dict(zip(states, ph.tolist()))
-
-
 def _make(name, roots, sv, states, **extra) -> LateralMode:
-    props = root_properties(roots)
-    shape, phase = _shape(states, sv)
-    return LateralMode(name=name, roots=np.asarray(roots, complex), wn=props["wn"],
-                       zeta=props["zeta"], period=props["period"], t_half=props["t_half"],
-                       t_double=props["t_double"], shape=shape, phase_deg=phase, **extra)
+    return LateralMode.from_roots(name, roots, states, sv,
+                                  norm=max(np.linalg.norm(sv), 1e-300), **extra)
 
 
 def lateral_modes(A: Any, states: Sequence[str], V0: float) -> LateralModes:

@@ -43,7 +43,8 @@ from trimopt.results import (
     unit_keys,
 )
 
-__all__ = ["Mode", "ModeSet", "ModeTrack", "modal_analysis", "track_modes", "root_properties"]
+__all__ = ["Mode", "ModeSet", "ModeTrack", "NamedModes", "modal_analysis", "track_modes",
+           "root_properties"]
 
 LN2 = math.log(2.0)
 _ALPHA = ("alpha", "w")
@@ -121,10 +122,67 @@ class Mode:
     shape: dict = field(default_factory=dict)
     phase_deg: dict = field(default_factory=dict)
 
+    @classmethod
+    def from_roots(cls, name: str, roots: Any, states: Sequence[str], vector: Any, *,
+                   norm: float = 1.0, **extra: Any) -> Mode:
+        """A mode from its root(s) and its scaled eigenvector.
+
+        Parameters
+        ----------
+        name : str
+            The mode's name.
+        roots : complex or sequence of complex
+            One root, a conjugate pair, or two real roots of one second-order mode
+            (:func:`root_properties`).
+        states : sequence of str
+            State names (rows of ``vector``).
+        vector : ndarray of complex
+            The scaled eigenvector.
+        norm : float
+            Its norm (the magnitudes are divided by it; 1 for a unit vector).
+        **extra
+            Further fields of ``cls`` (the lateral modes' ``eigenvalue``, ``tau_s``,
+            ``phi_beta``).
+
+        Returns
+        -------
+        Mode
+            An instance of ``cls``: characteristics from :func:`root_properties`,
+            ``shape`` the magnitudes and ``phase_deg`` the phases relative to the
+            largest component.
+        """
+        roots = np.asarray(roots, complex)
+        props = root_properties(roots)
+        k = int(np.argmax(np.abs(vector)))
+        ref = vector[k] / abs(vector[k]) if abs(vector[k]) > 0 else 1.0
+        phase = np.angle(vector / ref) * RAD_TO_DEG
+        mags = np.abs(vector) / norm
+        return cls(name=name, roots=roots, wn=props["wn"], zeta=props["zeta"],
+                   period=props["period"], t_half=props["t_half"],
+                   t_double=props["t_double"], shape=dict(zip(states, mags.tolist())),
+                   phase_deg=dict(zip(states, phase.tolist())), **extra)
+
     @property
     def stable(self) -> bool:
         """Whether every root has a negative real part."""
         return bool(np.all(self.roots.real < 0))
+
+    def summary_row(self) -> str:
+        """The mode in one line of a summary.
+
+        Returns
+        -------
+        str
+            ``wn``, ``zeta`` and period of an oscillation; the real root(s) and the time
+            to half or double amplitude otherwise.
+        """
+        if len(self.roots) > 1 and np.iscomplexobj(self.roots) and abs(self.roots[0].imag) > 0:
+            per = f", period {format_number(self.period)} s" if self.period else ""
+            return f"wn {format_number(self.wn)} rad/s, zeta {format_number(self.zeta)}{per}"
+        t = (f", t_half {format_number(self.t_half)} s" if self.t_half else
+             f", t_double {format_number(self.t_double)} s" if self.t_double else "")
+        return ("root" + ("s " if len(self.roots) > 1 else " ")
+                + ", ".join(format_number(r.real) for r in self.roots) + f" 1/s{t}")
 
     def to_dict(self) -> dict:
         """JSON-ready dict (``wn_rad_s``, ``zeta``, ``period_s`` ...; NaN as ``None``).
@@ -141,8 +199,76 @@ class Mode:
             "shape": dict(self.shape), "phase_deg": dict(self.phase_deg)})
 
 
+class NamedModes:
+    """What a set of identified modes (its ``modes`` list) answers: a mode by name, the
+    names, the JSON list (the longitudinal :class:`ModeSet` and the lateral
+    :class:`~trimopt.linear.lateral_modes.LateralModes`)."""
+
+    _kind = "mode"  # what a missing name is said to be
+
+    def _expected(self) -> tuple[str, ...]:
+        """The names a complete identification has."""
+        return ()
+
+    @property
+    def message(self) -> str:
+        """Which of the expected modes were not identified ('' if all were): the short
+        period and phugoid; Dutch roll, roll and spiral (or roll_spiral)."""
+        missing = [n for n in self._expected() if n not in self.names()]
+        return f"not identified: {', '.join(missing)}" if missing else ""
+
+    def _add_head(self, s: Summary) -> None:
+        """Rows before the modes' (the longitudinal set's stability)."""
+
+    def add_to(self, s: Summary) -> Summary:
+        """Add one row per mode (:meth:`Mode.summary_row`) to a summary.
+
+        Parameters
+        ----------
+        s : Summary
+            The summary to extend.
+
+        Returns
+        -------
+        Summary
+            ``s``, with the longitudinal set's stability first.
+        """
+        self._add_head(s)
+        for m in self.modes:
+            s.add(m.name, m.summary_row())
+        return s
+
+    def __getitem__(self, name: str) -> Mode:
+        for m in self.modes:
+            if m.name == name:
+                return m
+        raise InputError(f"no {self._kind} {name!r}; modes are " + ", ".join(self.names()))
+
+    def names(self) -> list[str]:
+        """Names of the modes.
+
+        Returns
+        -------
+        list of str
+            In identification order (longitudinal: short period, phugoid, then the
+            others; lateral: Dutch roll, then roll and spiral or roll_spiral, heading).
+        """
+        return [m.name for m in self.modes]
+
+    def to_list(self) -> list[dict]:
+        """The modes as JSON-ready dicts (the ``modes`` list of ``trimopt linearize``
+        and of ``--lateral --json``).
+
+        Returns
+        -------
+        list of dict
+            ``to_dict()`` of every mode.
+        """
+        return [m.to_dict() for m in self.modes]
+
+
 @dataclass
-class ModeSet(Result):
+class ModeSet(NamedModes, Result):
     """All modes of one linear model (the modal analysis of one point).
 
     Status ``"converged"`` (an eigen-decomposition always completes); the message says
@@ -170,64 +296,11 @@ class ModeSet(Result):
         """Whether every eigenvalue has a negative real part."""
         return bool(np.all(self.eigenvalues.real < 0))
 
-    @property
-    def message(self) -> str:
-        """Which of the short period and phugoid were not identified ('' if both were)."""
-        missing = [n for n in ("short_period", "phugoid") if n not in self.names()]
-        return f"not identified: {', '.join(missing)}" if missing else ""
+    def _expected(self) -> tuple[str, ...]:
+        return ("short_period", "phugoid")
 
-    def __getitem__(self, name: str) -> Mode:
-        for m in self.modes:
-            if m.name == name:
-                return m
-        raise InputError(f"no mode {name!r}; modes are "
-                         + ", ".join(m.name for m in self.modes))
-
-    def names(self) -> list[str]:
-        """Names of the modes.
-
-        Returns
-        -------
-        list of str
-            In identification order (short period, phugoid, then the others).
-        """
-        return [m.name for m in self.modes]
-
-    def to_list(self) -> list[dict]:
-        """The modes as JSON-ready dicts (the ``modes`` list of ``trimopt linearize``).
-
-        Returns
-        -------
-        list of dict
-            :meth:`Mode.to_dict` of every mode.
-        """
-        return [m.to_dict() for m in self.modes]
-
-    def add_to(self, s: Summary) -> Summary:
-        """Add the modes (natural frequency, damping, period) to a summary.
-
-        Parameters
-        ----------
-        s : Summary
-            The summary to extend.
-
-        Returns
-        -------
-        Summary
-            ``s``, with one row per mode and the stability.
-        """
+    def _add_head(self, s: Summary) -> None:
         s.add("stable", self.stable)
-        for m in self.modes:
-            if len(m.roots) > 1 and np.iscomplexobj(m.roots) and abs(m.roots[0].imag) > 0:
-                per = f", period {format_number(m.period)} s" if m.period else ""
-                s.add(m.name, f"wn {format_number(m.wn)} rad/s, zeta "
-                              f"{format_number(m.zeta)}{per}")
-            else:
-                t = (f", t_half {format_number(m.t_half)} s" if m.t_half else
-                     f", t_double {format_number(m.t_double)} s" if m.t_double else "")
-                s.add(m.name, "root" + ("s " if len(m.roots) > 1 else " ")
-                      + ", ".join(format_number(r.real) for r in m.roots) + f" 1/s{t}")
-        return s
 
     def summary_table(self) -> Summary:
         """The modes with their frequencies and damping, then the eigenvalues.
@@ -425,15 +498,7 @@ def _make_mode(name, ev, idx, sv, states) -> Mode:
     roots = ev[list(idx)]
     if len(idx) == 2 and abs(roots[0].imag) > 0:
         roots = np.array([roots[0], np.conj(roots[0])])
-    props = root_properties(roots)
-    v = sv[idx[0]]
-    k = int(np.argmax(np.abs(v)))
-    ref = v[k] / abs(v[k]) if abs(v[k]) > 0 else 1.0
-    phase = np.angle(v / ref) * RAD_TO_DEG
-    return Mode(name=name, roots=roots, wn=props["wn"], zeta=props["zeta"],
-                period=props["period"], t_half=props["t_half"], t_double=props["t_double"],
-                shape=dict(zip(states, np.abs(v).tolist())),
-                phase_deg=dict(zip(states, phase.tolist())))
+    return Mode.from_roots(name, roots, states, sv[idx[0]])
 
 
 # ---------------------------------------------------------------------------------------
