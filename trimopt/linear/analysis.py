@@ -25,11 +25,85 @@ from trimopt.linear.modal import ModeSet, modal_analysis
 from trimopt.model import Model
 from trimopt.results import RAD_TO_DEG, Result, Summary, combine_status, format_number
 
-__all__ = ["LinearAnalysis", "analyse"]
+__all__ = ["LinearAnalysis", "PointAnalysis", "analyse"]
+
+
+class PointAnalysis(Result):
+    """What the analyses of one trim point share: a linearisation and the parts computed
+    on it (modes, MIL-F-8785C levels, controllability, observability), one status, one
+    message, one summary and the JSON of ``trimopt linearize`` around them.
+
+    A subclass holds the fields ``linearization``, ``modes``, ``handling_qualities``,
+    ``controllability`` and ``observability`` (:class:`LinearAnalysis`,
+    :class:`~trimopt.linear.lateral_analysis.LateralAnalysis`).
+    """
+
+    def _parts(self) -> tuple:
+        return (self.linearization, self.modes, self.handling_qualities,
+                self.controllability, self.observability)
+
+    @property
+    def status(self) -> str:
+        """The first part's status that is not ``"converged"`` (else ``"converged"``)."""
+        return combine_status([p.status for p in self._parts()])
+
+    @property
+    def message(self) -> str:
+        """The parts' messages, joined ('' when none has anything to say)."""
+        return "; ".join(p.message for p in self._parts() if p.message)
+
+    def _title(self, point: dict) -> str:
+        raise NotImplementedError
+
+    def _add_modes(self, s: Summary) -> None:
+        self.modes.add_to(s)
+
+    def _add_trim(self, s: Summary, point: dict) -> None:
+        """Rows after the verdicts (the trim's angle of attack)."""
+
+    def summary_table(self) -> Summary:
+        """The point, the modes, the handling-quality levels, controllability, observability.
+
+        Returns
+        -------
+        Summary
+            What ``print(analysis)`` and ``trimopt linearize`` (text; ``--lateral``) show.
+        """
+        lin = self.linearization
+        pt = getattr(lin, "point", {}) or {}
+        s = Summary(self._title(pt))
+        s.add("status", self.status)
+        s.add("signals", f"states {', '.join(lin.states)}; inputs {', '.join(lin.inputs)}")
+        self._add_modes(s)
+        hq = self.handling_qualities
+        lv = ", ".join(f"{r.name} {r.level}" for r in getattr(hq, "requirements", ()))
+        s.add("handling (MIL-F-8785C)", f"Level {hq.level}" + (f" ({lv})" if lv else ""))
+        c, o = self.controllability, self.observability
+        s.add("controllable", f"{'yes' if c.controllable else 'no'} (rank {c.rank} of {c.n})")
+        s.add("observable", f"{'yes' if o.observable else 'no'} from {o.sensor_set} "
+                            f"(rank {o.rank} of {o.n})")
+        self._add_trim(s, pt)
+        return s.note(self.message)
+
+    def _modes_payload(self) -> dict:
+        return {"stable": self.modes.stable, "modes": self.modes.to_list()}
+
+    def _payload(self) -> dict:
+        # the keys of ``trimopt linearize --json``: the linearisation's, then the analyses
+        d = self.linearization._payload()
+        d.update(self._modes_payload())
+        d.update({
+            "handling_qualities": self.handling_qualities._payload(),
+            "controllability": self.controllability._payload(),
+            "observability": self.observability._payload(),
+            "eigenvalues": [complex(e) for e in self.modes.eigenvalues],
+            "status": self.status,
+        })
+        return d
 
 
 @dataclass
-class LinearAnalysis(Result):
+class LinearAnalysis(PointAnalysis):
     """Linearisation, modes, handling qualities, controllability and observability of
     one trim point.
 
@@ -61,65 +135,19 @@ class LinearAnalysis(Result):
     controllability: ControllabilityReport
     observability: ObservabilityReport
 
-    def _parts(self) -> tuple:
-        return (self.linearization, self.modes, self.handling_qualities,
-                self.controllability, self.observability)
-
-    @property
-    def status(self) -> str:
-        """The first part's status that is not ``"converged"`` (else ``"converged"``)."""
-        return combine_status([p.status for p in self._parts()])
-
-    @property
-    def message(self) -> str:
-        """The parts' messages, joined ('' when none has anything to say)."""
-        return "; ".join(p.message for p in self._parts() if p.message)
-
     @property
     def stable(self) -> bool:
         """Whether every eigenvalue has a negative real part."""
         return self.modes.stable
 
-    def summary_table(self) -> Summary:
-        """The point, the modes, the handling-quality levels, controllability, observability.
+    def _title(self, point: dict) -> str:
+        cond = (f" at V = {format_number(point['V'])} m/s, h = "
+                f"{format_number(point.get('h', 0.0))} m" if "V" in point else "")
+        return f"LinearAnalysis: {self.linearization.model}{cond}, {self.linearization.axes} axes"
 
-        Returns
-        -------
-        Summary
-            What ``print(analysis)`` and ``trimopt linearize`` (text) show.
-        """
-        lin = self.linearization
-        pt = getattr(lin, "point", {}) or {}
-        cond = (f" at V = {format_number(pt['V'])} m/s, h = {format_number(pt.get('h', 0.0))} m"
-                if "V" in pt else "")
-        s = Summary(f"LinearAnalysis: {lin.model}{cond}, {lin.axes} axes")
-        s.add("status", self.status)
-        s.add("signals", f"states {', '.join(lin.states)}; inputs {', '.join(lin.inputs)}")
-        self.modes.add_to(s)
-        hq = self.handling_qualities
-        lv = ", ".join(f"{r.name} {r.level}" for r in getattr(hq, "requirements", ()))
-        s.add("handling (MIL-F-8785C)", f"Level {hq.level}" + (f" ({lv})" if lv else ""))
-        c, o = self.controllability, self.observability
-        s.add("controllable", f"{'yes' if c.controllable else 'no'} (rank {c.rank} of {c.n})")
-        s.add("observable", f"{'yes' if o.observable else 'no'} from {o.sensor_set} "
-                            f"(rank {o.rank} of {o.n})")
-        if "alpha" in pt:
-            s.add("alpha (trim)", pt["alpha"] * RAD_TO_DEG, "deg")
-        return s.note(self.message)
-
-    def _payload(self) -> dict:
-        # the keys of ``trimopt linearize --json``: the linearisation's, then the analyses
-        d = self.linearization._payload()
-        d.update({
-            "stable": self.modes.stable,
-            "modes": self.modes.to_list(),
-            "handling_qualities": self.handling_qualities._payload(),
-            "controllability": self.controllability._payload(),
-            "observability": self.observability._payload(),
-            "eigenvalues": [complex(e) for e in self.modes.eigenvalues],
-            "status": self.status,
-        })
-        return d
+    def _add_trim(self, s: Summary, point: dict) -> None:
+        if "alpha" in point:
+            s.add("alpha (trim)", point["alpha"] * RAD_TO_DEG, "deg")
 
 
 def analyse(model: Model, point: Any, *, states: Sequence[str] | str | None = None,

@@ -20,12 +20,13 @@ from trimopt.errors import InputError
 from trimopt.linear.ctrb_obsv import (ControllabilityReport, ObservabilityReport,
                                       controllability, observability, resolve_sensors)
 from trimopt.linear.lateral_handling import LateralHandlingQualities, lateral_handling_qualities
+from trimopt.linear.analysis import PointAnalysis
 from trimopt.linear.lateral_modes import LATERAL_STATES, LateralModes, lateral_modes
 from trimopt.linear.linearization import linearize
 from trimopt.linear.linearization_result import Linearization
 from trimopt.linear.modal import modal_analysis
 from trimopt.model import Model
-from trimopt.results import Result, Summary, combine_status, format_number
+from trimopt.results import Summary, format_number
 
 __all__ = ["LateralAnalysis", "analyse_lateral", "lateral_states", "linearize_lateral"]
 
@@ -102,7 +103,7 @@ def linearize_lateral(model: Model, point: Any, *, axes: str = "body", psi: bool
 
 
 @dataclass
-class LateralAnalysis(Result):
+class LateralAnalysis(PointAnalysis):
     """Lateral linearisation, modes, MIL-F-8785C levels, controllability, observability.
 
     Attributes
@@ -128,59 +129,20 @@ class LateralAnalysis(Result):
     controllability: ControllabilityReport
     observability: ObservabilityReport
 
-    def _parts(self) -> tuple:
-        return (self.linearization, self.modes, self.handling_qualities,
-                self.controllability, self.observability)
-
-    @property
-    def status(self) -> str:
-        """The first part's status that is not ``"converged"``."""
-        return combine_status([p.status for p in self._parts()])
-
-    @property
-    def message(self) -> str:
-        """The parts' messages, joined."""
-        return "; ".join(p.message for p in self._parts() if p.message)
-
-    def summary_table(self) -> Summary:
-        """The point, the lateral modes and their levels.
-
-        Returns
-        -------
-        Summary
-            What ``print(analysis)`` and ``trimopt linearize --lateral`` show.
-        """
+    def _title(self, point: dict) -> str:
         lin = self.linearization
-        pt = getattr(lin, "point", {}) or {}
-        s = Summary(f"LateralAnalysis: {lin.model} at V = {format_number(pt.get('V', 0.0))} "
-                    f"m/s, {lin.axes} axes")
-        s.add("status", self.status)
-        s.add("signals", f"states {', '.join(lin.states)}; inputs {', '.join(lin.inputs)}")
+        return (f"LateralAnalysis: {lin.model} at V = {format_number(point.get('V', 0.0))} "
+                f"m/s, {lin.axes} axes")
+
+    def _add_modes(self, s: Summary) -> None:
         self.modes.add_to(s)
         for m in self.longitudinal_modes:
             s.add(m.name, f"wn {format_number(m.wn)} rad/s, zeta {format_number(m.zeta)}")
-        hq = self.handling_qualities
-        s.add("handling (MIL-F-8785C)", f"Level {hq.level} (" + ", ".join(
-            f"{r.name} {r.level}" for r in hq.requirements) + ")")
-        c, o = self.controllability, self.observability
-        s.add("controllable", f"{'yes' if c.controllable else 'no'} (rank {c.rank} of {c.n})")
-        s.add("observable", f"{'yes' if o.observable else 'no'} from {o.sensor_set} "
-                            f"(rank {o.rank} of {o.n})")
-        return s.note(self.message)
 
-    def _payload(self) -> dict:
-        d = self.linearization._payload()
-        d.update({
-            "stable": bool(all(e.real < 0 for e in self.modes.eigenvalues)),
-            "modes": self.modes.to_list() + [m.to_dict() for m in self.longitudinal_modes],
-            "roll_spiral_coupled": self.modes.roll_spiral_coupled,
-            "handling_qualities": self.handling_qualities._payload(),
-            "controllability": self.controllability._payload(),
-            "observability": self.observability._payload(),
-            "eigenvalues": [complex(e) for e in self.modes.eigenvalues],
-            "status": self.status,
-        })
-        return d
+    def _modes_payload(self) -> dict:
+        return {"stable": bool(all(e.real < 0 for e in self.modes.eigenvalues)),
+                "modes": self.modes.to_list() + [m.to_dict() for m in self.longitudinal_modes],
+                "roll_spiral_coupled": self.modes.roll_spiral_coupled}
 
 
 def analyse_lateral(model: Model, point: Any, *, axes: str = "body", psi: bool = False,
