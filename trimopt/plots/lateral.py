@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 
 from trimopt.plots.common import pyplot, save_figure
+from trimopt.plots.linear import complex_plane, scatter_roots, tracked_branches
 
 __all__ = ["plot_lateral_roots"]
 
@@ -45,19 +46,14 @@ def plot_lateral_roots(track: Any, path: str | Path, title: str = "") -> Path:
     """
     plt = pyplot()
     fig, ax = plt.subplots(1, 3, figsize=(13.0, 4.2), constrained_layout=True)
-    V = track.parameter
     sc = None
-    for b, name in enumerate(track.branch_mode):
-        ev = track.eigenvalues[:, b]
-        ok = np.isfinite(ev)
-        if not ok.any():
-            continue
+    for name, V, ev in tracked_branches(track):
         if name == "dutch_roll":
-            sc = ax[0].scatter(ev[ok].real, ev[ok].imag, c=V[ok], cmap="viridis", s=14)
+            sc = scatter_roots(ax[0], V, ev)
         elif name == "roll":
-            ax[1].plot(V[ok], ev[ok].real, "o-", ms=3, color="C0")
+            ax[1].plot(V, ev.real, "o-", ms=3, color="C0")
         elif name == "spiral":
-            ax[2].plot(V[ok], ev[ok].real, "o-", ms=3, color="C1")
+            ax[2].plot(V, ev.real, "o-", ms=3, color="C1")
     if sc is not None:
         fig.colorbar(sc, ax=ax[0], label="airspeed [m/s]")
     lim = ax[0].get_ylim()
@@ -66,10 +62,7 @@ def plot_lateral_roots(track: Any, path: str | Path, title: str = "") -> Path:
     for sign in (1, -1):
         ax[0].plot(-z * w / math.sqrt(1 - z * z), sign * w, "g--", lw=0.8,
                    label="zeta = 0.08 (Level 1, Cat. B)" if sign > 0 else None)
-    ax[0].axvline(0, color="k", lw=0.8)
-    ax[0].set_xlabel("real part [1/s]")
-    ax[0].set_ylabel("imaginary part [rad/s]")
-    ax[0].set_title("Dutch roll")
+    complex_plane(ax[0], "Dutch roll")
     ax[0].legend(fontsize=8)
     ax[1].set_title("roll mode")
     ax[1].set_ylabel("eigenvalue [1/s]")

@@ -7,6 +7,7 @@ used by ``trimopt step`` and the demo report's stability section.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -15,7 +16,8 @@ import numpy as np
 from trimopt.plots.common import pyplot, save_figure
 from trimopt.results import RAD_TO_DEG
 
-__all__ = ["plot_step", "plot_roots", "plot_modes_vs_speed"]
+__all__ = ["plot_step", "plot_roots", "plot_modes_vs_speed", "tracked_branches", "scatter_roots",
+           "complex_plane"]
 
 
 def plot_step(resp: Any, path: str | Path) -> Path:
@@ -57,6 +59,67 @@ def plot_step(resp: Any, path: str | Path) -> Path:
     return save_figure(fig, path, dpi=110)
 
 
+def tracked_branches(track: Any) -> Iterator[tuple[str, np.ndarray, np.ndarray]]:
+    """The branches of a mode track that have a finite point, with those points.
+
+    Parameters
+    ----------
+    track : ModeTrack
+        From :func:`trimopt.linear.modal.track_modes`.
+
+    Yields
+    ------
+    name : str
+        The branch's mode.
+    parameter : ndarray
+        The track's parameter (airspeed) where the branch is finite.
+    eigenvalues : ndarray of complex
+        The branch's roots there.
+    """
+    V = track.parameter
+    for b, name in enumerate(track.branch_mode):
+        ev = track.eigenvalues[:, b]
+        ok = np.isfinite(ev)
+        if ok.any():
+            yield name, V[ok], ev[ok]
+
+
+def scatter_roots(ax: Any, V: np.ndarray, ev: np.ndarray) -> Any:
+    """Roots in the complex plane, coloured by airspeed.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        The panel.
+    V : ndarray
+        Airspeed of each root (m/s).
+    ev : ndarray of complex
+        The roots.
+
+    Returns
+    -------
+    matplotlib.collections.PathCollection
+        For the colour bar.
+    """
+    return ax.scatter(ev.real, ev.imag, c=V, cmap="viridis", s=14)
+
+
+def complex_plane(ax: Any, title: str) -> None:
+    """Axes of a root-locus panel: the imaginary axis drawn, both axes labelled, a title.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        The panel.
+    title : str
+        Its title (the mode).
+    """
+    ax.axvline(0, color="k", lw=0.8)
+    ax.set_xlabel("real part [1/s]")
+    ax.set_ylabel("imaginary part [rad/s]")
+    ax.set_title(title)
+
+
 def plot_roots(track: Any, path: str | Path, title: str = "") -> Path:
     """Eigenvalues against airspeed in the complex plane (short period and phugoid).
 
@@ -76,19 +139,10 @@ def plot_roots(track: Any, path: str | Path, title: str = "") -> Path:
     """
     plt = pyplot()
     fig, ax = plt.subplots(1, 2, figsize=(10.5, 4.2), constrained_layout=True)
-    V = track.parameter
-    for b, name in enumerate(track.branch_mode):
-        ev = track.eigenvalues[:, b]
-        ok = np.isfinite(ev)
-        if not ok.any():
-            continue
-        a = ax[0] if name == "short_period" else ax[1]
-        sc = a.scatter(ev[ok].real, ev[ok].imag, c=V[ok], cmap="viridis", s=14)
+    for name, V, ev in tracked_branches(track):
+        sc = scatter_roots(ax[0] if name == "short_period" else ax[1], V, ev)
     for a, t in zip(ax, ("short period", "phugoid")):
-        a.axvline(0, color="k", lw=0.8)
-        a.set_xlabel("real part [1/s]")
-        a.set_ylabel("imaginary part [rad/s]")
-        a.set_title(t)
+        complex_plane(a, t)
         a.grid(True, alpha=0.3)
     fig.colorbar(sc, ax=ax, label="airspeed [m/s]")
     if title:
