@@ -100,6 +100,8 @@ class TrimPlan:
     direct = ("x", "u", "p", "y")
     condition_names = _CONDITIONS
     """The condition columns of the plan's tables, in order."""
+    condition_units: dict = {}
+    """Units of the conditions besides the grid axes' (:data:`AXIS_UNITS`)."""
 
     def __init__(self, model: Model, *, load_factor: float | None = None,
                  linear: Any = None, tol: float = 1e-10, max_iter: int = 30,
@@ -169,12 +171,13 @@ class TrimPlan:
         dict
         """
         m = self.model
-        units = dict(m.units)
-        units.update(AXIS_UNITS)
         out = {"model": m.name, "states": list(m.states), "inputs": list(m.inputs),
-               "params": list(m.params), "outputs": list(m.outputs), "units": units}
+               "params": list(m.params), "outputs": list(m.outputs),
+               "units": {**m.units, **AXIS_UNITS, **self.condition_units}}
         if self.linear is not None:
             out.update(self.linear.names())
+        if self.condition_names != _CONDITIONS:
+            out["conditions"] = list(self.condition_names)
         return out
 
     def _point_function(self) -> ca.Function:
@@ -234,7 +237,8 @@ class TrimPlan:
         Parameters
         ----------
         cols : dict
-            ``speed, altitude, gamma, flap, mass`` arrays (one chunk).
+            ``speed, altitude, gamma, flap, mass`` arrays (one chunk), and the plan's
+            other conditions (a turn's bank, turn rate, sideslip).
 
         Returns
         -------
@@ -243,8 +247,12 @@ class TrimPlan:
         """
         M = len(cols["speed"])
         c = self.problem.conditions(cols["altitude"], cols["gamma"], np.full(M, self.n),
-                                    cols["mass"], {"V": cols["speed"], "flap": cols["flap"]})
+                                    cols["mass"], self._fixed(cols))
         return self.problem.guess(c), c
+
+    def _fixed(self, cols: dict) -> dict:
+        """The values of the problem's fixed variables for a chunk's conditions."""
+        return {"V": cols["speed"], "flap": cols["flap"]}
 
     def _reevaluate(self, z: np.ndarray, c: np.ndarray) -> dict:
         """The fused Function from answers ``z`` (virtual machine; point-major rows)."""

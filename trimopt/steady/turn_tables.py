@@ -55,19 +55,14 @@ class TurnPlan(TrimPlan):
         "sideslip")`` (at most one of bank and turn rate; none: straight flight).
     coordination : {"sideslip", "ball"}
         Zero sideslip (default) or zero lateral specific force in a turn.
-    linear : object, optional
-        A linear part (:class:`trimopt.linear.sweep.LinearPart`).
-    tol : float
-        Largest accepted trim residual.
-    max_iter : int
-        Newton iterations of each retry.
-    chunk_size : int
-        Points per evaluation of the mapped Function.
-    compile : bool or None
-        Native code through the compiled-Function cache (None: when a compiler exists).
+    linear, tol, max_iter, chunk_size, compile : optional
+        As for :class:`~trimopt.steady.engine.TrimPlan`: a linear part
+        (:class:`trimopt.linear.sweep.LinearPart`), the largest accepted residual, the
+        Newton iterations of each retry, points per chunk, native code.
     """
 
     condition_names = TURN_CONDITIONS
+    condition_units = LATERAL_UNITS
 
     def __init__(self, model: Model, *, lateral: tuple = (), coordination: str = "sideslip",
                  linear: Any = None, tol: float = 1e-10, max_iter: int = 30,
@@ -101,38 +96,11 @@ class TurnPlan(TrimPlan):
         out.update(lateral=list(self.lateral), coordination=self.coordination)
         return out
 
-    def names(self) -> dict:
-        """Names and units of the arrays, with the turn table's conditions.
-
-        Returns
-        -------
-        dict
-        """
-        out = super().names()
-        out["units"].update(LATERAL_UNITS)
-        out["conditions"] = list(TURN_CONDITIONS)
-        return out
-
-    def inputs(self, cols: dict) -> tuple[np.ndarray, np.ndarray]:
-        """Newton starts and condition vectors for a chunk's conditions.
-
-        Parameters
-        ----------
-        cols : dict
-            ``speed, altitude, gamma, flap, mass`` and the lateral conditions (one chunk).
-
-        Returns
-        -------
-        z0, c : ndarray
-            ``(n_unknowns, M)`` starts and ``(n_conditions, M)`` conditions.
-        """
-        M = len(cols["speed"])
-        fixed = {"V": cols["speed"], "flap": cols["flap"]}
+    def _fixed(self, cols: dict) -> dict:
+        fixed = super()._fixed(cols)
         for name in self.lat_fixed:
-            fixed[name] = cols.get(_SOURCE[name], np.zeros(M))
-        c = self.problem.conditions(cols["altitude"], cols["gamma"], np.ones(M),
-                                    cols["mass"], fixed)
-        return self.problem.guess(c), c
+            fixed[name] = cols.get(_SOURCE[name], np.zeros(len(cols["speed"])))
+        return fixed
 
     def _condition_arrays(self, cols: dict, x: np.ndarray, y: np.ndarray) -> dict:
         m = self.model
