@@ -74,9 +74,8 @@ class LinearPart:
         dict
         """
         m = self.model
-        units = dict(m.units)
         st, ins, outs, res = self.sel
-        lin_units = {k: units.get(k, "-") for k in (*m.states, *m.inputs, *m.outputs)}
+        lin_units = {k: m.units.get(k, "-") for k in (*m.states, *m.inputs, *m.outputs)}
         return {"lin_states": list(st), "lin_inputs": list(ins), "lin_outputs": list(outs),
                 "residualized": list(res), "lin_units": lin_units}
 
@@ -186,28 +185,14 @@ def run_sweep(model: Model, grid: Grid, *, linearize: bool = True,
         From :func:`trimopt.sweeps.grid.make_grid`.
     linearize : bool
         Also A, B, C, D at every converged point, in the same pass.
-    chunk_size : int
-        Points per chunk.
-    executor : concurrent.futures.Executor, optional
-        Process pool, Dask client executor, ... (None: this process).
-    store : path, optional
-        SQLite file committing each chunk (see :mod:`trimopt.sweeps.store`).
-    resume : bool
-        Continue the chunks missing from ``store``.
-    collect : bool
-        Return the whole table (False keeps memory bounded; read the store instead).
-    progress : callable, optional
-        ``progress(chunks_done, chunks_total)`` after each committed chunk.
-    compile : bool or None
-        Native code through the compiled-Function cache (None: when a compiler exists).
-    tol : float
-        Largest accepted trim residual.
-    max_iter : int
-        Newton iterations of each retry.
+    chunk_size, executor, store, resume, collect, progress, compile, tol, max_iter : optional
+        The engine's options, as for :func:`trimopt.steady.engine.sweep_table` (points
+        per chunk, executor, SQLite store and resuming it, whether to return the whole
+        table, progress callback, native code, accepted residual, retry iterations).
     states, inputs, outputs, residualize : optional
         Linearisation selection (as for :func:`trimopt.linearize`).
     max_pending : int, optional
-        Chunks in flight on the executor.
+        Chunks in flight on the executor (as for ``sweep_table``).
 
     Returns
     -------
