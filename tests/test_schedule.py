@@ -262,3 +262,36 @@ def test_dense_scan_reaches_both_ends_of_the_flap_range():
     assert s.scan_flap[0] == pytest.approx(grid[k], abs=1e-12)
     assert s.scan_value[0] == pytest.approx(drags[k], rel=1e-9)
     assert s.value[0] <= s.scan_value[0]
+
+
+def test_references_compiled_equal_the_virtual_machine(model):
+    """The references (zero flap, Eq. 4.1 law with its saturated points, dense scan) run
+    on the batch engine's compiled Function by default; the virtual machine (compile=False,
+    as with TRIMOPT_NO_COMPILE=1) does the same operations in the same order, so every
+    column of the schedule agrees to 1e-12 (the Ipopt NLP is not compiled on either path
+    and starts from these trims, so it sees the same starts)."""
+    from trimopt.sweeps.cache import compiler
+
+    if compiler() is None:
+        pytest.skip("no C compiler: the default path is the virtual machine")
+    # at 16 m/s the law asks for more flap than its travel (saturated at 20 deg)
+    V = [16.0, 24.0, 36.0]
+    native = flap_schedule(model, V, H, mass=MASS, scan=21)
+    vm = flap_schedule(model, V, H, mass=MASS, scan=21, compile=False)
+    a, b = native.table_columns(), vm.table_columns()
+    assert a.keys() == b.keys()
+    for k in a:
+        x, y = np.asarray(a[k]), np.asarray(b[k])
+        if x.dtype.kind in "fc":
+            np.testing.assert_allclose(x, y, rtol=1e-12, atol=1e-12, equal_nan=True,
+                                       err_msg=k)
+        else:
+            assert list(x) == list(y), k
+    assert native.status == vm.status and native.active_zero == vm.active_zero
+    assert native.flap_law[0] == pytest.approx(model.bounds["flap"][1])
+    # and the zero-flap reference is the independent Newton trim (stopped at a residual
+    # of 1e-10, where the engine takes its four steps: 1e-9 relative covers the difference)
+    # (at 16 m/s it needs alpha beyond its bound: no reference there)
+    ref = [_trims_at_flap(model, v, np.array([0.0]))[0][0] for v in V[1:]]
+    np.testing.assert_allclose(native.value_zero[1:], ref, rtol=1e-9)
+    assert np.isnan(native.value_zero[0]) and native.active_zero[0] != []

@@ -76,7 +76,8 @@ def flap_schedule(model: Model, speed: Sequence[float] | float, altitude: float 
                   tol: float = 1e-10, nlp: ScheduleNLP | None = None,
                   progress: Callable[[int], object] | None = None,
                   executor: object | None = None,
-                  chunk_size: int | None = None, band: bool = False) -> FlapSchedule:
+                  chunk_size: int | None = None, band: bool = False,
+                  compile: bool | None = None) -> FlapSchedule:
     """Optimal flap schedule over a range of conditions, one NLP built once.
 
     Parameters
@@ -117,6 +118,10 @@ def flap_schedule(model: Model, speed: Sequence[float] | float, altitude: float 
         Also solve the sweep at the low and high ends of the polar's declared uncertainty
         (:func:`trimopt.physics.longitudinal.polar_band_models`) and report the savings'
         band (``band_saving_zero_pct``, ``band_saving_law_pct``); triples the work.
+    compile : bool or None
+        Trim the references (zero flap, Eq. 4.1 law, dense scan) with the batch engine's
+        native code, compiled once through the cache (None: when a C compiler exists;
+        False or ``TRIMOPT_NO_COMPILE=1``: the CasADi virtual machine, the same numbers).
 
     Returns
     -------
@@ -144,7 +149,8 @@ def flap_schedule(model: Model, speed: Sequence[float] | float, altitude: float 
         return schedule_chunks(flap_schedule, model, speed, altitude, executor=executor,
                                chunk_size=chunk_size, mass=mass, gamma=gamma,
                                objective=objective, stability=stability,
-                               flap_bounds=flap_bounds, scan=scan, tol=tol, band=band)
+                               flap_bounds=flap_bounds, scan=scan, tol=tol, band=band,
+                               compile=compile)
     V, M, stability = _checked_conditions(model, speed, altitude, mass, gamma, stability,
                                           flap_bounds)
     if nlp is None:
@@ -153,16 +159,15 @@ def flap_schedule(model: Model, speed: Sequence[float] | float, altitude: float 
     output, tp = nlp.output, nlp.problem
     C = tp.conditions(altitude, gamma, 1.0, M, {"V": V})
     frange = flap_bounds or model.bounds["flap"]
-    zero = _zero_flap_trims(model, altitude, gamma, M, V, output)
+    zero = _zero_flap_trims(model, altitude, gamma, M, V, output, compile)
     flap_law, value_law, parts_law = _law_references(model, tp, C, zero, altitude, gamma, M,
-                                                     V, output,
-                                          frange)
+                                                     V, output, frange, compile)
     t0 = time.perf_counter()
     sweep = _solve_sweep(nlp, C, zero, progress)
     solve_seconds = time.perf_counter() - t0
     Z = sweep["W"][:nlp.nz]
     residual = _recheck(nlp, tp, Z, C, sweep, zero["value"], frange)
-    scan_flap, scan_value = (_dense_scan(model, zero["problem"], zero["z"], altitude, gamma, M,
+    scan_flap, scan_value = (_dense_scan(model, zero["plan"], zero["z"], altitude, gamma, M,
                                          V, output, frange, scan)
                              if scan else (np.full(V.size, np.nan), np.full(V.size, np.nan)))
     sched = _assemble(model, nlp, V, M, altitude, gamma, Z, C, sweep, residual, zero["value"],
@@ -171,11 +176,12 @@ def flap_schedule(model: Model, speed: Sequence[float] | float, altitude: float 
     sched.active_zero = zero["active"]
     if band:
         _add_band(sched, model, V, altitude, M, gamma, objective, stability, flap_bounds,
-                  tol)
+                  tol, compile)
     return sched
 
 
-def _add_band(sched, model, V, altitude, M, gamma, objective, stability, flap_bounds, tol):
+def _add_band(sched, model, V, altitude, M, gamma, objective, stability, flap_bounds, tol,
+              compile=None):
     """The savings at the ends of the polar's declared uncertainty (``polar_band_models``):
     the same sweep with the low and high model, without its scan."""
     from trimopt.physics.longitudinal import polar_band_models
@@ -188,7 +194,8 @@ def _add_band(sched, model, V, altitude, M, gamma, objective, stability, flap_bo
         sched.band_saving_law_pct = np.c_[sched.saving_law_pct, sched.saving_law_pct]
         return
     ends = {k: flap_schedule(m, V, altitude, mass=M, gamma=gamma, objective=objective,
-                             stability=stability, flap_bounds=flap_bounds, scan=0, tol=tol)
+                             stability=stability, flap_bounds=flap_bounds, scan=0, tol=tol,
+                             compile=compile)
             for k, m in band.items()}
     lo, hi = model.data.sections["span_loading"]["e_span_band"]
     sched.band_source = f"span efficiency e_span {lo:g} (low) / {hi:g} (high) of [span_loading]"

@@ -44,7 +44,7 @@ from trimopt.steady.evidence import outside_bounds, recheck_residual, scales_at,
 from trimopt.steady.newton import solve_newton_batch
 from trimopt.steady.problem import TrimProblem
 from trimopt.steady.table_result import AXIS_UNITS, TrimTable
-from trimopt.sweeps.batch import STATUS_CODES, ChunkResult, ChunkTask, ready_function
+from trimopt.sweeps.batch import STATUS_CODES, ChunkResult, ChunkTask, evaluate, ready_function
 from trimopt.sweeps.cache import compiler, function_key
 from trimopt.sweeps.grid import Grid
 from trimopt.sweeps.runner import CHUNK_SIZE, Sweep, run_chunks
@@ -279,6 +279,59 @@ class TrimPlan:
             else:
                 rows.append(u[:, m.inputs.index(name)])
         return np.array(rows, float).reshape(len(rows), len(x))
+
+    def solve(self, z0: np.ndarray, c: np.ndarray) -> dict:
+        """Trim points from given starts on the fused Function, without the status logic.
+
+        The first step of the engine's retries only: the fused Newton steps from ``z0``,
+        continued Newton (:func:`solve_newton_batch`) where the residual is still above
+        ``tol``. Callers that continue along a path of conditions (the dense flap scan of
+        a schedule) pass the previous answers as starts.
+
+        Parameters
+        ----------
+        z0 : ndarray (n_unknowns, M)
+            Starting points (:meth:`inputs` gives the lift-balance start).
+        c : ndarray (n_conditions, M)
+            Condition vectors.
+
+        Returns
+        -------
+        dict
+            ``z, F, x, u, p, y`` as ``(rows, M)`` arrays, one column per point, all at the
+            final iterate (the last one for a point that did not converge), and
+            ``converged`` ``(M,)``: the largest residual is below ``tol``.
+        """
+        z0 = np.asarray(z0, float)
+        c = np.asarray(c, float)
+        M = c.shape[1]
+        names = ("z", "F", "x", "u", "p", "y")
+        out = {k: [] for k in (*names, "norms")}
+        for a in range(0, M, self.chunk_size):
+            b = min(a + self.chunk_size, M)
+            ev = evaluate(self.function(b - a), z0[:, a:b], c[:, a:b])
+            for k in out:
+                out[k].append(np.array(ev[k], float))
+        res = {k: np.hstack(v) for k, v in out.items()}
+        norms = res.pop("norms")
+        with np.errstate(invalid="ignore"):
+            conv = np.isfinite(norms[-1]) & (norms[-1] < self.tol)
+        failed = np.flatnonzero(~conv)
+        if failed.size:
+            pr = self.problem
+            zr, Fr, _ = solve_newton_batch(pr, c[:, failed], res["z"][:, failed],
+                                           tol=self.tol, max_iter=self.max_iter)
+            n = failed.size
+            x, u, p = (np.array(v, float).reshape(-1, n) for v in
+                       (pr.xup_fn.map(n) if n > 1 else pr.xup_fn)(zr, c[:, failed]))
+            y = np.array((self.model.g.map(n) if n > 1 else self.model.g)(x, u, p),
+                         float).reshape(-1, n)
+            for k, v in zip(names, (zr, Fr, x, u, p, y)):
+                res[k][:, failed] = np.asarray(v, float).reshape(-1, n)
+            with np.errstate(invalid="ignore"):
+                conv[failed] = np.all(np.abs(Fr) < self.tol, axis=0)
+        res["converged"] = conv
+        return res
 
     # -- judging ------------------------------------------------------------------------
     def finish(self, index: int, start: int, cols: dict, c: np.ndarray,
