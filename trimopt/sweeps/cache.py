@@ -37,6 +37,7 @@ import subprocess
 import tempfile
 import time
 from dataclasses import dataclass
+from functools import lru_cache
 from pathlib import Path
 
 import casadi as ca
@@ -136,9 +137,16 @@ def compiler() -> str | None:
     """
     if os.environ.get("TRIMOPT_NO_COMPILE"):
         return None
-    for name in (os.environ.get("CC"), "cc", "gcc"):
+    return _find_compiler(os.environ.get("CC"), os.environ.get("PATH"))
+
+
+@lru_cache(maxsize=16)
+def _find_compiler(cc: str | None, path: str | None) -> str | None:
+    """The compiler on ``path`` (memoised per ``$CC`` and ``$PATH``: a PATH search costs
+    ~0.1 ms, and the engine asks before every chunk it evaluates)."""
+    for name in (cc, "cc", "gcc"):
         if name:
-            found = shutil.which(name)
+            found = shutil.which(name, path=path)
             if found:
                 return found
     return None
