@@ -160,3 +160,28 @@ def test_a_slow_alpha_oscillation_with_some_speed_is_not_a_phugoid():
     A = (W @ np.diag([l1, l1.conjugate(), l2, l2.conjugate()]) @ np.linalg.inv(W)).real
     names = [m.name for m in modal_analysis(A, ["V", "alpha", "q", "theta"], 30.0).modes]
     assert names == ["short_period", "oscillatory_alpha"]
+
+
+def test_a_mode_from_its_roots_and_vector_longitudinal_and_lateral_alike():
+    """``Mode.from_roots`` (shared by the longitudinal and the lateral identification):
+    the characteristics are the closed form of the root pair, the shape is the vector's
+    magnitudes over its norm and the phases are relative to its largest component, for
+    ``Mode`` and ``LateralMode`` alike."""
+    from trimopt.linear.lateral_modes import LateralMode
+    from trimopt.linear.modal import Mode
+
+    lam = complex(-0.2, math.sqrt(4.0 - 0.04))  # wn = 2, zeta = 0.1
+    v = np.array([3.0 * np.exp(0.7j), -4.0j])  # |v| = 5, largest: the second, phase -90
+    m = Mode.from_roots("x", [lam, lam.conjugate()], ("alpha", "q"), v / 5.0)
+    assert (m.wn, m.zeta) == pytest.approx((2.0, 0.1), abs=1e-12)
+    assert m.period == pytest.approx(2 * math.pi / lam.imag, rel=1e-12)
+    assert m.shape == pytest.approx({"alpha": 0.6, "q": 0.8}, abs=1e-15)
+    assert m.phase_deg["q"] == 0.0
+    assert m.phase_deg["alpha"] == pytest.approx(math.degrees(0.7) + 90.0, abs=1e-12)
+    lat = LateralMode.from_roots("dutch_roll", [lam, lam.conjugate()], ("beta", "r"), v,
+                                 norm=5.0, phi_beta=1.5)
+    assert isinstance(lat, LateralMode) and lat.phi_beta == 1.5 and lat.eigenvalue is None
+    assert list(lat.shape.values()) == pytest.approx(list(m.shape.values()), abs=1e-15)
+    assert list(lat.phase_deg.values()) == pytest.approx(list(m.phase_deg.values()),
+                                                         abs=1e-12)
+    assert lat.summary_row() == m.summary_row().split(", period")[0]
