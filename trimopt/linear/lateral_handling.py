@@ -40,8 +40,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
-from trimopt.linear.handling import CATEGORIES, Requirement
-from trimopt.errors import InputError
+from trimopt.linear.handling import Requirement, _check_category, _check_class
 from trimopt.results import Result
 
 __all__ = ["LATERAL_LIMITS", "LateralHandlingQualities", "dutch_roll_level",
@@ -76,19 +75,8 @@ LATERAL_LIMITS = {
 
 
 def _group(aircraft_class: str) -> str:
-    c = str(aircraft_class).upper()
-    if c not in ("I", "II", "III", "IV"):
-        raise InputError(f"aircraft class {aircraft_class!r} is not known; use I, II, III "
-                         "or IV (MIL-F-8785C 1.3)")
-    return "I" if c in ("I", "IV") else "II"
-
-
-def _category(category: str) -> str:
-    c = str(category).upper()
-    if c not in CATEGORIES:
-        raise InputError(f"flight-phase category {category!r} is not known; choose A, B "
-                         "or C")
-    return c
+    """The class group of the lateral limits: "I" for Classes I and IV, else "II"."""
+    return "I" if _check_class(aircraft_class) in ("I", "IV") else "II"
 
 
 def dutch_roll_level(wn: float, zeta: float, phi_beta: float | None = None,
@@ -111,7 +99,7 @@ def dutch_roll_level(wn: float, zeta: float, phi_beta: float | None = None,
     int
         1, 2, 3 or 4 (worse than Level 3).
     """
-    cat, grp = _category(category), _group(aircraft_class)
+    cat, grp = _check_category(category), _group(aircraft_class)
     if not (math.isfinite(wn) and math.isfinite(zeta)):
         return 4
     excess = wn**2 * phi_beta - 20.0 if phi_beta is not None else 0.0
@@ -143,7 +131,7 @@ def roll_mode_level(tau: float, category: str = "B", aircraft_class: str = "I") 
     int
         1, 2, 3 or 4.
     """
-    lims = LATERAL_LIMITS["roll"][(_category(category), _group(aircraft_class))]
+    lims = LATERAL_LIMITS["roll"][(_check_category(category), _group(aircraft_class))]
     if not (math.isfinite(tau) and tau > 0):
         return 4
     for level, t_max in enumerate(lims, start=1):
@@ -169,7 +157,7 @@ def spiral_level(eigenvalue: float, category: str = "B", aircraft_class: str = "
     int
         1, 2, 3 or 4.
     """
-    lims = LATERAL_LIMITS["spiral"][(_category(category), _group(aircraft_class))]
+    lims = LATERAL_LIMITS["spiral"][(_check_category(category), _group(aircraft_class))]
     if eigenvalue <= 0:
         return 1
     t2 = math.log(2.0) / eigenvalue
@@ -194,7 +182,7 @@ def roll_spiral_level(zeta_wn: float, category: str = "B") -> int:
     int
         1, 2, 3 or 4.
     """
-    if _category(category) == "A":
+    if _check_category(category) == "A":
         return 4
     for level, lim in enumerate(LATERAL_LIMITS["roll_spiral"], start=1):
         if zeta_wn >= lim:
@@ -257,7 +245,7 @@ def lateral_handling_qualities(modes: Any, category: str = "B",
     LateralHandlingQualities
         The verdicts and the overall level.
     """
-    cat, grp = _category(category), _group(aircraft_class)
+    cat, grp = _check_category(category), _group(aircraft_class)
     names = modes.names()
     reqs = []
     if "dutch_roll" in names:
