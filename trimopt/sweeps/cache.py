@@ -42,7 +42,7 @@ from pathlib import Path
 import casadi as ca
 
 __all__ = ["CompiledFunction", "cache_dir", "compile_cached", "function_key", "compiler",
-           "CFLAGS", "FAST_CFLAGS"]
+           "private_dir", "CFLAGS", "FAST_CFLAGS"]
 
 log = logging.getLogger("trimopt.sweeps.cache")
 
@@ -123,6 +123,23 @@ def _private_dir(path: Path) -> str:
         except OSError as exc:
             return f"cannot make the cache folder {path} private: {exc}"
     return ""
+
+
+def private_dir(path: str | os.PathLike) -> str:
+    """Create a cache folder (mode 0700) and check that only this user can write to it.
+
+    Parameters
+    ----------
+    path : path
+        The folder (created with its parents when missing).
+
+    Returns
+    -------
+    str
+        ``""`` when the folder is ours and private; otherwise why it must not be used
+        (another user owns it, group or others may write to it, it cannot be created).
+    """
+    return _private_dir(Path(path))
 
 
 def compiler() -> str | None:

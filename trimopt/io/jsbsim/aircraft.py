@@ -29,7 +29,7 @@ from xml.etree.ElementTree import Element
 
 from trimopt.errors import ModelFileError
 from trimopt.io.jsbsim.functions import UnsupportedFeature
-from trimopt.io.jsbsim.safe_xml import number, parse_xml, triplet
+from trimopt.io.jsbsim.safe_xml import number, parse_xml, probe_file, triplet
 
 __all__ = ["JSBSimAircraft", "Thruster", "read_jsbsim_aircraft", "LB_TO_SLUG"]
 
@@ -298,7 +298,7 @@ def _engine_augmented(aircraft_file: Path, engine: str) -> bool:
         return False
     for cand in (aircraft_file.parent / "Engines" / f"{engine}.xml",
                  aircraft_file.parent.parent.parent / "engine" / f"{engine}.xml"):
-        if cand.is_file():
+        if probe_file(cand):
             try:
                 root = parse_xml(cand)
             except ModelFileError:

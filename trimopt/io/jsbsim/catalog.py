@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import hashlib
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -29,11 +30,19 @@ def jsbsim_aircraft_dir() -> Path:
     ModelFileError
         If the ``jsbsim`` package is not installed.
     """
-    try:
-        import jsbsim
-    except ImportError:
+    import importlib.util
+
+    # the package folder without importing the package (its C++ extension takes longer to
+    # load than a warm import of an aircraft); jsbsim.get_default_root_dir() is that folder
+    spec = importlib.util.find_spec("jsbsim")
+    if spec is None:
         raise ModelFileError("jsbsim: models need the jsbsim package: "
-                             "pip install 'trimopt[jsbsim]'") from None
+                             "pip install 'trimopt[jsbsim]'")
+    for folder in spec.submodule_search_locations or ():
+        if (Path(folder) / "aircraft").is_dir():
+            return Path(folder) / "aircraft"
+    import jsbsim
+
     return Path(jsbsim.get_default_root_dir()) / "aircraft"
 
 
@@ -82,8 +91,9 @@ def jsbsim_aircraft_path(name_or_path: str | Path) -> Path:
 
 
 def load_jsbsim(name_or_path: str | Path, **options: object) -> "Model":
-    """Build the longitudinal or 6-DOF Model of a JSBSim aircraft (cached per file and
-    options).
+    """Build the longitudinal or 6-DOF Model of a JSBSim aircraft (cached by the content of
+    every file read and the options, in the process and on disk:
+    :mod:`trimopt.io.jsbsim.model_cache`).
 
     Parameters
     ----------
@@ -105,9 +115,6 @@ def load_jsbsim(name_or_path: str | Path, **options: object) -> "Model":
         If the file does not import: an aircraft imports only when all six axes (and
         the rest of the file) translate, whichever model is asked for.
     """
-    from trimopt.io.jsbsim.builder import jsbsim_model
-    from trimopt.io.jsbsim.six_dof import jsbsim_six_dof_model
-
     prop = options.pop("propulsion", None)
     if prop not in (None, "thrust"):
         raise ModelFileError(f"{name_or_path}: propulsion {prop!r}: JSBSim models take the "
@@ -119,24 +126,60 @@ def load_jsbsim(name_or_path: str | Path, **options: object) -> "Model":
     path = jsbsim_aircraft_path(name_or_path)
     s = str(name_or_path)
     name = s if s.startswith(PREFIX) else f"{PREFIX}{path.stem}"
+    try:
+        content = path.read_bytes()
+    except OSError as exc:
+        raise ModelFileError(f"{path}: cannot read the aircraft file ({exc})") from None
+    return _cached_model(path, content, name, dynamics, options)
+
+
+def _cached_model(path: Path, content: bytes, name: str, dynamics: str,
+                  options: dict) -> "Model":
+    """The Model of one import: from this process, from the disk cache or built.
+
+    Keyed by the content of every file the import reads
+    (:mod:`trimopt.io.jsbsim.model_cache`); a build that succeeds is cached for both
+    dynamics, since the longitudinal import builds the 6-DOF model too.
+    """
+    import trimopt.io.jsbsim.model_cache as model_cache
 
     def key(dyn):
-        return (str(path.resolve()), path.stat().st_mtime, dyn, repr(sorted(
-            (k, tuple(sorted(v.items())) if isinstance(v, dict) else v)
-            for k, v in options.items())))
+        return model_cache.model_key(path, content, name, dyn, options)
 
-    if key(dynamics) not in _CACHE:
+    k = key(dynamics)
+    hit = _CACHE.get(k)
+    if hit is not None and model_cache.files_unchanged(hit[1]):
+        return hit[0]
+    entry = model_cache.load_entry(k)
+    if entry is not None:
+        _CACHE[k] = entry
+        return entry[0]
+    from trimopt.io.jsbsim.builder import jsbsim_model
+    from trimopt.io.jsbsim.safe_xml import recording_reads
+    from trimopt.io.jsbsim.six_dof import jsbsim_six_dof_model
+
+    # an aircraft imports only when all six axes translate: the 6-DOF model is built (and
+    # kept) for a longitudinal import too, so a lateral function the importer cannot read
+    # refuses the file whichever model is asked for
+    six = None
+    if dynamics == "longitudinal":
+        k6 = key("six_dof")
+        six = _CACHE.get(k6)
+        if six is None or not model_cache.files_unchanged(six[1]):
+            six = model_cache.load_entry(k6)
+    with recording_reads() as files:
+        built = {}
         if dynamics == "longitudinal":
-            model = jsbsim_model(path, name=name, **options)
-            # an aircraft imports only when all six axes translate: the 6-DOF model is
-            # built too (and kept), so a lateral function the importer cannot read
-            # refuses the file whichever model is asked for
-            if key("six_dof") not in _CACHE:
-                _CACHE[key("six_dof")] = jsbsim_six_dof_model(path, name=name, **options)
-        else:
-            model = jsbsim_six_dof_model(path, name=name, **options)
-        _CACHE[key(dynamics)] = model
-    return _CACHE[key(dynamics)]
+            built["longitudinal"] = jsbsim_model(path, name=name, **options)
+        if six is None:
+            built["six_dof"] = jsbsim_six_dof_model(path, name=name, **options)
+    files = list(dict.fromkeys(files + (list(six[1]) if six is not None else [])))
+    main = (str(path.resolve()), hashlib.sha256(content).hexdigest())
+    for dyn, model in built.items():
+        _CACHE[key(dyn)] = (model, files)
+        if main in files:  # the file built is the one keyed (not edited meanwhile)
+            model_cache.store_entry(key(dyn), model, files)
+    return built[dynamics]
 
 
 def survey_jsbsim(names: list[str] | None = None) -> list[tuple[str, bool, str]]:

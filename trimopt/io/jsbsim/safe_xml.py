@@ -7,16 +7,74 @@ Every refusal is one line naming the file.
 
 from __future__ import annotations
 
+import hashlib
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from xml.etree.ElementTree import Element
 
 from trimopt.errors import ModelFileError
 
-__all__ = ["parse_xml", "MAX_BYTES", "MAX_ELEMENTS", "MAX_DEPTH"]
+__all__ = ["parse_xml", "probe_file", "recording_reads", "MAX_BYTES", "MAX_ELEMENTS",
+           "MAX_DEPTH"]
 
 MAX_BYTES = 8_000_000
 MAX_ELEMENTS = 400_000
 MAX_DEPTH = 64
+
+_RECORDINGS: list[list] = []  # open recordings of the files read (recording_reads)
+
+
+def _record(path: Path, data: bytes | None) -> None:
+    """Note a file read (``data``) or looked for and absent (``None``) in every recording."""
+    if _RECORDINGS:
+        entry = (str(path.resolve()), None if data is None else hashlib.sha256(data).hexdigest())
+        for rec in _RECORDINGS:
+            rec.append(entry)
+
+
+@contextmanager
+def recording_reads() -> Iterator[list]:
+    """Record every file :func:`parse_xml` reads and :func:`probe_file` looks for.
+
+    What a cached import is keyed on (:mod:`trimopt.io.jsbsim.model_cache`): a build that
+    read these files, with these contents, gives the same model.
+
+    Yields
+    ------
+    list of (str, str or None)
+        ``(resolved path, SHA-256 of the bytes read)``, ``None`` for a file looked for
+        and absent; filled as the build reads.
+    """
+    rec: list = []
+    _RECORDINGS.append(rec)
+    try:
+        yield rec
+    finally:
+        _RECORDINGS.remove(rec)
+
+
+def probe_file(path: str | Path) -> bool:
+    """Whether ``path`` is a file, recorded (with its content's hash) for the model cache.
+
+    Parameters
+    ----------
+    path : str or Path
+        A file an import may read (an engine file in one of its candidate folders).
+
+    Returns
+    -------
+    bool
+    """
+    p = Path(path)
+    found = p.is_file()
+    if _RECORDINGS:
+        try:
+            _record(p, p.read_bytes() if found else None)
+        except OSError:
+            _record(p, None)
+    return found
+
 
 #: JSBSim's own unit conversions (FGXMLElement), to its internal English units
 _TO_INTERNAL = {
@@ -61,6 +119,7 @@ def parse_xml(path: str | Path) -> Element:
         raise ModelFileError(f"{p}: {size} bytes is larger than the limit of {MAX_BYTES} "
                              "bytes for a JSBSim file")
     data = p.read_bytes()
+    _record(p, data)
     try:
         root = DET.fromstring(data, forbid_dtd=True, forbid_entities=True,
                               forbid_external=True)
