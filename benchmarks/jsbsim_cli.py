@@ -1,22 +1,34 @@
 """Benchmark: the commands on an imported aircraft against the embedded Aerosonde, warm.
 
-New processes (imports, model build, trims, writing included), one warm-up each (fills
-the compiled-Function cache), then ``--repeats`` alternating repeats; medians:
+New processes (imports, model load, trims, writing included), one warm-up each (fills
+the compiled-Function cache, the imported-model cache and Python's bytecode cache), then
+``--repeats`` alternating repeats; medians:
 
-- ``trimopt trim --model aerosonde --speed 25 --altitude 200``;
+- ``trimopt trim --speed 30 --altitude 200 --mass 11`` (the Aerosonde);
 - ``trimopt trim --model jsbsim:c172x --speed 50 --altitude 1500``;
+- the same with ``TRIMOPT_NO_MODEL_CACHE=1`` (the aircraft built from its XML in every
+  process, longitudinal and 6-DOF, as before the model cache);
 - ``trimopt table`` of ``jsbsim:c172x``, 18 points (40-65 m/s by 5 x 0, 1500, 3000 m).
 
 Issue 18 asks: the c172x trim no longer than the Aerosonde's apart from reading the XML,
-and the 18-point table at most the time of 3 single c172x trims.
+and the 18-point table at most the time of 3 single c172x trims. What reading the XML
+costs is measured here too (medians of 20, in this process): the warm command reads the
+file's bytes and hashes them (the model cache's key); a build parses it as well.
 
-Run:  .venv/bin/python benchmarks/jsbsim_cli.py [--repeats 5]
+Python's bytecode cache is kept in a temporary folder (``PYTHONPYCACHEPREFIX``, and
+``PYTHONDONTWRITEBYTECODE`` unset) so that a warm process is what an installed package
+gives; ``--no-bytecode`` leaves the environment as it is (every module compiled from its
+source in every process).
+
+Run:  .venv/bin/python benchmarks/jsbsim_cli.py [--repeats 7] [--no-bytecode]
 """
 
 from __future__ import annotations
 
 import argparse
+import hashlib
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -41,40 +53,85 @@ mass_kg = 1125.0
 """
 
 
+def _median_of(fn, n: int = 20) -> float:
+    times = []
+    for _ in range(n):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times)
+
+
+def xml_read_seconds() -> tuple[float, float]:
+    """What reading the c172x file costs: (read and hash its bytes, parse it), s."""
+    from trimopt.io.jsbsim.aircraft import read_jsbsim_aircraft
+    from trimopt.io.jsbsim.catalog import jsbsim_aircraft_path
+
+    path = jsbsim_aircraft_path("jsbsim:c172x")
+    read = _median_of(lambda: hashlib.sha256(path.read_bytes()).hexdigest())
+    parse = _median_of(lambda: read_jsbsim_aircraft(path))
+    return read, parse
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--repeats", type=int, default=7)
+    ap.add_argument("--no-bytecode", action="store_true",
+                    help="leave PYTHONDONTWRITEBYTECODE / PYTHONPYCACHEPREFIX as they are")
     args = ap.parse_args(argv)
     exe = os.path.join(os.path.dirname(sys.executable), "trimopt")
 
-    def wall(cmd):
-        t0 = time.perf_counter()
-        p = subprocess.run([exe, *cmd], capture_output=True, text=True)
-        if p.returncode:
-            raise SystemExit(p.stderr)
-        return time.perf_counter() - t0
-
     with tempfile.TemporaryDirectory() as tmp:
+        env = dict(os.environ)
+        if not args.no_bytecode:
+            env.pop("PYTHONDONTWRITEBYTECODE", None)
+            env["PYTHONPYCACHEPREFIX"] = str(Path(tmp) / "pycache")
+        built = dict(env, TRIMOPT_NO_MODEL_CACHE="1")
+
+        def wall(cmd, environ):
+            r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+            t0 = time.perf_counter()
+            p = subprocess.run([exe, *cmd], capture_output=True, text=True, env=environ)
+            t = time.perf_counter() - t0
+            if p.returncode:
+                raise SystemExit(p.stderr)
+            r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+            return t, r1.ru_utime + r1.ru_stime - r0.ru_utime - r0.ru_stime
+
         f = Path(tmp) / "c172x_table.toml"
         f.write_text(TABLE)
-        cmds = {"trim aerosonde": ["trim", "--model", "aerosonde", "--speed", "25",
-                                   "--altitude", "200"],
-                "trim c172x": ["trim", "--model", "jsbsim:c172x", "--speed", "50",
-                               "--altitude", "1500"],
-                "table c172x 18": ["table", str(f), "--out", str(Path(tmp) / "out"),
-                                   "--no-plot"]}
+        c172x = ["trim", "--model", "jsbsim:c172x", "--speed", "50", "--altitude", "1500"]
+        cmds = {"trim aerosonde": (["trim", "--speed", "30", "--altitude", "200", "--mass",
+                                    "11"], env),
+                "trim c172x": (c172x, env),
+                "trim c172x, built from the XML": (c172x, built),
+                "table c172x 18": (["table", str(f), "--out", str(Path(tmp) / "out"),
+                                    "--no-plot"], env)}
         times = {k: [] for k in cmds}
-        for c in cmds.values():
-            wall(c)
+        for c, e in cmds.values():
+            wall(c, e)
         for _ in range(args.repeats):
-            for k, c in cmds.items():
-                times[k].append(wall(c))
-    med = {k: statistics.median(v) for k, v in times.items()}
+            for k, (c, e) in cmds.items():
+                times[k].append(wall(c, e))
+    med = {k: statistics.median(t for t, _ in v) for k, v in times.items()}
+    cpu = {k: statistics.median(c for _, c in v) for k, v in times.items()}
+    read, parse = xml_read_seconds()
+    print(f"warm, new processes, medians of {args.repeats}"
+          f"{' (no bytecode cache)' if args.no_bytecode else ''}; wall (CPU user + sys):")
     for k, v in med.items():
-        print(f"{k}: {v:.3f} s")
-    print(f"c172x trim / Aerosonde trim {med['trim c172x'] / med['trim aerosonde']:.2f}; "
-          f"18-point table / three c172x trims "
-          f"{med['table c172x 18'] / (3 * med['trim c172x']):.2f} (target <= 1)")
+        print(f"  {k}: {v:.3f} s ({cpu[k]:.3f} s)")
+    trim_c, trim_a = med["trim c172x"], med["trim aerosonde"]
+    print(f"c172x trim / Aerosonde trim {trim_c / trim_a:.2f} (CPU "
+          f"{cpu['trim c172x'] / cpu['trim aerosonde']:.2f}; target <= 1 apart from the "
+          "XML read)")
+    print(f"  reading the c172x XML: {read * 1e3:.2f} ms read and hashed (the warm path, "
+          f"{read / trim_c:.1%} of the c172x trim), {parse * 1e3:.1f} ms parsed (a build, "
+          f"{parse / trim_c:.1%})")
+    print(f"  (c172x trim - XML read) / Aerosonde trim {(trim_c - read) / trim_a:.2f}")
+    print(f"  built from the XML in every process / model cache "
+          f"{med['trim c172x, built from the XML'] / trim_c:.2f}")
+    print(f"18-point table / three c172x trims {med['table c172x 18'] / (3 * trim_c):.2f} "
+          f"(CPU {cpu['table c172x 18'] / (3 * cpu['trim c172x']):.2f}; target <= 1)")
     return 0
 
 

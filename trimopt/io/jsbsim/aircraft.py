@@ -23,12 +23,12 @@ JSBSim's property ``inertia/ixz-slugs_ft2`` is ``J[0, 2]`` itself, so ``-Jxz``.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
 from pathlib import Path
 from xml.etree.ElementTree import Element
 
 from trimopt.errors import ModelFileError
 from trimopt.io.jsbsim.functions import UnsupportedFeature
+from trimopt.io.jsbsim.records import JSBSimAircraft, Thruster
 from trimopt.io.jsbsim.safe_xml import number, parse_xml, probe_file, triplet
 
 __all__ = ["JSBSimAircraft", "Thruster", "read_jsbsim_aircraft", "LB_TO_SLUG"]
@@ -38,44 +38,6 @@ FCS_TAGS = ("summer", "pure_gain", "aerosurface_scale", "actuator", "kinematic",
             "fcs_function", "lag_filter", "lead_lag_filter", "washout_filter",
             "second_order_filter", "integrator", "scheduled_gain", "deadband", "pid",
             "linear_actuator", "distributor", "sensor")
-
-
-@dataclass
-class Thruster:
-    """One engine's thruster: acting point (structural, in) and unit direction (body)."""
-
-    engine: str
-    kind: str
-    location_in: tuple
-    direction: tuple
-
-
-@dataclass
-class JSBSimAircraft:
-    """The parsed content of an aircraft file that the longitudinal model needs."""
-
-    name: str
-    source: str
-    metrics: dict
-    aerorp_in: tuple
-    mass_lb: float
-    empty_lb: float
-    cg_in: tuple
-    iyy_slugft2: float
-    inertia_notes: list
-    thrusters: list
-    aero: Element
-    fcs: dict
-    retractable_gear: bool
-    augmented: bool
-    notes: list = field(default_factory=list)
-    root: Element | None = None
-    fuel_lb: float = 0.0
-    fuel_capacity_lb: float = 0.0
-    ixx_slugft2: float = 0.0
-    izz_slugft2: float = 0.0
-    jxz_slugft2: float = 0.0
-    lateral_notes: list = field(default_factory=list)
 
 
 def _loc(parent: Element, where: str, name: str | None = None) -> tuple:

@@ -37,6 +37,7 @@ from trimopt.results import DEG_TO_RAD
 from trimopt.errors import InputError, ModelFileError
 from trimopt.io.jsbsim.aircraft import LB_TO_SLUG, JSBSimAircraft, read_jsbsim_aircraft
 from trimopt.io.jsbsim.functions import FunctionCompiler, UnsupportedFeature
+from trimopt.io.jsbsim.records import LB, JSBSimData
 from trimopt.model import Model
 from trimopt.physics.us1976 import us1976_english
 
@@ -44,73 +45,12 @@ __all__ = ["jsbsim_model", "JSBSimData", "aircraft_class_of", "FT", "LBF", "LB"]
 
 FT = 0.3048  # m
 LBF = 4.4482216152605  # N
-LB = 0.45359237  # kg
 PSF = LBF / FT**2  # Pa
 G_SI = 9.80665
 G_FPS2 = G_SI / FT
 SLUGFT2 = 1.3558179483314004  # kg m^2 per slug ft^2
 
 _ZERO_SURFACES = ("aileron", "rudder", "speedbrake", "spoiler")
-
-
-@dataclass
-class JSBSimData:
-    """What the model was built from, in the shape the solvers' guesses read.
-
-    ``sections`` holds ``environment.g``, ``mass.mass_empty`` and a linear fit of the lift
-    and a parabolic fit of the drag (``aero.CL0, CLa, CDmin, CLmind, osw``, ``geometry.S``)
-    used only for starting guesses; ``aircraft`` is the parsed file; ``surface_maps`` holds
-    the ``fcs/...-pos-norm`` the file uses as CasADi Functions of the inputs ``u``.
-    """
-
-    name: str
-    source: str
-    sections: dict
-    AR: float
-    aircraft: JSBSimAircraft
-    used_properties: tuple = ()
-    surface_maps: dict = field(default_factory=dict)
-    notes: list = field(default_factory=list)
-    options: dict = field(default_factory=dict)
-
-    @property
-    def fuel_contents(self) -> float:
-        """kg of fuel in the tanks by default (part of the default mass)."""
-        return self.aircraft.fuel_lb * LB
-
-    @property
-    def fuel_capacity(self) -> float:
-        """kg of fuel the tanks hold."""
-        return self.aircraft.fuel_capacity_lb * LB
-
-    def has(self, section: str) -> bool:
-        """Whether a model-file section exists (JSBSim models have no engine tables).
-
-        Parameters
-        ----------
-        section : str
-            Section name.
-
-        Returns
-        -------
-        bool
-        """
-        return section in self.sections
-
-    def bound(self, name: str) -> tuple[float, float]:
-        """Not defined for imported models: their bounds live on the Model.
-
-        Parameters
-        ----------
-        name : str
-            Variable name.
-
-        Returns
-        -------
-        tuple
-            Never: raises KeyError.
-        """
-        raise KeyError(name)
 
 
 def aircraft_class_of(mass_kg: float, augmented: bool) -> str:

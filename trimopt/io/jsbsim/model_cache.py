@@ -49,9 +49,10 @@ _ROOT = Path(__file__).resolve().parents[2]  # the trimopt package
 CODE = ("io/jsbsim", "physics", "__init__.py", "io/__init__.py", "model.py", "results.py",
         "errors.py", "atomic.py")
 """The trimopt sources (folders and files, relative to the package) an import runs."""
-MAX_ENTRIES = 64
+MAX_ENTRIES = 256
 """Entries kept; storing one more removes the least recently used (an entry is about
-0.4 MB for a longitudinal model, 1.3 MB for a 6-DOF one)."""
+0.4 MB for a longitudinal model, 1.3 MB for a 6-DOF one; the whole JSBSim fleet about
+70)."""
 _FORMAT = 1
 _CODE_HASH: list[str] = []
 
