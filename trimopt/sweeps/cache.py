@@ -37,12 +37,13 @@ import subprocess
 import tempfile
 import time
 from dataclasses import dataclass
+from functools import lru_cache
 from pathlib import Path
 
 import casadi as ca
 
 __all__ = ["CompiledFunction", "cache_dir", "compile_cached", "function_key", "compiler",
-           "CFLAGS", "FAST_CFLAGS"]
+           "private_dir", "CFLAGS", "FAST_CFLAGS"]
 
 log = logging.getLogger("trimopt.sweeps.cache")
 
@@ -125,6 +126,23 @@ def _private_dir(path: Path) -> str:
     return ""
 
 
+def private_dir(path: str | os.PathLike) -> str:
+    """Create a cache folder (mode 0700) and check that only this user can write to it.
+
+    Parameters
+    ----------
+    path : path
+        The folder (created with its parents when missing).
+
+    Returns
+    -------
+    str
+        ``""`` when the folder is ours and private; otherwise why it must not be used
+        (another user owns it, group or others may write to it, it cannot be created).
+    """
+    return _private_dir(Path(path))
+
+
 def compiler() -> str | None:
     """The system C compiler (``$CC``, ``cc`` or ``gcc`` on PATH), or None.
 
@@ -136,9 +154,16 @@ def compiler() -> str | None:
     """
     if os.environ.get("TRIMOPT_NO_COMPILE"):
         return None
-    for name in (os.environ.get("CC"), "cc", "gcc"):
+    return _find_compiler(os.environ.get("CC"), os.environ.get("PATH"))
+
+
+@lru_cache(maxsize=16)
+def _find_compiler(cc: str | None, path: str | None) -> str | None:
+    """The compiler on ``path`` (memoised per ``$CC`` and ``$PATH``: a PATH search costs
+    ~0.1 ms, and the engine asks before every chunk it evaluates)."""
+    for name in (cc, "cc", "gcc"):
         if name:
-            found = shutil.which(name)
+            found = shutil.which(name, path=path)
             if found:
                 return found
     return None
