@@ -14,12 +14,18 @@ Chunk boundaries do not depend on the executor, so every executor gives the same
 
 from __future__ import annotations
 
-import concurrent.futures as cf
 import contextlib
-import multiprocessing
 from collections.abc import Callable, Iterable, Iterator
+from typing import TYPE_CHECKING
 
 from trimopt.errors import InputError
+
+if TYPE_CHECKING:
+    import concurrent.futures as cf
+
+# concurrent.futures and multiprocessing are imported where they are used: a sweep in
+# this process (the batch engine's trims under an OCP or a schedule) needs neither, and
+# they cost ~40 ms of every command's start-up (docs/ocp.md, "Compiled: measured")
 
 __all__ = ["map_chunks", "open_executor"]
 
@@ -64,6 +70,8 @@ def map_chunks(task: Callable, items: Iterable, executor: cf.Executor | None = N
             pending[executor.submit(task, *args)] = key
         if not pending:
             return
+        import concurrent.futures as cf
+
         done, _ = cf.wait(list(pending), return_when=cf.FIRST_COMPLETED)
         for fut in done:
             key = pending.pop(fut)
@@ -112,6 +120,9 @@ def open_executor(workers: int | None = None,
         return
     if int(workers) < 1:
         raise InputError(f"--workers {workers}: give a positive number of processes")
+    import concurrent.futures as cf
+    import multiprocessing
+
     ctx = multiprocessing.get_context("spawn")
     with cf.ProcessPoolExecutor(max_workers=int(workers), mp_context=ctx) as pool:
         yield pool

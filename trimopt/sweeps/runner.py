@@ -25,14 +25,16 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from trimopt.sweeps.batch import evaluate
 from trimopt.sweeps.executors import map_chunks
 from trimopt.sweeps.grid import AXES, Grid
-from trimopt.sweeps.store import SweepStore
+
+if TYPE_CHECKING:
+    from trimopt.sweeps.store import SweepStore  # imported when a store is used (sqlite3)
 
 __all__ = ["Sweep", "run_chunks", "concat_chunks", "grid_from_meta", "grid_meta",
            "CHUNK_SIZE", "SPARSE"]
@@ -162,6 +164,8 @@ def run_chunks(plan: Any, grid: Grid, *, executor: Any = None, store: Any = None
                 "grid_digest": grid.digest(), "grid": grid_meta(grid),
                 "options": plan.options(), "n_points": N, "chunk_size": cs,
                 "n_chunks": n_chunks, "names": plan.names()}
+        from trimopt.sweeps.store import SweepStore
+
         db = SweepStore(store, meta, resume=resume)
         done = db.done()
     todo = [k for k in range(n_chunks) if k not in done]
