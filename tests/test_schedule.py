@@ -10,7 +10,7 @@ from trimopt import load_model, load_model_data
 from trimopt.physics.thin_airfoil import cruise_flap_law
 from trimopt.physics.longitudinal import longitudinal_model
 from trimopt.errors import InputError
-from trimopt.optimal.schedule import ScheduleNLP, flap_schedule, law_constants
+from trimopt.optimal.schedule import ScheduleNLP, flap_schedule, law_constants, optimal_flap
 from trimopt.steady.newton import solve_newton_batch
 from trimopt.steady.problem import TrimProblem
 
@@ -188,6 +188,18 @@ def test_one_nlp_reused_and_order_independent(model, sched):
     np.testing.assert_allclose(rev.flap[::-1], sched.flap, atol=1e-7)
     np.testing.assert_allclose(again.flap, rev.flap, atol=1e-7)
     assert again.build_seconds == rev.build_seconds  # the same compiled NLP
+
+
+def test_optimal_flap_is_the_schedules_sweep(model, sched):
+    # the OCP's trims: the same sweep without the references, so the same numbers bit for
+    # bit (the module's schedule also ran the scan and the Eq. 4.1 references)
+    flap, status = optimal_flap(model, SPEEDS, H, mass=MASS)
+    np.testing.assert_array_equal(flap, sched.flap)
+    assert status == sched.status
+    nlp = ScheduleNLP(model, "drag")
+    one = [optimal_flap(model, [v], H, mass=MASS, nlp=nlp)[0][0] for v in SPEEDS[:2]]
+    alone = [flap_schedule(model, [v], H, mass=MASS, scan=0).flap[0] for v in SPEEDS[:2]]
+    assert one == alone
 
 
 def test_interpolant_passes_through_optima(sched):

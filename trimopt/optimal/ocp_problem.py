@@ -477,7 +477,7 @@ class OCP:
 
     # -- trims for the initial state and the initial guess ------------------------------
     def _trim_point(self, V):
-        from trimopt.optimal.schedule import flap_schedule
+        from trimopt.optimal.schedule import ScheduleNLP, optimal_flap
         from trimopt.steady.flap_law import law_trim
         from trimopt.steady.trimming import trim
 
@@ -486,12 +486,16 @@ class OCP:
             r = trim(m, V, prob.altitude, flap=0.0, mass=prob.mass)
             return r.x, r.u
         if prob.flap == "free":
-            s = flap_schedule(m, [V], prob.altitude, mass=prob.mass,
-                              objective="fuel" if prob.objective == "fuel" else "drag",
-                              scan=0)
-            if s.status[0] != "converged":
-                raise InputError(f"no optimal trim at speed {V:g} m/s ({s.status[0]})")
-            r = trim(m, V, prob.altitude, flap=float(s.flap[0]), mass=prob.mass)
+            # the optimum of flap_schedule's NLP (the same sweep, bit for bit) without the
+            # references a schedule reports; one NLP for both speeds
+            objective = "fuel" if prob.objective == "fuel" else "drag"
+            if getattr(self, "_schedule_nlp", None) is None:
+                self._schedule_nlp = ScheduleNLP(m, objective)
+            flap, status = optimal_flap(m, [V], prob.altitude, mass=prob.mass,
+                                        objective=objective, nlp=self._schedule_nlp)
+            if status[0] != "converged":
+                raise InputError(f"no optimal trim at speed {V:g} m/s ({status[0]})")
+            r = trim(m, V, prob.altitude, flap=float(flap[0]), mass=prob.mass)
             return r.x, r.u
         from trimopt.steady.trimming import TrimProblem
 

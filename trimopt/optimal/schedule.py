@@ -61,6 +61,7 @@ __all__ = [
     "ScheduleNLP",
     "flap_schedule",
     "law_constants",
+    "optimal_flap",
     "law_trim",
     "mode_scales",
 ]
@@ -178,6 +179,57 @@ def flap_schedule(model: Model, speed: Sequence[float] | float, altitude: float 
         _add_band(sched, model, V, altitude, M, gamma, objective, stability, flap_bounds,
                   tol, compile)
     return sched
+
+
+def optimal_flap(model: Model, speed: Sequence[float] | float, altitude: float = 0.0, *,
+                 mass: float | Sequence[float] | None = None, objective: str = "drag",
+                 tol: float = 1e-10, nlp: ScheduleNLP | None = None,
+                 compile: bool | None = None) -> tuple[np.ndarray, list[str]]:
+    """The optimal flap at each speed, without the references a schedule reports.
+
+    The same sweep as :func:`flap_schedule` (straight level flight, no handling-quality
+    constraints, the model's flap bounds): cold starts from the zero-flap trims, warm
+    starts along the speeds, both elevator branches, the trim re-check; so the same flap
+    and status, bit for bit. The Eq. 4.1 references, the scan and the result's modes and
+    drag parts are left out: what an OCP needs for its initial and final trims.
+
+    Parameters
+    ----------
+    model : Model
+        Longitudinal aircraft model.
+    speed : float or sequence of float
+        Airspeeds in m/s (solved in this order).
+    altitude : float
+        Altitude in m (ISA).
+    mass : float or sequence, optional
+        Mass in kg per point (default the model's).
+    objective : {"drag", "thrust", "fuel"}
+        What the flap minimises.
+    tol : float
+        Ipopt tolerance.
+    nlp : ScheduleNLP, optional
+        The NLP to reuse (built for this model and objective, default flap bounds).
+    compile : bool, optional
+        Zero-flap trims on the compiled batch engine (default: when a compiler exists).
+
+    Returns
+    -------
+    flap : ndarray
+        Optimal flap in rad per speed.
+    status : list of str
+        ``converged``, ``local optimum`` or ``not converged`` per speed, as
+        :attr:`FlapSchedule.status`.
+    """
+    V, M, _ = _checked_conditions(model, speed, altitude, mass, 0.0, None, None)
+    if nlp is None:
+        nlp = ScheduleNLP(model, objective, tol=tol)
+    tp = nlp.problem
+    C = tp.conditions(altitude, 0.0, 1.0, M, {"V": V})
+    zero = _zero_flap_trims(model, altitude, 0.0, M, V, nlp.output, compile)
+    sweep = _solve_sweep(nlp, C, zero)
+    Z = sweep["W"][:nlp.nz]
+    _recheck(nlp, tp, Z, C, sweep, zero["value"], model.bounds["flap"])
+    return Z[tp.unknowns.index("flap")].copy(), list(sweep["status"])
 
 
 def _add_band(sched, model, V, altitude, M, gamma, objective, stability, flap_bounds, tol,
