@@ -38,15 +38,20 @@ from trimopt.io.catalog import load_model
 from trimopt.io.problems.ocp import read_ocp_problem
 from trimopt.optimal.ocp_problem import OCP
 from trimopt.optimal.transcription import TRANSCRIPTIONS
+t1 = time.perf_counter()
 prob = replace(read_ocp_problem("ocp_speed_change").problem, intervals=int(sys.argv[1]),
                compiled=sys.argv[2] == "1")
 model = load_model(prob.model, propulsion=prob.propulsion)
-tr = TRANSCRIPTIONS[prob.transcription](OCP(prob, model))
+t2 = time.perf_counter()
+ocp = OCP(prob, model)
+t3 = time.perf_counter()
+tr = TRANSCRIPTIONS[prob.transcription](ocp)
 r = tr.solve()
 total = time.perf_counter() - t0
 st = tr.solver.stats()
 ev = sum(v for k, v in st.items() if k.startswith("t_wall_nlp_"))
 print(json.dumps({"total_s": total, "solve_s": r.solve_seconds, "build_s": r.build_seconds,
+                  "imports_s": t1 - t0, "model_s": t2 - t1, "trims_s": t3 - t2,
                   "evaluations_s": ev, "iterations": r.iterations,
                   "objective": r.objective_value, "success": bool(r.ok)}))
 """
@@ -108,6 +113,13 @@ def main(argv=None) -> int:
            "warm_evaluations_s": med(warm, "evaluations_s"),
            "warm_ipopt_without_evaluations_s": med(warm, "solve_s") - med(warm,
                                                                           "evaluations_s"),
+           "warm_imports_s": med(warm, "imports_s"), "warm_model_s": med(warm, "model_s"),
+           "warm_trims_s": med(warm, "trims_s"), "warm_build_s": med(warm, "build_s"),
+           "warm_solve_s": med(warm, "solve_s"),
+           # load-independent: the share of the warm run outside Ipopt's solve (imports,
+           # model, trims, NLP build, results), per run, median
+           "warm_outside_solve_share": statistics.median(1 - r["solve_s"] / r["total_s"]
+                                                         for r in warm),
            "iterations": warm[0]["iterations"],
            "objective_difference": abs(warm[0]["objective"] - vm[0]["objective"]),
            "objective": vm[0]["objective"], "success": all(r["success"] for r in vm + warm),
@@ -129,6 +141,10 @@ def main(argv=None) -> int:
     print(f"compiled, warm (cache hit): {res['warm_total_s']:.2f} s (evaluations "
           f"{res['warm_evaluations_s']:.2f} s, Ipopt without evaluations "
           f"{res['warm_ipopt_without_evaluations_s']:.2f} s); target <= 2 s")
+    print(f"  warm breakdown: imports {res['warm_imports_s']:.2f} s, model "
+          f"{res['warm_model_s']:.2f} s, trims {res['warm_trims_s']:.2f} s, NLP build "
+          f"{res['warm_build_s']:.2f} s, solve {res['warm_solve_s']:.2f} s; outside the "
+          f"solve {100 * res['warm_outside_solve_share']:.0f} % of the total")
     print(f"objective {res['objective'] * 1e3:.4f} g, difference compiled vs VM "
           f"{res['objective_difference']:.1e} kg")
     print(f"trimopt ocp ocp_speed_change --json (N = 100, 3 flap modes): compiled warm "
