@@ -1,10 +1,14 @@
-"""``trimopt linearize``: trim, linearise and analyse one flight condition.
+"""``trimopt linearize``: trim, linearise and analyse one flight condition, or a grid.
 
 Prints A, B, C, D with their names, the eigenvalues, the modes (short period, phugoid and
 any real modes), the MIL-F-8785C levels, controllability and observability, as text or as
 one JSON object (``--json``). The condition comes from the options of ``trimopt trim`` or
 from a problem file of kind ``linearize`` (``--problem FILE``); options given on the
 command line (values other than their defaults) override the file.
+
+With ``--out DIR`` and a problem file of kind ``trim_table`` it trims and linearises
+every point of the file's grid in one pass of the batch engine and writes a CSV, a JSON
+and a plot (:mod:`trimopt.cli.linearize_grid`).
 """
 
 from __future__ import annotations
@@ -13,7 +17,7 @@ import argparse
 
 import numpy as np
 
-from trimopt.cli.common import add_condition_options, dump_json, finish
+from trimopt.cli.common import add_condition_options, add_limit_options, dump_json, finish
 from trimopt.cli.lateral import add_lateral_options
 from trimopt.errors import InputError, ProblemFileError
 from trimopt.results import RAD_TO_DEG
@@ -35,9 +39,17 @@ example:
   trimopt linearize --problem linearize_thesis --json
   trimopt linearize --speed 25 --altitude 200 --lateral          (Dutch roll, roll, spiral)
   trimopt linearize --speed 25 --altitude 200 --full --axes body  (12 states)
+  trimopt linearize --problem aerosonde_table --out lin/           (every grid point)
 
 Units: speed m/s, altitude m, angles deg, mass kg; matrices in SI and rad. Exit 0 when
-the trim converged, 1 when not, 2 for bad input."""
+the trim converged, 1 when not, 2 for bad input.
+
+Grid mode (--out DIR, --problem FILE of kind trim_table, optional [linearize] section
+with states, inputs, outputs, axes = "wind"): writes NAME_linear.csv (one row per point:
+the trimopt table columns, every matrix entry A_<row>_<col> such as A_V_alpha, the
+eigenvalues, short-period and phugoid wn/zeta, stable), NAME_linear.json (matrices per
+point up to 20,000 points, else a summary) and NAME_linear.png (modes against speed).
+Exit 1 when some points did not trim (count on stderr)."""
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -65,7 +77,13 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--category", default=None, choices=["A", "B", "C"],
                    help="MIL-F-8785C flight-phase category (default B)")
     p.add_argument("--problem", default=None, metavar="FILE",
-                   help="problem file of kind 'linearize' (embedded name or path)")
+                   help="problem file of kind 'linearize' (embedded name or path); with "
+                        "--out, of kind 'trim_table' (a grid)")
+    p.add_argument("--out", default=None, metavar="DIR",
+                   help="linearise every point of the --problem file's grid (kind "
+                        "trim_table) and write NAME_linear.csv, .json and .png here")
+    p.add_argument("--no-plot", action="store_true", help="with --out: skip the figure")
+    add_limit_options(p)
     g = p.add_mutually_exclusive_group()
     g.add_argument("--lateral", action="store_true",
                    help="the lateral-directional model of the 6-DOF aircraft (states beta, "
@@ -124,7 +142,13 @@ def _merge_problem(args, kind: str, extra: str, extra_keys) -> dict:
     """Fill ``args`` from ``--problem`` (explicit options win); returns the extra section."""
     sec: dict = {}
     if args.problem:
-        cond, sec, path = read_condition_problem(args.problem, kind, extra, extra_keys)
+        try:
+            cond, sec, path = read_condition_problem(args.problem, kind, extra, extra_keys)
+        except ProblemFileError as exc:
+            if kind == "linearize" and "problem.kind = 'trim_table'" in str(exc):
+                raise ProblemFileError(f"{exc} (a trim_table file is a grid: add --out "
+                                       "DIR to linearise every point)") from None
+            raise
         for dest, val in cond.items():
             if not _given(args, dest):
                 setattr(args, dest, val)
@@ -156,8 +180,17 @@ def run(args: argparse.Namespace) -> int:
     Returns
     -------
     int
-        Exit status 0 (errors are raised as typed errors).
+        Exit status 0, 1 when the trim (or a grid point) did not converge (errors are
+        raised as typed errors).
     """
+    if args.out is not None:
+        from trimopt.cli.linearize_grid import run_grid
+
+        return run_grid(args, _given)
+    for dest in ("no_plot", "max_points"):
+        if _given(args, dest):
+            raise InputError(f"--{dest.replace('_', '-')} belongs to the grid mode: give "
+                             "--out DIR with --problem FILE of kind trim_table")
     from trimopt.steady.trimming import trim
     from trimopt.cli.trim import condition_from_args
 

@@ -15,7 +15,7 @@ import numpy as np
 from trimopt.plots.common import pyplot, save_figure
 from trimopt.results import RAD_TO_DEG
 
-__all__ = ["plot_step", "plot_roots", "plot_modes_vs_speed"]
+__all__ = ["plot_step", "plot_roots", "plot_modes_vs_speed", "plot_linear_table"]
 
 
 def plot_step(resp: Any, path: str | Path) -> Path:
@@ -142,3 +142,69 @@ def plot_modes_vs_speed(track: Any, path: str | Path, title: str = "") -> Path:
     if title:
         fig.suptitle(title, fontsize=10)
     return save_figure(fig, path, dpi=110)
+
+
+def plot_linear_table(lt: Any, path: str | Path) -> Path:
+    """Short-period and phugoid frequency and damping against airspeed over a grid, one
+    line per value of a second axis (``trimopt linearize --problem FILE --out DIR``).
+
+    Axes other than speed and the line axis are held at their first value (the title
+    names that slice); points without a linearisation are left out of the lines.
+
+    Parameters
+    ----------
+    lt : LinearTable
+        From :func:`trimopt.linear.linear_table.linear_table`, with speed as an axis.
+    path : str or Path
+        PNG file to write (atomically).
+
+    Returns
+    -------
+    Path
+        The file written.
+    """
+    from trimopt.errors import InputError
+
+    table = lt.table
+    if "speed" not in table.axes:
+        raise InputError("plot_linear_table needs speed as an axis of the grid")
+    plt = pyplot()
+    cols = table.columns
+    other = [k for k in table.axes if k != "speed"]
+    curves = other[0] if other else None
+    sel = np.ones(table.n, bool)
+    held = []
+
+    def shown(k, v):
+        unit = table.units.get(k, "")
+        return f"{k} = {v * RAD_TO_DEG if unit == 'rad' else v:g} " \
+               f"{'deg' if unit == 'rad' else unit}".rstrip()
+
+    for k in other[1:]:
+        sel &= cols[k] == table.axes[k][0]
+        held.append(shown(k, table.axes[k][0]) + f" (1 of {len(table.axes[k])})")
+    values = table.axes[curves] if curves else [None]
+    cmap = plt.get_cmap("viridis")
+    fig, ax = plt.subplots(2, 2, figsize=(10.0, 6.5), sharex=True)
+    for j, val in enumerate(values):
+        m = sel if val is None else sel & (cols[curves] == val)
+        V = cols["speed"][m]
+        color = cmap(j / max(1, len(values) - 1))
+        for c, name in enumerate(("short_period", "phugoid")):
+            for r, (key, label) in enumerate(((f"{name}_wn_rad_s", "wn [rad/s]"),
+                                              (f"{name}_zeta", "damping ratio [-]"))):
+                ax[r, c].plot(V, lt.modes[key][m], "o-", ms=3, color=color,
+                              label=shown(curves, val) if curves and r == 0 else None)
+                ax[r, c].set_ylabel(label)
+                ax[r, c].grid(True, alpha=0.3)
+        ax[0, 0].set_title("short period")
+        ax[0, 1].set_title("phugoid")
+    for a in ax[1]:
+        a.set_xlabel("airspeed [m/s]")
+    if curves:
+        ax[0, 0].legend(fontsize=7)
+    title = f"Modes over the grid, {table.model} (wind axes)"
+    if held:
+        title += "\nslice: " + ", ".join(held)
+    fig.suptitle(title)
+    return save_figure(fig, path)

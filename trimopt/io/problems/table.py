@@ -8,6 +8,9 @@
                or { start, stop, step } (stop included); load_factor: a number;
                a turn table of the 6-DOF model: bank_deg or turn_rate_deg_s, sideslip_deg
                (the same forms) and coordination = "sideslip" | "ball"
+    [linearize] (optional; read by ``trimopt linearize --problem FILE --out DIR``, which
+               linearises every grid point) states, inputs, outputs: a list of names or a
+               comma string; axes = "wind" (a grid is linearised in wind axes)
 """
 
 from __future__ import annotations
@@ -15,10 +18,15 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from trimopt.errors import ProblemFileError
 from trimopt.io.problems.grammar import ProblemSource, read_problem_table
 from trimopt.results import DEG_TO_RAD
 
-__all__ = ["TableProblem", "read_table_problem"]
+__all__ = ["TableProblem", "read_table_problem", "LINEARIZE_GRID_KEYS"]
+
+LINEARIZE_GRID_KEYS = ("states", "inputs", "outputs", "axes")
+"""Keys of a trim table's optional ``[linearize]`` section (the grid mode of
+``trimopt linearize``); sensors and category belong to the one-point analysis."""
 
 _GRID = {"speed_m_s": ("speed", 1.0), "altitude_m": ("altitude", 1.0),
          "gamma_deg": ("gamma", DEG_TO_RAD), "flap_deg": ("flap", DEG_TO_RAD),
@@ -51,6 +59,9 @@ class TableProblem:
         table (empty for a longitudinal table).
     coordination : str
         ``"sideslip"`` or ``"ball"`` (turn tables).
+    linearize : dict
+        The optional ``[linearize]`` section: ``states``, ``inputs``, ``outputs`` as comma
+        strings (absent keys: the defaults), ``axes`` (``"wind"``).
     """
 
     name: str
@@ -62,6 +73,7 @@ class TableProblem:
     path: str = ""
     lateral: dict = field(default_factory=dict)
     coordination: str = "sideslip"
+    linearize: dict = field(default_factory=dict)
 
 
 def read_table_problem(name_or_path: str | Path) -> TableProblem:
@@ -79,7 +91,7 @@ def read_table_problem(name_or_path: str | Path) -> TableProblem:
     """
     path, t, _ = read_problem_table(name_or_path, "trim_table")
     src = ProblemSource(path, t)
-    src.sections(("problem", "model", "grid"))
+    src.sections(("problem", "model", "grid", "linearize"))
     mname, prop = src.model()
     grid_raw = src.section("grid", (*_GRID, "load_factor", *_LATERAL, "coordination"),
                            required=True)
@@ -104,7 +116,40 @@ def read_table_problem(name_or_path: str | Path) -> TableProblem:
     if lateral and lf is not None:
         raise src.fail("grid.load_factor", lf, "a pull-up is not a turn table; give "
                        "bank_deg or turn_rate_deg_s for turns")
+    lin = _linearize_section(src)
+    if lin and lateral:
+        raise ProblemFileError(f"{path}: [linearize] with a turn table (grid."
+                               + ", grid.".join(k for k in _LATERAL if k in grid_raw)
+                               + "): the grid linearisation is longitudinal only; trim "
+                               "the turn table with trimopt table")
     meta = t["problem"]
     return TableProblem(name=meta["name"], description=meta.get("description", ""),
                         model=mname, propulsion=prop, grid=grid, load_factor=lf,
-                        path=str(path), lateral=lateral, coordination=coordination)
+                        path=str(path), lateral=lateral, coordination=coordination,
+                        linearize=lin)
+
+
+def _linearize_section(src: ProblemSource) -> dict:
+    """The optional ``[linearize]`` section, checked (names as comma strings)."""
+    if "linearize" not in src.table:
+        return {}
+    sec = src.section("linearize", LINEARIZE_GRID_KEYS)
+    out: dict = {}
+    for key in ("states", "inputs", "outputs"):
+        if key not in sec:
+            continue
+        v = sec[key]
+        if isinstance(v, list) and v and all(isinstance(n, str) and n.strip() for n in v):
+            out[key] = ",".join(n.strip() for n in v)
+        elif isinstance(v, str) and v.strip():
+            out[key] = v
+        else:
+            raise src.fail(f"linearize.{key}", v, "a non-empty list of names or a comma "
+                           "string, e.g. [\"V\", \"alpha\", \"q\", \"theta\"]")
+    axes = sec.get("axes", "wind")
+    if axes != "wind":
+        raise src.fail("linearize.axes", axes, "allowed: 'wind' (a grid is linearised in "
+                       "wind axes, V, alpha, q, theta; body or stability axes at one "
+                       "condition: a problem of kind linearize)")
+    out["axes"] = axes
+    return out
