@@ -16,8 +16,15 @@ table size), "warm" is a repeat on an already built Function. The Jacobian diffe
 ``max |J_trimopt - J_control| / max |J_trimopt|`` per point (matrix-relative, because
 entries that are zero analytically are ~1e-9 in the differences), maximised over points.
 
+``--cli``: the command line instead, in new processes, warm (the compiled cache filled by
+a first round that is not timed), interleaved in the same run: ``trimopt linearize
+--problem FILE --out DIR --no-plot`` on a small grid (``--cli-speeds`` x 2 altitudes,
+Aerosonde, 11 kg) against one ``trimopt linearize --speed V --altitude H --json`` per
+point, medians of ``--repeats``; the ratio is the N single commands over the grid command.
+
 Run:  .venv/bin/python benchmarks/linearize_table.py [--speeds 100 --altitudes 10
       --flaps 10] [--repeats 5] [--json]
+      .venv/bin/python benchmarks/linearize_table.py --cli [--cli-speeds 6] [--repeats 3]
 """
 
 from __future__ import annotations
@@ -97,8 +104,65 @@ def _print(out: dict, repeats: int, n_chunks: int) -> None:
           f"{out['max_entry_relative_difference']:.2e} of an entry above 1e-3 of the matrix")
 
 
+_CLI_GRID = """\
+[problem]
+kind = "trim_table"
+name = "bench_grid"
+description = "linearize grid benchmark"
+
+[model]
+name = "aerosonde"
+propulsion = "thrust"
+
+[grid]
+speed_m_s = {speeds}
+altitude_m = {altitudes}
+flap_deg = 0.0
+mass_kg = 11.0
+"""
+
+
+def cli_ratio(n_speeds: int, repeats: int) -> dict:
+    """The grid command against one single-point command per grid point (see above)."""
+    import subprocess
+    import sys
+    import tempfile
+    from pathlib import Path
+
+    exe = str(Path(sys.executable).with_name("trimopt"))
+    speeds = [float(v) for v in np.linspace(20.0, 40.0, n_speeds)]
+    altitudes = [0.0, 1000.0]
+    with tempfile.TemporaryDirectory(prefix="trimopt-bench-") as tmp:
+        f = Path(tmp) / "grid.toml"
+        f.write_text(_CLI_GRID.format(speeds=speeds, altitudes=altitudes))
+        grid_cmd = [exe, "linearize", "--problem", str(f), "--out", str(Path(tmp) / "o"),
+                    "--no-plot"]
+        singles = [[exe, "linearize", "--model", "aerosonde", "--speed", str(v),
+                    "--altitude", str(h), "--mass", "11", "--flap-deg", "0", "--json"]
+                   for v in speeds for h in altitudes]
+        t_grid, t_single = [], []
+        for k in range(repeats + 1):
+            t0 = time.perf_counter()
+            r = subprocess.run(grid_cmd, capture_output=True, text=True, check=False)
+            t1 = time.perf_counter()
+            codes = [subprocess.run(c, capture_output=True, check=False).returncode
+                     for c in singles]
+            t2 = time.perf_counter()
+            if r.returncode != 0 or any(codes):
+                raise RuntimeError(f"a command failed: {r.stderr} {codes}")
+            if k:  # the first round warms the compiled cache and the file cache
+                t_grid.append(t1 - t0)
+                t_single.append(t2 - t1)
+    g, s1 = statistics.median(t_grid), statistics.median(t_single)
+    return {"points": len(singles), "grid_command_s": g, "single_commands_s": s1,
+            "single_command_s": s1 / len(singles), "ratio": s1 / g, "repeats": repeats}
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--cli", action="store_true",
+                    help="time the grid command against single-point commands")
+    ap.add_argument("--cli-speeds", type=int, default=6)
     ap.add_argument("--speeds", type=int, default=100)
     ap.add_argument("--altitudes", type=int, default=10)
     ap.add_argument("--flaps", type=int, default=10)
@@ -107,6 +171,17 @@ def main(argv=None) -> int:
                     help="the baseline is timed over this many equal chunks of the points")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
+    if args.cli:
+        out = cli_ratio(args.cli_speeds, args.repeats)
+        if args.json:
+            print(json.dumps(out, indent=2))
+        else:
+            print(f"trimopt linearize over a {out['points']}-point grid (one command) vs "
+                  f"{out['points']} single trimopt linearize commands, warm, medians of "
+                  f"{out['repeats']}: grid {out['grid_command_s']:.2f} s, singles "
+                  f"{out['single_commands_s']:.2f} s ({out['single_command_s']:.2f} s "
+                  f"each): x{out['ratio']:.1f}")
+        return 0
 
     from trimopt import load_model
     from trimopt.steady.tables import trim_table
