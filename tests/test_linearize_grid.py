@@ -207,3 +207,20 @@ def test_mode_mismatches_exit_2(tmp_path, capsys, argv, words):
     for w in words:
         assert w in err, (w, err)
     assert not out.exists()
+
+
+def test_json_is_a_summary_above_the_row_cap(grid_run, tmp_path, capsys, monkeypatch):
+    import trimopt.cli.linearize_grid as lg
+
+    monkeypatch.setattr(lg, "JSON_MAX_ROWS", 5)  # the 6-point grid is then "large"
+    out = tmp_path / "o"
+    assert main(["linearize", "--problem", str(grid_run["file"]), "--out", str(out),
+                 "--no-plot"]) == 0
+    capsys.readouterr()
+    d = json.loads((out / "small_linear.json").read_text())
+    assert "points" not in d and d["n_points"] == 6
+    assert d["status_counts"] == {"converged": 6}
+    assert d["axes"]["speed"] == [20.0, 30.0, 40.0] and "CSV only" in d["note"]
+    # the CSV still has every row, the same as the small run's
+    assert (out / "small_linear.csv").read_text() == \
+        (grid_run["out"] / "small_linear.csv").read_text()
