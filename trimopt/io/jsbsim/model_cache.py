@@ -49,12 +49,14 @@ _ROOT = Path(__file__).resolve().parents[2]  # the trimopt package
 CODE = ("io/jsbsim", "physics", "__init__.py", "io/__init__.py", "model.py", "results.py",
         "errors.py", "atomic.py")
 """The trimopt sources (folders and files, relative to the package) an import runs."""
-MAX_ENTRIES = 256
-"""Entries kept; storing one more removes the least recently used (an entry is about
-0.4 MB for a longitudinal model, 1.3 MB for a 6-DOF one; the whole JSBSim fleet about
-70)."""
+MAX_ENTRIES = 128
+"""Entries kept; storing one more removes the least recently used. An entry is 0.1-1.3 MB
+(the c172x: 0.4 MB longitudinal, 1.3 MB 6-DOF; about 0.35 MB on average), so the folder
+stays below about 50 MB; importing the whole JSBSim fleet (``trimopt models --jsbsim``,
+29 aircraft, both dynamics) stores 58."""
 _FORMAT = 1
 _CODE_HASH: list[str] = []
+_WARNED: set[str] = set()
 
 
 def code_hash() -> str:
@@ -128,7 +130,9 @@ def models_dir() -> Path | None:
     folder = base / "models"
     why = private_dir(base) or private_dir(folder)
     if why:
-        log.warning("not caching imported models: %s", why)
+        if why not in _WARNED:  # once per process, not at every load
+            _WARNED.add(why)
+            log.warning("not caching imported models: %s", why)
         return None
     return folder
 
