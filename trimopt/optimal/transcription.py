@@ -11,7 +11,10 @@ Function per interval, ``map``-ped over all intervals:
 
 All variables are scaled by the :class:`~trimopt.optimal.ocp_problem.OCP`'s scales; the NLP
 is an MX graph of the mapped SX interval Functions (``expand=True`` is an option: faster
-evaluations, but a much slower build). A solve returns an
+evaluations, but a much slower build). Its constraint Jacobian and Lagrangian Hessian are
+assembled from the blocks' own derivatives
+(:class:`~trimopt.optimal.block_derivatives.BlockStructure`, ``nlpsol``'s ``jac_g`` and
+``hess_lag``) instead of CasADi differentiating the whole graph. A solve returns an
 :class:`~trimopt.optimal.ocp_result.OCPResult` with the constraint violation per named
 constraint group; a solve that fails says which group is violated, by name.
 """
