@@ -147,6 +147,10 @@ def test_options_and_names_are_part_of_the_key(cache, monkeypatch):
     k = [model_cache.model_key(path, path.read_bytes(), "jsbsim:c172x", "longitudinal", o)
          for o in ({}, {"gear": 0.0}, {"bind": {"a": 1.0}}, {"bind": {"a": 2.0}})]
     assert len(set(k)) == 4
+    # the same file spelt another way: its own entry (the Model's source is that spelling)
+    other = path.parent / ".." / path.parent.name / path.name
+    m = load_jsbsim(str(other))
+    assert m.source == str(other) and a.source == str(path) and n["longitudinal"] == 3
 
 
 def test_a_file_that_does_not_import_is_refused_every_time(cache, tmp_path):

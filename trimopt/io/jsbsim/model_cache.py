@@ -7,7 +7,7 @@ user cache folder instead, in a few milliseconds.
 
 Never stale. The entry's key is the SHA-256 of
 
-- the aircraft file's bytes, its resolved path and the model name;
+- the aircraft file's bytes, its path (resolved and as given) and the model name;
 - the dynamics and every option (``bind``, ``gear``, ``flap_full_deg``, ...);
 - the source of every trimopt module the import runs (:data:`CODE`: ``io/jsbsim``,
   ``physics``, ``model.py``, ``results.py``, ``errors.py``, ``atomic.py``;
@@ -105,7 +105,8 @@ def model_key(path: Path, content: bytes, name: str, dynamics: str,
 
     h = hashlib.sha256()
     h.update(hashlib.sha256(content).digest())
-    meta = {"format": _FORMAT, "path": str(path.resolve()), "name": name,
+    # the path as given too: the Model's ``source`` (messages) is that spelling
+    meta = {"format": _FORMAT, "path": str(path.resolve()), "given": str(path), "name": name,
             "dynamics": dynamics, "options": options, "code": code_hash(),
             "casadi": casadi.__version__, "numpy": numpy.__version__,
             "python": sys.version, "pickle": pickle.HIGHEST_PROTOCOL}
