@@ -16,8 +16,12 @@ The command line as a user types it is timed too: ``trimopt ocp ocp_speed_change
 run first) against ``TRIMOPT_NO_COMPILE=1``, alternating, medians (issue 18: compiled at
 most half the time of the virtual machine).
 
+``--baseline DIR`` also times another version (a folder holding its ``trimopt`` package)
+warm, in alternation with this one, and reports the median ratio of the pairs: a
+before/after that does not depend on the machine's load.
+
 Run:  .venv/bin/python benchmarks/ocp_cached.py [--intervals 300] [--repeats 3]
-      [--cli-repeats 3] [--json]
+      [--cli-repeats 3] [--baseline DIR] [--json]
 """
 
 from __future__ import annotations
@@ -57,9 +61,9 @@ print(json.dumps({"total_s": total, "solve_s": r.solve_seconds, "build_s": r.bui
 """
 
 
-def run(N, compiled, env):
+def run(N, compiled, env, cwd=None):
     out = subprocess.run([sys.executable, "-c", CHILD, str(N), "1" if compiled else "0"],
-                         env=env, capture_output=True, text=True)
+                         env=env, capture_output=True, text=True, cwd=cwd)
     if out.returncode:
         raise SystemExit(out.stderr)
     return json.loads(out.stdout.strip().splitlines()[-1])
@@ -89,6 +93,10 @@ def main(argv=None) -> int:
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--cli-repeats", type=int, default=3)
     ap.add_argument("--json", action="store_true")
+    ap.add_argument("--baseline", metavar="DIR",
+                    help="a folder holding another version's trimopt package (e.g. "
+                         "`git archive COMMIT trimopt | tar -x -C DIR`): its warm run is "
+                         "timed in alternation with this one's, same cache, same load")
     args = ap.parse_args(argv)
     with tempfile.TemporaryDirectory() as cache:
         env = dict(os.environ, TRIMOPT_CACHE_DIR=cache,
@@ -97,6 +105,14 @@ def main(argv=None) -> int:
         vm = [run(args.intervals, False, env) for _ in range(args.repeats)]
         cold = run(args.intervals, True, env)
         warm = [run(args.intervals, True, env) for _ in range(args.repeats)]
+        base = []
+        if args.baseline:  # alternating pairs: the ratio cancels most of the load
+            benv = dict(env, PYTHONPATH=os.path.abspath(args.baseline))
+            here = dict(env)
+            run(args.intervals, True, benv, cwd=cache)  # its bytecode, its trims' cache
+            for _ in range(args.repeats):
+                base.append((run(args.intervals, True, benv, cwd=cache),
+                             run(args.intervals, True, here, cwd=cache)))
         cli_cold = run_cli(env, True)[0]
         cli_vm, cli_warm = [], []
         for _ in range(args.cli_repeats):
@@ -130,6 +146,14 @@ def main(argv=None) -> int:
                abs(cli_warm[0][1][k] - cli_vm[0][1][k]) / abs(cli_vm[0][1][k])
                for k in cli_vm[0][1])}
     res["cli_ratio"] = res["cli_warm_s"] / res["cli_vm_s"]
+    if base:
+        res["baseline"] = {
+            "warm_total_s": statistics.median(b["total_s"] for b, _ in base),
+            "this_warm_total_s": statistics.median(a["total_s"] for _, a in base),
+            "ratio_of_pairs": statistics.median(a["total_s"] / b["total_s"] for b, a in base),
+            "outside_solve_share": statistics.median(1 - b["solve_s"] / b["total_s"]
+                                                     for b, _ in base),
+            "iterations": base[0][0]["iterations"], "objective": base[0][0]["objective"]}
     if args.json:
         print(json.dumps(res, indent=2))
         return 0
@@ -152,6 +176,12 @@ def main(argv=None) -> int:
           f"(ratio {res['cli_ratio']:.2f}, target <= 0.5; cold compile "
           f"{res['cli_cold_s']:.2f} s); objectives agree to "
           f"{res['cli_objective_rel_difference']:.1e} relative")
+    if base:
+        b = res["baseline"]
+        print(f"baseline {args.baseline}: warm {b['warm_total_s']:.2f} s against "
+              f"{b['this_warm_total_s']:.2f} s in alternation (this / baseline, median of "
+              f"pairs {b['ratio_of_pairs']:.2f}; baseline {b['iterations']} iterations, "
+              f"outside its solve {100 * b['outside_solve_share']:.0f} %)")
     return 0
 
 
