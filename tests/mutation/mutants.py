@@ -15,13 +15,16 @@ Usage::
 
     python tests/mutation/mutants.py [--modules physics,steady] [--sample 40] [--seed 1]
                                      [--workdir build/mutants] [--commit HEAD]
-                                     [--max-seconds 240]
+                                     [--max-seconds 240] [--avoid build/mutants-seed1]
     python tests/mutation/mutants.py --recheck --modules physics --commit HEAD
 
 A session already in ``workdir`` continues where it stopped; ``--max-seconds`` stops a
 session between two mutants (run it again to continue), so a long run goes in short
-chunks. ``--recheck`` runs the survivors of finished sessions again on another commit
-(after tests were written to kill them).
+chunks. ``--avoid DIR`` leaves out of the draw every mutant drawn by the sessions in
+``DIR`` (the same file, operator, source line and column), so a second sample with
+another seed adds new mutants instead of repeating old ones. ``--recheck`` runs the
+survivors of finished sessions again on another commit (after tests were written to kill
+them).
 """
 
 from __future__ import annotations
@@ -101,6 +104,48 @@ def wilson(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
     return max(0.0, c - h), min(1.0, c + h)
 
 
+def _site_key(path: str, operator: str, line: str, col: int) -> tuple:
+    return (str(path), operator, line.strip(), col)
+
+
+def drawn_sites(workdirs: list[Path], name: str) -> set:
+    """Return the sites of the mutants drawn by earlier sessions of one module.
+
+    Parameters
+    ----------
+    workdirs : list of Path
+        Work directories of earlier runs (a missing ``<name>.sqlite`` is skipped).
+    name : str
+        Module key in ``modules.toml``.
+
+    Returns
+    -------
+    set
+        ``(file, operator, source line, column)`` of every mutant the sessions ran; the
+        source line is read from the mutant's diff, so it matches across commits as long
+        as the line is unchanged.
+    """
+    from cosmic_ray.work_db import WorkDB, use_db
+    from cosmic_ray.work_item import WorkerOutcome
+
+    keys = set()
+    for wd in workdirs:
+        session = Path(wd) / f"{name}.sqlite"
+        if not session.exists():
+            continue
+        with use_db(str(session), WorkDB.Mode.open) as db:
+            for item, res in db.completed_work_items:
+                if res.worker_outcome == WorkerOutcome.SKIPPED or not res.diff:
+                    continue
+                old = [ln[1:] for ln in res.diff.splitlines()
+                       if ln.startswith("-") and not ln.startswith("---")]
+                if old:
+                    m = item.mutations[0]
+                    keys.add(_site_key(m.module_path, m.operator_name, old[0],
+                                       m.start_pos[1]))
+    return keys
+
+
 def _env(src: Path, workdir: Path) -> dict:
     env = dict(os.environ)
     env["PYTHONPATH"] = str(src)
@@ -110,7 +155,8 @@ def _env(src: Path, workdir: Path) -> dict:
 
 
 def run_module(name: str, mod: dict, operators: list[str], src: Path, workdir: Path,
-               sample: int, seed: int, max_seconds: float = 0.0) -> dict:
+               sample: int, seed: int, max_seconds: float = 0.0,
+               avoid: list[Path] | None = None) -> dict:
     """Initialise (once), sample and execute one module's cosmic-ray session.
 
     Parameters
@@ -132,6 +178,8 @@ def run_module(name: str, mod: dict, operators: list[str], src: Path, workdir: P
     max_seconds : float
         Stop starting mutants after this long (0: run every drawn mutant); a later
         call continues with the mutants still pending.
+    avoid : list of Path, optional
+        Work directories of earlier runs whose drawn mutants are left out of the draw.
 
     Returns
     -------
@@ -168,14 +216,28 @@ def run_module(name: str, mod: dict, operators: list[str], src: Path, workdir: P
             items = list(db.pending_work_items)
             wanted = [it.job_id for it in items
                       if all(m.operator_name in keep for m in it.mutations)]
+            old = drawn_sites(avoid or [], name)
+            lines: dict = {}
+
+            def key(it):
+                m = it.mutations[0]
+                if m.module_path not in lines:
+                    lines[m.module_path] = (src / m.module_path).read_text().splitlines()
+                return _site_key(m.module_path, m.operator_name,
+                                 lines[m.module_path][m.start_pos[0] - 1], m.start_pos[1])
+
+            byid = {it.job_id: it for it in items}
+            avoided = [j for j in wanted if old and key(byid[j]) in old]
+            sites = len(wanted)
+            wanted = [j for j in wanted if j not in set(avoided)]
             rng = random.Random(seed)
             chosen = set(rng.sample(wanted, sample)) if 0 < sample < len(wanted) else set(wanted)
             skip = [it.job_id for it in items if it.job_id not in chosen]
             db.set_multiple_results(skip, WorkResult(output="not drawn",
                                                      worker_outcome=WorkerOutcome.SKIPPED))
         (workdir / f"{name}.meta.json").write_text(json.dumps(
-            {"baseline_seconds": base_s, "timeout": timeout, "sites": len(wanted),
-             "drawn": len(chosen), "seed": seed, "tests": mod["tests"],
+            {"baseline_seconds": base_s, "timeout": timeout, "sites": sites,
+             "avoided": len(avoided), "drawn": len(chosen), "seed": seed, "tests": mod["tests"],
              "files": mod["files"]}))
     meta = json.loads((workdir / f"{name}.meta.json").read_text())
     t0 = time.perf_counter()
@@ -318,6 +380,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--commit", default="HEAD")
     ap.add_argument("--max-seconds", type=float, default=0.0,
                     help="stop each module's execution after this long (continue later)")
+    ap.add_argument("--avoid", action="append", default=[], metavar="DIR",
+                    help="leave out of the draw the mutants drawn by the sessions in DIR")
     ap.add_argument("--recheck", action="store_true",
                     help="run the survivors of finished sessions again on --commit")
     ap.add_argument("--exec", nargs=2, metavar=("CONFIG", "SESSION"), help=argparse.SUPPRESS)
@@ -337,7 +401,8 @@ def main(argv: list[str] | None = None) -> int:
     rows = []
     for name in args.modules.split(","):
         r = run_module(name, spec["modules"][name], spec["operators"], src, workdir,
-                       args.sample, args.seed, args.max_seconds)
+                       args.sample, args.seed, args.max_seconds,
+                       [Path(d).resolve() for d in args.avoid])
         rows.append(r)
         lo, hi = r["wilson95"]
         print(f"{name}: {r['killed']}/{r['killed'] + r['survived']} killed "
