@@ -250,6 +250,13 @@ def test_unit_conversions_are_jsbsims():
     assert convert(288.0, "IN2", "FT2", "x") == pytest.approx(2.0, rel=1e-15)
     assert convert(1.0, "M2", "FT2", "x") == pytest.approx(1.0 / 0.3048**2, rel=2e-8)
     assert convert(3.0, "FT", "IN", "x") == pytest.approx(36.0, rel=1e-15)
+    # a slug is the mass that 1 lbf accelerates at 1 ft/s^2: g0 / (1 ft/s^2) pounds-mass,
+    # g0 = 9.80665 m/s^2 exactly (JSBSim's 14.59390 kg is rounded: rel 2e-7)
+    assert convert(2.0, "SLUG", "LBS", "x") == pytest.approx(2.0 * 9.80665 / 0.3048,
+                                                             rel=1e-6)
+    # kg m^2 in a slug ft^2: 1.355818; JSBSim's FGXMLElement divides by 1.35594 (rel 9e-5)
+    slug_ft2 = 9.80665 / 0.3048 * 0.45359237 * 0.3048**2
+    assert convert(3.0, "KG*M2", "SLUG*FT2", "x") == pytest.approx(3.0 / slug_ft2, rel=2e-4)
     assert convert(5.0, None, "RAD", "x") == 5.0
     with pytest.raises(ModelFileError, match="cannot be converted"):
         convert(1.0, "DEG", "FT", "where")
@@ -278,6 +285,39 @@ def test_aerosurface_scale_maps_both_signs_like_jsbsim():
     assert float(f(0.14)) == pytest.approx(0.14 / 0.28 * 1.0, rel=1e-15)
     assert float(f(-0.175)) == pytest.approx(-0.175 / -0.35 * -0.8, rel=1e-15)
     assert float(f(0.0)) == 0.0
+
+
+@pytest.mark.parametrize("name", ["c172x", "737"])
+def test_roll_and_yaw_inertia_of_the_twin_are_jsbsims_plus_the_lateral_cg_shift(
+        name, tmp_path, monkeypatch):
+    """JSBSim's own mass balance of the unmodified file (FGMassBalance: the CG and the
+    inertia about it, tanks' own 0.4 m r^2 included) against the mirror-symmetric twin:
+    its masses keep their distance from the centre line, so by the parallel-axis theorem
+    Ixx and Izz are JSBSim's plus m y_cg^2, and the dropped lateral CG offset is noted
+    with JSBSim's value (the c172x: 190 lb pilot at -14 in, 140 lb co-pilot at +14 in,
+    y_cg = 4.227 in; the 737 is symmetric: no note)."""
+    import jsbsim
+
+    from trimopt.io.jsbsim.aircraft import read_jsbsim_aircraft
+    from trimopt.io.jsbsim.catalog import jsbsim_aircraft_path
+
+    monkeypatch.chdir(tmp_path)  # the c172x file writes a CSV log to the working folder
+    fdm = jsbsim.FGFDMExec(None)
+    fdm.set_debug_level(0)
+    fdm.load_model(name)
+    fdm.run_ic()
+    y_cg = fdm["inertia/cg-y-in"]
+    m_slug = fdm["inertia/weight-lbs"] / 32.174049  # JSBSim's lbtoslug
+    shift = m_slug * (y_cg / 12.0) ** 2
+    ac = read_jsbsim_aircraft(jsbsim_aircraft_path(name))
+    assert ac.ixx_slugft2 == pytest.approx(fdm["inertia/ixx-slugs_ft2"] + shift, rel=1e-12)
+    assert ac.izz_slugft2 == pytest.approx(fdm["inertia/izz-slugs_ft2"] + shift, rel=1e-12)
+    assert ac.cg_in[1] == pytest.approx(y_cg, rel=1e-12, abs=1e-12)
+    lateral = [n for n in ac.inertia_notes if n.startswith("lateral CG offset")]
+    if name == "c172x":
+        assert abs(y_cg) > 4.0 and lateral == [f"lateral CG offset y = {y_cg:g} in dropped"]
+    else:
+        assert y_cg == 0.0 and lateral == []
 
 
 def test_tank_inertia_factor_scales_its_own_pitch_inertia(tmp_path):
