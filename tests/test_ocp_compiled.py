@@ -48,3 +48,27 @@ def test_compiled_interval_gives_the_same_ocp_solution(tmp_path, monkeypatch):
     again = solve_ocp(replace(prob, compiled=True))
     assert [r.hit for r in loaded] == [True]
     assert again.objective_value == fast.objective_value
+
+
+def test_shooting_step_compiled_as_calls_equals_the_inlined_vm_step():
+    # The RK4 shooting step is inlined into one SX graph for the virtual machine but
+    # compiled as an MX graph of calls to F and Q (the inlined form's derivatives were
+    # 15.7 MB of C and 6 minutes of gcc). The same operations in the same order: the two
+    # steps agree to rounding, and so do the solutions (the same problem as test_ocp's).
+    import numpy as np
+
+    from test_ocp import BASE
+
+    from trimopt import load_model
+
+    model = load_model("aerosonde-adaptive-eq28")
+    prob = replace(BASE, transcription="multiple_shooting")
+    plain = solve_ocp(replace(prob, compiled=False), model)
+    fast = solve_ocp(replace(prob, compiled=True), model)
+    assert plain.ok and fast.ok and fast.iterations == plain.iterations
+    # Ipopt's iterates amplify last-bit differences of the derivatives; 1e-12 relative is
+    # 1e4 ulp on the objective
+    assert fast.objective_value == pytest.approx(plain.objective_value, rel=1e-12)
+    for name in ("V", "h", "x"):
+        np.testing.assert_allclose(fast.states[name], plain.states[name], rtol=1e-9,
+                                   atol=1e-9)

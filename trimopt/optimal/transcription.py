@@ -400,8 +400,14 @@ class MultipleShooting(Transcription):
         self.substeps = M
         dt = self.h / M
         sx, su = self.sx, self.su
-        xk = ca.SX.sym("xk", self.nX)
-        uk = ca.SX.sym("uk", self.nU)
+        # The step calls F and Q 4 M times. Inlined into one SX graph (the virtual
+        # machine's fastest form) its compiled derivatives are megabytes of C that take
+        # minutes to compile; for native code it stays an MX graph of calls, so F, Q and
+        # their derivatives are generated once and called (the same operations).
+        native = _native_code(ocp.prob)
+        sym = ca.MX if native else ca.SX
+        xk = sym.sym("xk", self.nX)
+        uk = sym.sym("uk", self.nU)
         x = xk * sx
         u = uk * su
         q = ca.DM.zeros(1)
@@ -415,7 +421,8 @@ class MultipleShooting(Transcription):
             k4, l4 = ocp.F(x4, u), ocp.Q(x4, u)
             x = x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
             q = q + dt / 6 * (l1 + 2 * l2 + 2 * l3 + l4)
-        step = _compiled(ca.Function("rk4_interval", [xk, uk], [x / sx, q]), ocp.prob)
+        step = _compiled(ca.Function("rk4_interval", [xk, uk], [x / sx, q]), ocp.prob,
+                         expand=not native)
         st = self.structure
         b, (xends, self._qinc) = st.call(step, self.N, w, [self.iX[:, :self.N], self.iU])
         rows = add(Xs[:, 1:] - xends, 0.0, 0.0, "continuity (RK4 shooting)")
@@ -427,14 +434,35 @@ TRANSCRIPTIONS = {"collocation": Collocation, "multiple_shooting": MultipleShoot
 """Transcription classes by the names of ``SpeedChange.transcription``."""
 
 
-def _compiled(fn: ca.Function, prob) -> ca.Function:
+def _native_code(prob) -> bool:
+    """Whether the interval Functions of ``prob`` will be native code.
+
+    Parameters
+    ----------
+    prob : SpeedChange or Mission
+        The problem (its ``compiled`` field: None or True compile, False does not).
+
+    Returns
+    -------
+    bool
+        False when ``prob.compiled`` is False, ``TRIMOPT_NO_COMPILE`` is set or there is
+        no C compiler.
+    """
+    from trimopt.sweeps.cache import compiler
+
+    return prob.compiled is not False and compiler() is not None
+
+
+def _compiled(fn: ca.Function, prob, expand: bool = True) -> ca.Function:
     """The interval Function, compiled with its derivatives through the cache unless
-    ``prob.compiled`` is False (without a C compiler: the Function itself)."""
+    ``prob.compiled`` is False (without a C compiler: the Function itself). ``expand``
+    False keeps an MX graph of calls as calls in the generated code."""
     if prob.compiled is False:
         return fn
     from trimopt.sweeps.cache import compile_cached
 
-    return compile_cached(fn, {"interval": fn.name()}, derivatives=True).function
+    return compile_cached(fn, {"interval": fn.name()}, derivatives=True,
+                          expand=expand).function
 
 
 def _section_notes(model, states: dict, outputs: dict) -> list[str]:
