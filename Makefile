@@ -15,9 +15,12 @@ $(STAMP): pyproject.toml
 demo: $(STAMP)
 	$(BIN)/trimopt demo --out report
 
+# The suite runs in parallel (pytest-xdist): one worker per core, at most 4, each test
+# file on one worker (its module fixtures are built once). TEST_WORKERS=0 runs serially.
+TEST_WORKERS ?= auto
 test: $(STAMP)
 	$(BIN)/ruff check trimopt tests benchmarks
-	$(BIN)/python -m pytest -q -m "not slow"
+	$(BIN)/python -m pytest -q -m "not slow" -n $(TEST_WORKERS) --maxprocesses 4 --dist loadfile
 
 # The API reference and the docs/ pages (Sphinx, MyST, numpydoc) into docs/_build/html,
 # warnings as errors; `make test` builds the same (tests/test_docs_build.py).

@@ -130,3 +130,34 @@ def test_no_compiler_means_virtual_machine(monkeypatch, tmp_path):
     r = compile_cached(fn, directory=tmp_path)
     assert not r.compiled and r.reason == "no C compiler found"
     assert float(r.function(3.0)) == 9.0
+
+
+LOCK_PROBE = textwrap.dedent("""
+    import json
+    import casadi as ca
+    from trimopt.sweeps.cache import compile_cached
+    x = ca.SX.sym("x", 3)
+    r = compile_cached(ca.Function("locked", [x], [ca.sin(x) * x[0] + 7.25]))
+    print(json.dumps({"hit": r.hit, "compiled": r.compiled, "key": r.key}))
+""")
+
+
+def test_concurrent_processes_compile_a_key_once(tmp_path):
+    # Two processes ask for the same new library at once (pool workers, a parallel test
+    # run): the second waits on the key's lock and loads the first one's library.
+    import shutil
+
+    log = tmp_path / "cc.log"
+    cc = tmp_path / "slowcc"
+    real = shutil.which("cc") or shutil.which("gcc")
+    cc.write_text(f"#!/bin/sh\necho $$ >> {log}\nsleep 1\nexec {real} \"$@\"\n")
+    os.chmod(cc, 0o755)
+    env = dict(os.environ, TRIMOPT_CACHE_DIR=str(tmp_path / "c"), CC=str(cc))
+    env.pop("TRIMOPT_NO_COMPILE", None)
+    procs = [subprocess.Popen([sys.executable, "-c", LOCK_PROBE], env=env, text=True,
+                              stdout=subprocess.PIPE) for _ in range(2)]
+    outs = [json.loads(p.communicate(timeout=120)[0].strip().splitlines()[-1]) for p in procs]
+    assert all(p.returncode == 0 for p in procs)
+    assert len(log.read_text().split()) == 1  # one compiler run for the two processes
+    assert all(o["compiled"] for o in outs) and outs[0]["key"] == outs[1]["key"]
+    assert sorted(o["hit"] for o in outs) == [False, True]

@@ -26,6 +26,7 @@ answers (tested to 1e-12).
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import logging
@@ -294,31 +295,66 @@ def compile_cached(fn: ca.Function, options: dict | None = None, *,
     cname = "trimopt_" + key[:24]
     lib = folder / f"{key}.so"
     side = folder / f"{key}.json"
-    hit = False
-    if lib.exists() and side.exists():
-        try:
-            meta = json.loads(side.read_text())
-            good = (meta.get("key") == key and meta.get("library_sha256") == _file_sha(lib)
-                    and meta.get("name") == cname)
-        except (OSError, ValueError):
-            good = False
-        if good:
-            hit = True
-        else:
-            log.warning("cache entry %s does not match its recorded hash: recompiling", key[:12])
+    hit = _valid_entry(lib, side, key, cname)
     if not hit:
-        try:
-            _compile(fn, map_size, cname, cc, folder, lib, side, key, derivatives, flags,
-                     expand)
-        except (OSError, ValueError, subprocess.SubprocessError, RuntimeError) as exc:
-            log.warning("compilation failed (%s): using the CasADi virtual machine", exc)
-            return CompiledFunction(vm, key, False, False, reason=f"compilation failed: {exc}")
+        # one compiler per key at a time: a second process (a worker, a parallel test
+        # run, a second command) waits for the first one's library instead of building
+        # the same one again
+        with _key_lock(folder, key):
+            hit = _valid_entry(lib, side, key, cname, quiet=True)
+            if not hit:
+                try:
+                    _compile(fn, map_size, cname, cc, folder, lib, side, key, derivatives,
+                             flags, expand)
+                except (OSError, ValueError, subprocess.SubprocessError, RuntimeError) as exc:
+                    log.warning("compilation failed (%s): using the CasADi virtual machine",
+                                exc)
+                    return CompiledFunction(vm, key, False, False,
+                                            reason=f"compilation failed: {exc}")
     ext = ca.external(cname, str(lib))
     out = CompiledFunction(ext, key, True, hit, str(lib), time.perf_counter() - t0)
     log.info("%s compiled function %s (%.3f s)", "loaded cached" if hit else "compiled",
              key[:12], out.seconds)
     _LOADED[key] = out
     return out
+
+
+def _valid_entry(lib: Path, side: Path, key: str, cname: str, quiet: bool = False) -> bool:
+    """Whether ``lib`` is a cache entry for ``key``: its sidecar records the key, the name
+    and the SHA-256 of the library file."""
+    if not (lib.exists() and side.exists()):
+        return False
+    try:
+        meta = json.loads(side.read_text())
+        good = (meta.get("key") == key and meta.get("library_sha256") == _file_sha(lib)
+                and meta.get("name") == cname)
+    except (OSError, ValueError):
+        good = False
+    if not good and not quiet:
+        log.warning("cache entry %s does not match its recorded hash: recompiling", key[:12])
+    return good
+
+
+@contextlib.contextmanager
+def _key_lock(folder: Path, key: str):
+    """An exclusive advisory lock on ``<key>.lock`` in the cache folder (POSIX ``flock``;
+    without it, or when the lock file cannot be opened, no lock: at worst two processes
+    compile the same library and the second rename wins, both files being equal)."""
+    try:
+        import fcntl
+    except ImportError:  # not POSIX
+        yield
+        return
+    try:
+        fd = os.open(folder / f"{key}.lock", os.O_RDWR | os.O_CREAT, 0o600)
+    except OSError:
+        yield
+        return
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX)
+        yield
+    finally:
+        os.close(fd)  # closing releases the lock
 
 
 def _interrupted(returncode: int) -> None:
