@@ -19,12 +19,25 @@ def test_compiled_interval_gives_the_same_ocp_solution(tmp_path, monkeypatch):
     prob = replace(problem_with_model(read_ocp_problem("ocp_speed_change_drag").problem),
                    intervals=12)
     plain = solve_ocp(replace(prob, compiled=False))
+    intervals = []
+    orig = cache.compile_cached
+
+    def interval_spy(fn, options=None, **kw):
+        r = orig(fn, options, **kw)
+        if "interval" in (options or {}):
+            intervals.append(r)
+        return r
+
+    monkeypatch.setattr(cache, "compile_cached", interval_spy)
     fast = solve_ocp(replace(prob, compiled=True))
+    monkeypatch.setattr(cache, "compile_cached", orig)
     assert plain.ok and fast.ok
     assert fast.iterations == plain.iterations
     assert abs(fast.objective_value - plain.objective_value) <= 1e-9 * abs(plain.objective_value)
-    libs = list((tmp_path / "c").glob("*.so"))
-    assert len(libs) == 1  # the radau interval with jac, adj1 and jac_adj1
+    # one library: the radau interval with jac, adj1 and jac_adj1 (the trims' engine
+    # Functions of the initial guess have libraries of their own)
+    assert len(intervals) == 1 and intervals[0].compiled and not intervals[0].hit
+    assert (tmp_path / "c" / f"{intervals[0].key}.so").exists()
     # the structured Jacobian and Hessian from the library's jac and jac_adj1 equal
     # CasADi's own differentiation of the same graph
     from test_ocp import _derivatives_agree_with_casadi
@@ -41,7 +54,8 @@ def test_compiled_interval_gives_the_same_ocp_solution(tmp_path, monkeypatch):
 
     def spy(fn, options=None, **kw):
         r = orig(fn, options, **kw)
-        loaded.append(r)
+        if "interval" in (options or {}):
+            loaded.append(r)
         return r
 
     monkeypatch.setattr(cache, "compile_cached", spy)
