@@ -320,6 +320,24 @@ def test_roll_and_yaw_inertia_of_the_twin_are_jsbsims_plus_the_lateral_cg_shift(
         assert y_cg == 0.0 and lateral == []
 
 
+def test_alpha_dot_fixed_point_is_solved_in_closed_form_or_by_newton():
+    """alpha_dot = G(alpha_dot): an affine G in closed form, a quadratic one
+    (0.1 + 0.3 x + 0.2 x^2, the root (0.7 - sqrt(0.41)) / 0.4 of 0.2 x^2 - 0.7 x + 0.1)
+    by Newton steps to round-off, and a G without alpha_dot returned as it is."""
+    import casadi as ca
+
+    from trimopt.io.jsbsim.builder import _solve_alphadot
+
+    ad, q = ca.SX.sym("ad"), ca.SX.sym("q")
+    cases = [(0.2 * q + 0.25 * ad, "closed form", 0.2 * 0.7 / 0.75),
+             (0.1 + 0.3 * ad + 0.2 * ad**2, "newton", (0.7 - math.sqrt(0.41)) / 0.4),
+             (0.2 * q, "none", 0.2 * 0.7)]
+    for G, method, exact in cases:
+        sol, how = _solve_alphadot(G, ad)
+        assert how == method
+        assert float(ca.Function("f", [q], [sol])(0.7)) == pytest.approx(exact, rel=1e-15)
+
+
 def test_tank_inertia_factor_scales_its_own_pitch_inertia(tmp_path):
     """FGTank's own moment of inertia, 0.4 m r^2 times <inertia_factor>: a c172x tank
     (130 lb, radius 29.4 in) with factor 3 instead of the default 1 adds twice its own
