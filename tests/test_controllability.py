@@ -95,3 +95,24 @@ def test_sensor_presets_resolve():
     assert resolve_sensors("airspeed_pitch_rate", ("V", "alpha", "q", "theta")) == \
         ("airspeed_pitch_rate", ("V", "q"))
     assert resolve_sensors(["q"], ("q",)) == ("q", ("q",))
+
+
+def test_condition_number_is_that_of_the_scaled_kalman_matrix(aerosonde, thesis_point):
+    """The documented scaled system (As = Dx^-1 A Dx / w0, Bs = Dx^-1 B Du / w0, w0 the
+    spectral radius of A) and python-control's Kalman matrix [Bs, As Bs, ...]: the report's
+    condition number is numpy's 2-norm condition number of it, and far from 1 (the
+    phugoid is slow next to the short period)."""
+    import control
+
+    from trimopt.linear.ctrb_obsv import scaling
+
+    lin = linearize(aerosonde, thesis_point)
+    Dx, Du = scaling(lin, "states"), scaling(lin, "inputs")
+    w0 = np.max(np.abs(np.linalg.eigvals(lin.A)))
+    As = np.diag(1 / Dx) @ lin.A @ np.diag(Dx) / w0
+    Bs = np.diag(1 / Dx) @ lin.B @ np.diag(Du) / w0
+    K = control.ctrb(As, Bs)
+    c = controllability(lin)
+    assert c.singular_values == pytest.approx(np.linalg.svd(K, compute_uv=False), rel=1e-9)
+    assert c.condition == pytest.approx(np.linalg.cond(K), rel=1e-9)
+    assert c.condition > 10.0

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import pytest
 
@@ -77,3 +78,22 @@ def test_engine_model_is_refused():
     r = trim(m, 30.0, 200.0, mass=11.0)
     with pytest.raises(InputError, match="propulsion = 'thrust'"):
         thesis_model(m, r)
+
+
+def test_completed_model_with_the_thrust_line_off_the_cg_equals_exact_jacobian(tmp_path):
+    """The shipped Aerosonde has its propeller hub at the origin (r_hub = 0, so the
+    thrust line's height above the CG is the CG's own); with the hub moved to
+    (0.05, 0, 0.04) m the thrust moment arm is 0.04 - z_cg = -0.0445 m at 11 kg, and the
+    completed textbook derivatives (Mu, M_thrust) still equal the exact Jacobian."""
+    src = (Path(__file__).parents[1] / "models" / "aerosonde.toml").read_text()
+    old = 'r_hub = { value = [0.0, 0.0, 0.0]'
+    assert old in src
+    path = tmp_path / "aerosonde_hub.toml"
+    path.write_text(src.replace(old, 'r_hub = { value = [0.05, 0.0, 0.04]'))
+    model = load_model(str(path))
+    r = trim(model, 30.0, 200.0, mass=11.0)
+    terms = {t["term"]: t for t in compare_with_exact(model, r)["terms"]}
+    for name in ("Mu", "M_thrust", "X_thrust", "Z_thrust"):
+        t = terms[name]
+        assert t["completed"] == pytest.approx(t["exact"], rel=1e-7, abs=1e-9), name
+    assert abs(terms["M_thrust"]["exact"]) > 0.01

@@ -163,6 +163,41 @@ def test_roll_spiral_coupling_is_detected_and_judged():
         "roll_spiral_coupling"] == 4  # not permitted in Category A
 
 
+def test_separate_roll_and_spiral_are_judged_by_tables_vii_and_viii():
+    """A lateral matrix built by similarity: Dutch roll -0.3 +- 2j, a roll root -0.8
+    (tau = 1.25 s, mostly p/phi) and a divergent spiral +0.05 (time to double
+    ln 2 / 0.05 = 13.86 s, mostly phi). MIL-F-8785C, Class I: tau <= 1.0 s (Category A,
+    C) or 1.4 s (B) for Level 1, 1.4 s (A, C) for Level 2 (Table VII); the spiral needs
+    12 s (A) or 20 s (B, C) for Level 1, 8 s for Level 2 (Table VIII)."""
+    lam = [-0.3 + 2.0j, -0.3 - 2.0j, -0.8, 0.05]
+    dr = np.array([1.0, 0.2j, 1.5 + 0.5j, 0.05])      # beta, p, r, phi
+    roll = np.array([0.01, -0.8, 0.1, 1.0])
+    spiral = np.array([0.02, 0.05, 0.3, 1.0])
+    Vm = np.column_stack([dr, dr.conj(), roll, spiral])
+    A = (Vm @ np.diag(lam) @ np.linalg.inv(Vm)).real
+    ms = lateral_modes(A, ("beta", "p", "r", "phi"), 25.0)
+    assert not ms.roll_spiral_coupled and ms.names() == ["dutch_roll", "roll", "spiral"]
+    expect = {"A": (2, 1, "1, L2 1.4", "12, L2 8"), "B": (1, 2, "1.4, L2 3", "20, L2 8"),
+              "C": (2, 2, "1, L2 1.4", "20, L2 8")}
+    for cat, (roll_level, spiral_level_, roll_lim, spiral_lim) in expect.items():
+        req = {r.name: r for r in lateral_handling_qualities(ms, cat, "I").requirements}
+        tau, t2 = req["roll_time_constant"], req["spiral_time_to_double"]
+        assert tau.value == pytest.approx(1.25, rel=1e-10) and tau.level == roll_level
+        assert tau.limits.startswith(f"maximum tau (s): L1 {roll_lim}")
+        assert t2.value == pytest.approx(math.log(2) / 0.05, rel=1e-10)
+        assert t2.level == spiral_level_
+        assert t2.limits == f"minimum time to double (s): L1 {spiral_lim}, L3 4"
+
+
+@pytest.mark.parametrize("cat", ["A", "B", "C"])
+@pytest.mark.parametrize("cls", ["I", "II", "III", "IV"])
+def test_spiral_levels_2_and_3_need_8_and_4_s_in_every_category_and_class(cat, cls):
+    """MIL-F-8785C Table VIII: the Level 2 and 3 minimum times to double are 8 s and 4 s
+    for every class and flight-phase category."""
+    assert [spiral_level(math.log(2) / t2, cat, cls) for t2 in (8.1, 7.9, 4.1, 3.9)] == [
+        2, 3, 3, 4]
+
+
 @pytest.mark.parametrize("wn,zeta,cat,cls,level", [
     (1.0, 0.35, "A", "I", 1), (0.99, 0.5, "A", "I", 2), (0.5, 0.7, "A", "II", 1),
     (1.0, 0.18, "A", "I", 2), (0.5, 0.3, "B", "I", 1), (1.0, 0.079, "B", "I", 2),
