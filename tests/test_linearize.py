@@ -62,6 +62,22 @@ def test_finite_difference_check_can_fail(aerosonde, thesis_point):
     assert np.all(err[big] > chk.A_tol[big])
 
 
+def test_finite_difference_relative_error_is_the_documented_ratio(aerosonde, thesis_point):
+    """``max_rel_error`` is max |exact - fd| / max(|exact|, |fd|) over the entries larger
+    than ten times their tolerance, recomputed here from the report's own arrays and the
+    exact A, B; at the thesis point it is ~2e-8 (central differences, step eps^(1/3))."""
+    lin = linearize(aerosonde, thesis_point)
+    chk = lin.finite_difference_check()
+    J, fd = np.hstack([lin.A, lin.B]), np.hstack([chk.A_fd, chk.B_fd])
+    tol = np.hstack([chk.A_tol, chk.B_tol])
+    mag = np.maximum(np.abs(J), np.abs(fd))
+    big = mag > 10 * tol
+    assert big.sum() >= 10
+    assert chk.max_rel_error == pytest.approx(np.max(np.abs(J - fd)[big] / mag[big]),
+                                              rel=1e-12)
+    assert 1e-12 < chk.max_rel_error < 2e-7
+
+
 def test_closed_form_entries(aerosonde, thesis_point):
     """Entries that follow from the equations by hand (wind-axis force equations and the
     moment transfer of longitudinal.py): dVdot/dtheta = -g cos(gamma), dthetadot/dq = 1,
