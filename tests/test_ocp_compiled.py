@@ -19,12 +19,25 @@ def test_compiled_interval_gives_the_same_ocp_solution(tmp_path, monkeypatch):
     prob = replace(problem_with_model(read_ocp_problem("ocp_speed_change_drag").problem),
                    intervals=12)
     plain = solve_ocp(replace(prob, compiled=False))
+    intervals = []
+    orig = cache.compile_cached
+
+    def interval_spy(fn, options=None, **kw):
+        r = orig(fn, options, **kw)
+        if "interval" in (options or {}):
+            intervals.append(r)
+        return r
+
+    monkeypatch.setattr(cache, "compile_cached", interval_spy)
     fast = solve_ocp(replace(prob, compiled=True))
+    monkeypatch.setattr(cache, "compile_cached", orig)
     assert plain.ok and fast.ok
     assert fast.iterations == plain.iterations
     assert abs(fast.objective_value - plain.objective_value) <= 1e-9 * abs(plain.objective_value)
-    libs = list((tmp_path / "c").glob("*.so"))
-    assert len(libs) == 1  # the radau interval with jac, adj1 and jac_adj1
+    # one library: the radau interval with jac, adj1 and jac_adj1 (the trims' engine
+    # Functions of the initial guess have libraries of their own)
+    assert len(intervals) == 1 and intervals[0].compiled and not intervals[0].hit
+    assert (tmp_path / "c" / f"{intervals[0].key}.so").exists()
     # the structured Jacobian and Hessian from the library's jac and jac_adj1 equal
     # CasADi's own differentiation of the same graph
     from test_ocp import _derivatives_agree_with_casadi
@@ -41,10 +54,35 @@ def test_compiled_interval_gives_the_same_ocp_solution(tmp_path, monkeypatch):
 
     def spy(fn, options=None, **kw):
         r = orig(fn, options, **kw)
-        loaded.append(r)
+        if "interval" in (options or {}):
+            loaded.append(r)
         return r
 
     monkeypatch.setattr(cache, "compile_cached", spy)
     again = solve_ocp(replace(prob, compiled=True))
     assert [r.hit for r in loaded] == [True]
     assert again.objective_value == fast.objective_value
+
+
+def test_shooting_step_compiled_as_calls_equals_the_inlined_vm_step():
+    # The RK4 shooting step is inlined into one SX graph for the virtual machine but
+    # compiled as an MX graph of calls to F and Q (the inlined form's derivatives were
+    # 15.7 MB of C and 6 minutes of gcc). The same operations in the same order: the two
+    # steps agree to rounding, and so do the solutions (the same problem as test_ocp's).
+    import numpy as np
+
+    from test_ocp import BASE
+
+    from trimopt import load_model
+
+    model = load_model("aerosonde-adaptive-eq28")
+    prob = replace(BASE, transcription="multiple_shooting")
+    plain = solve_ocp(replace(prob, compiled=False), model)
+    fast = solve_ocp(replace(prob, compiled=True), model)
+    assert plain.ok and fast.ok and fast.iterations == plain.iterations
+    # Ipopt's iterates amplify last-bit differences of the derivatives; 1e-12 relative is
+    # 1e4 ulp on the objective
+    assert fast.objective_value == pytest.approx(plain.objective_value, rel=1e-12)
+    for name in ("V", "h", "x"):
+        np.testing.assert_allclose(fast.states[name], plain.states[name], rtol=1e-9,
+                                   atol=1e-9)
