@@ -108,6 +108,8 @@ def test_schedule_breakdown_band_and_bound_relief(adaptive, tmp_path):
         assert abs(sb["induced"]) < 0.02 * s.drag_parts_zero[i, DRAG_TERMS.index("CD_induced")]
     # 16 m/s: zero flap cannot trim within the -25 deg elevator: the benefit is bound relief
     assert "untrimmable within the bounds" in pts[0]["active_bounds_zero_flap"]
+    zero_active = s.table_columns()["active_bounds_zero_flap"]  # the CSV/DataFrame column
+    assert "untrimmable within the bounds" in zero_active[0] and len(zero_active) == 3
     assert "bound relief" in pts[0]["bound_relief"][0]
     # the band's ends agree with schedules of model files written at the band's ends
     assert "e_span 0.86" in s.to_dict()["band_source"]

@@ -259,6 +259,28 @@ def test_invalid_inputs():
         solve_mission(Mission(fuel=1.0))
 
 
+@pytest.mark.parametrize("name, ok, bad", [("intervals", (1, 5000), (0, 5001, 8.0)),
+                                            ("degree", (1, 9), (0, 10, 3.0)),
+                                            ("max_refinements", (0, 20), (-1, 21, 2.0))])
+def test_integer_options_are_refused_outside_their_ranges(name, ok, bad):
+    """intervals in [1, 5000], degree in [1, 9], max_refinements in [0, 20], integers:
+    both ends are accepted; one past either end, or a float, is refused naming the
+    option, its value and the range."""
+    for v in ok:
+        Mission(**{name: v}).validate()
+    for v in bad:
+        with pytest.raises(InputError, match=rf"{name} = {v!r} is not allowed: must be an "
+                                             r"integer in \["):
+            Mission(**{name: v}).validate()
+
+
+def test_describe_names_the_fuel_or_the_distance():
+    assert "(fuel full tanks)" in Mission().describe()
+    assert "(fuel 2.5 kg, reserve 0.5 kg)" in Mission(fuel=2.5, reserve=0.5).describe()
+    assert Mission(objective="min_fuel", distance=50e3).describe().startswith(
+        "min_fuel (50 km) at ")
+
+
 def _write(tmp_path, body, name="m.toml", condition=""):
     p = tmp_path / name
     p.write_text('[problem]\nkind = "mission"\nname = "t"\ndescription = "t"\n\n'
@@ -406,3 +428,34 @@ def test_benefit_percentages_are_relative_to_the_reference():
     assert b["endurance_pct"] == pytest.approx(5.0, rel=1e-12)
     assert b["fuel_kg"] == pytest.approx(0.1, rel=1e-12)
     assert b["fuel_pct"] == pytest.approx(5.0, rel=1e-12)
+
+
+def test_history_saving_breakdown_of_constant_polars_and_without_parts():
+    """Two trajectories flown at constant drag parts: the mean part D_k = drag CD_k / CD
+    whatever the weighting; reference 20 N at CD 0.040 = 0.020 induced + 0.012 profile +
+    0.005 trim + 0.003 other, candidate 18 N at CD 0.036 = 0.016 + 0.013 + 0.004 + 0.003:
+    savings 2.0, -0.5, 0.5, 0.0 N (2.0 N = 10 % in total). Without drag parts (or on a
+    trajectory of zero length) on either side there is no breakdown."""
+    from trimopt.optimal.flap_benefit import history_saving_breakdown
+
+    x = np.linspace(0.0, 5e4, 7)
+
+    def hist(drag, parts):
+        h = {"x": x, "drag": np.full(7, drag), "CD": np.full(7, sum(parts))}
+        h.update({k: np.full(7, v) for k, v in zip(
+            ("CD_induced", "CD_profile", "CD_trim", "CD_other"), parts)})
+        return h
+
+    ref, cand = hist(20.0, (0.020, 0.012, 0.005, 0.003)), hist(18.0, (0.016, 0.013, 0.004,
+                                                                       0.003))
+    s = history_saving_breakdown(ref, cand)
+    expect = {"induced": 2.0, "profile": -0.5, "trim": 0.5, "other": 0.0, "total": 2.0}
+    for k, v in expect.items():
+        assert s["N"][k] == pytest.approx(v, abs=1e-12), k
+        assert s["pct"][k] == pytest.approx(5 * v, abs=1e-10), k
+    assert s["mean_drag_N"] == pytest.approx({"reference": 20.0, "candidate": 18.0})
+    assert s["averaged_over"] == "distance"
+    bare = {k: v for k, v in cand.items() if k != "CD_trim"}
+    still = dict(cand, x=np.zeros(7))
+    for a, b in ((ref, bare), (bare, ref), (ref, still), (still, ref)):
+        assert history_saving_breakdown(a, b) is None

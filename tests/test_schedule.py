@@ -307,3 +307,25 @@ def test_references_compiled_equal_the_virtual_machine(model):
     ref = [_trims_at_flap(model, v, np.array([0.0]))[0][0] for v in V[1:]]
     np.testing.assert_allclose(native.value_zero[1:], ref, rtol=1e-9)
     assert np.isnan(native.value_zero[0]) and native.active_zero[0] != []
+
+
+def test_summary_table_spreads_its_rows_and_keeps_a_normalised_elevator(sched):
+    """``max_rows`` rows evenly spread over the speeds, both ends included, with a note
+    of how many are shown; ``None`` shows every point. The elevator column is in degrees
+    for an elevator in radians, and as it is for a normalised one (JSBSim's T38)."""
+    n = len(SPEEDS)
+    s = sched.summary_table(max_rows=3)
+    header, rows = s.table
+    assert [r[0] for r in rows] == [SPEEDS[0], SPEEDS[n // 2], SPEEDS[-1]]
+    assert f"3 of {n} points shown (to_dataframe() has all)" in s.notes
+    full = sched.summary_table(max_rows=None)
+    assert [r[0] for r in full.table[1]] == list(SPEEDS)
+    assert not any("points shown" in t for t in full.notes)
+    j = header.index("elevator [deg]")
+    assert [r[j] for r in full.table[1]] == pytest.approx(np.degrees(sched.elevator),
+                                                          rel=1e-15)
+    norm = dataclasses.replace(sched, units={**sched.units, "elevator": "-"})
+    header, rows = norm.summary_table(max_rows=None).table
+    assert "elevator [-]" in header
+    j = header.index("elevator [-]")
+    assert [r[j] for r in rows] == list(sched.elevator)
