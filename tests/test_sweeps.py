@@ -277,3 +277,39 @@ def test_store_counts_converged_rewrites_in_one_go_and_exports_one_header(tmp_pa
                          + "".join(f"{v:g}\n" for v in arr["x"]))
     assert n == 5
     assert out.read_text() == "x\n0\n1\n2\n7\n8\n"
+
+
+def test_preflight_refuses_what_the_store_would_before_any_model_is_built(tmp_path):
+    """The file-only checks of ``--store``: a missing or empty (0-byte) file is a new
+    store; an existing one needs ``resume``, and is refused with other chunk size or load
+    factor, naming the option, the store's value and the new one."""
+    from trimopt.sweeps.store import preflight
+
+    path = tmp_path / "s.sqlite"
+    preflight(path, resume=False, chunk_size=3)
+    path.write_bytes(b"")
+    preflight(path, resume=False, chunk_size=3)
+    path.unlink()
+    meta = {"model": "m", "model_hash": "h", "grid_digest": "g",
+            "options": {"chunk_size": 3, "load_factor": 1.0}, "n_points": 3,
+            "chunk_size": 3, "n_chunks": 1}
+    with SweepStore(path, meta) as st:
+        st.put(0, 0, 3, {"status": np.array([0, 0, 0])})
+    with pytest.raises(InputError, match="exists: pass --resume"):
+        preflight(path, resume=False)
+    preflight(path, resume=True, chunk_size=3, load_factor=1.0)
+    with pytest.raises(InputError, match=r"chunk_size = 3 in the store, 4 now; refusing"):
+        preflight(path, resume=True, chunk_size=4)
+    with pytest.raises(InputError, match=r"load_factor = 1.0 in the store, 2.5 now"):
+        preflight(path, resume=True, load_factor=2.5)
+
+
+def test_a_new_store_creates_its_folders(tmp_path):
+    """``--store runs/2026/s.sqlite`` in folders that do not exist yet: they are made."""
+    path = tmp_path / "runs" / "2026" / "s.sqlite"
+    meta = {"model": "m", "model_hash": "h", "grid_digest": "g", "options": {},
+            "n_points": 1, "chunk_size": 1, "n_chunks": 1}
+    with SweepStore(path, meta) as st:
+        st.put(0, 0, 1, {"status": np.array([0])})
+    with SweepStore(path) as st:
+        assert st.chunk(0)[2]["status"].tolist() == [0]
