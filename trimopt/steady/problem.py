@@ -324,6 +324,33 @@ class TrimProblem(TrimEquations):
         return np.vstack([guess[n] for n in self.unknowns])
 
 
+_ENGINE_GUESS: dict = {}  # id(model) -> (model, grids and Functions of engine_guess)
+
+
+def _engine_guess_functions(model: Model) -> tuple:
+    """The grids and the propeller and engine Functions of :func:`engine_guess`, built
+    once per model (the tables' splines and two Functions cost ~15 ms; an OCP guesses
+    four trims, the command line's three flap modes a dozen)."""
+    hit = _ENGINE_GUESS.get(id(model))
+    if hit is not None and hit[0] is model:
+        return hit[1]
+    from trimopt.physics.propulsion import piston_engine, propeller, propulsion_tables
+
+    s = model.data.sections
+    tab = propulsion_tables(s["propeller"], s["engine"])
+    lo, hi = model.bounds["omega"]
+    om_grid = np.linspace(lo, hi, 23)
+    th_grid = np.linspace(0.0, 1.0, 21)
+    Vs, om, th, rho_s, p_s, T_s = (ca.SX.sym(n) for n in ("V", "om", "th", "rho", "p", "T"))
+    T_fn = ca.Function("prop", [Vs, om, rho_s], list(propeller(tab, Vs, om, rho_s)))
+    P_fn = ca.Function("eng", [om, th, p_s, T_s], [piston_engine(tab, om, th, p_s, T_s)[0]])
+    if len(_ENGINE_GUESS) > 16:
+        _ENGINE_GUESS.clear()
+    out = (om_grid, th_grid, T_fn, P_fn)
+    _ENGINE_GUESS[id(model)] = (model, out)
+    return out
+
+
 def engine_guess(model: Model, V: ArrayLike, h: ArrayLike,
                  T_req: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     """Shaft speed giving the required thrust, then the throttle balancing the power.
@@ -346,16 +373,8 @@ def engine_guess(model: Model, V: ArrayLike, h: ArrayLike,
         Throttle of each point.
     """
     from trimopt.physics.atmosphere import isa
-    from trimopt.physics.propulsion import piston_engine, propeller, propulsion_tables
 
-    s = model.data.sections
-    tab = propulsion_tables(s["propeller"], s["engine"])
-    lo, hi = model.bounds["omega"]
-    om_grid = np.linspace(lo, hi, 23)
-    th_grid = np.linspace(0.0, 1.0, 21)
-    Vs, om, th, rho_s, p_s, T_s = (ca.SX.sym(n) for n in ("V", "om", "th", "rho", "p", "T"))
-    T_fn = ca.Function("prop", [Vs, om, rho_s], list(propeller(tab, Vs, om, rho_s)))
-    P_fn = ca.Function("eng", [om, th, p_s, T_s], [piston_engine(tab, om, th, p_s, T_s)[0]])
+    om_grid, th_grid, T_fn, P_fn = _engine_guess_functions(model)
     N = len(h)
     Tst, pst, rho, _ = isa(np.asarray(h, float))
     Vb = np.broadcast_to(np.asarray(V, float), (N,))
