@@ -72,6 +72,29 @@ def test_pid_back_calculation_anti_windup_closed_form():
     np.testing.assert_allclose(np.array(xw)[0], ki * e * ts * (k + 1), atol=1e-12)
 
 
+@pytest.mark.parametrize("kp, ki, kd, kb", [
+    (1.0, 2.0, 0.0, 2.0),                          # PI: Tt = Ti = kp/ki = 0.5 s
+    (1.0, 2.0, 0.08, 1.0 / math.sqrt(0.5 * 0.08)),  # PID: Tt = sqrt(Ti Td) = 0.2 s
+    (0.0, 2.0, 0.0, 0.0)])                         # integral only: no anti-windup
+def test_pid_default_back_calculation_gain_closed_form(kp, ki, kd, kb):
+    """The default tracking time (Astrom & Hagglund): saturated at u_max under a constant
+    error, I_k = I* + (1 - ts kb)^k (I_0 - I*) with kb = 1/Tt (the closed form of the
+    test above; the derivative term stays 0 at a constant measurement), and for kb = 0
+    the integral grows as ki e ts k."""
+    ts, e, umax = 0.01, 1.0, 0.5
+    blk = bk.pid(kp, ki, kd, ts, u_max=umax)
+    u = np.vstack([np.full(T.size, e), 0 * T, 0 * T])
+    xs = blk.fn.mapaccum(T.size)(blk.x0, u, np.tile(blk.p0[:, None], T.size),
+                                 np.ones((1, T.size)))[0]
+    integ = np.r_[0.0, np.array(xs)[0, :-1]]
+    k = np.arange(T.size)
+    if kb:
+        Istar = umax - kp * e + ki * e / kb
+        np.testing.assert_allclose(integ, Istar * (1 - (1 - ts * kb) ** k), atol=1e-12)
+    else:
+        np.testing.assert_allclose(integ, ki * e * ts * k, atol=1e-12)
+
+
 def test_proportional_hold_closed_form():
     """u = clip(ff + kp (r - y), lo, hi), stateless."""
     h = np.linspace(190.0, 210.0, T.size)
@@ -154,6 +177,11 @@ def test_flap_law_alone_diverges_full_loop_does_not(eng):
                     coupling=False)
     hi = eng.bounds["flap"][1]
     assert alone.flap_limit_time is not None
+    t_hi = alone.columns["t"][np.flatnonzero(alone.columns["flap"] >= hi - 1e-9)[0]]
+    assert alone.status == "converged" and alone.message == (
+        f"the flap reached its limit at t = {t_hi:.1f} s (the run stayed inside the "
+        "model's range)")
+    assert "limit" not in full.message
     assert alone.final["flap"] == pytest.approx(hi, abs=1e-12)
     assert abs(alone.final["V"] - 30.0) > 5.0  # speed lost to the flap's lift and drag
     assert full.flap_limit_time is None

@@ -204,3 +204,17 @@ def test_heading_hold_on_an_imported_jsbsim_aircraft():
     assert r.columns["phi"].max() < r.settings.bank_limit + math.radians(2.0)
     with pytest.raises(InputError, match="AeroSim lateral derivatives"):
         simulate(m, 50.0, 1500.0, duration=5.0, flap_law="off", lateral_turbulence="light")
+
+
+def test_given_lateral_gains_are_kept_and_a_missing_one_is_designed(six):
+    """Bank, yaw-damper and sideslip gains given, the heading gain left out: the three
+    are flown as given and the heading gain is designed, k_psi = 0.3 V/g0 (a coordinated
+    turn's heading error decays at 0.3 1/s; trimopt.closed_loop.gains.lateral_gains)."""
+    given = {"bank": (0.8, 0.08, 0.0), "yaw_damper": 0.15, "sideslip": (1.2, 0.6, 0.0)}
+    r = simulate(six, 25.0, 200.0, duration=0.5, flap_law="off",
+                 bank_gains=given["bank"], yaw_damper_gain=given["yaw_damper"],
+                 sideslip_gains=given["sideslip"])
+    assert r.status == "converged", r.message
+    assert r.gains["heading"] == pytest.approx(0.3 * 25.0 / G0, rel=1e-12)
+    for k, v in given.items():
+        assert r.gains[k] == v, k

@@ -63,6 +63,20 @@ def test_jit_compiled_run_is_bit_identical_to_the_virtual_machine():
         assert np.array_equal(runs[0].columns[k], runs[1].columns[k]), k
 
 
+@pytest.mark.parametrize("field, value, allowed", [
+    ("flap_law", "eq4.1", "flap law 'eq4.1' is not allowed; choose one of eq41, schedule, off"),
+    ("lateral", "roll", "lateral loop 'roll' is not allowed; choose one of heading, bank, off"),
+    ("rudder", "beta", "rudder loop 'beta' is not allowed; choose one of yaw_damper, "
+                       "sideslip, off")])
+def test_a_mode_outside_its_choices_is_refused_with_the_choices(field, value, allowed):
+    from trimopt.closed_loop.settings import check_settings
+    from trimopt.errors import InputError
+
+    with pytest.raises(InputError) as e:
+        check_settings(LoopSettings(**{field: value}))
+    assert str(e.value) == allowed
+
+
 @pytest.mark.parametrize("bad", [0, -3, 2.5, "10"])
 def test_record_every_must_be_a_positive_integer(bad):
     from trimopt.closed_loop.settings import check_settings

@@ -11,6 +11,7 @@ out by hand (not the CasADi tick).
 
 from __future__ import annotations
 
+import dataclasses
 import io
 import json
 import math
@@ -162,6 +163,14 @@ def test_thrust_limits_from_model_bounds(aero):
     r = simulate(aero, 30.0, 200.0, duration=2.0, flap_law="off", record_every=100)
     assert r.thrust_limits == tuple(aero.bounds["thrust"])
     assert r.final["throttle"] == pytest.approx(r.final["thrust"] / 40.0, rel=1e-12)
+    # both notes (no fuel model; the thrust range) are shown once: the first in the
+    # message, the rest below it
+    text = r.summary()
+    assert len(r.notes) == 2 and r.message == r.notes[0]
+    assert all(text.count(n) == 1 for n in r.notes), text
+    # a run timed at 0 s (a coarse clock) still has a finite real-time factor
+    fast = dataclasses.replace(r, wall_seconds=0.0)
+    assert math.isfinite(fast.realtime_factor) and fast.realtime_factor >= 1e12
 
 
 def test_jsbsim_input_errors(c172):

@@ -241,7 +241,8 @@ def pid(kp: float, ki: float, kd: float, ts: float, *, u_min: float = -np.inf,
     kb : float, optional
         Back-calculation gain (1/s); default ``1/Tt`` with the tracking time
         ``Tt = sqrt(Ti Td)`` (``Ti = kp/ki``, ``Td = kd/kp``) when all three gains are set,
-        else ``ki/kp``; 0 disables anti-windup.
+        else ``ki/kp`` (``Tt = Ti``), and 0 for an integral-only controller (``kp = 0``,
+        where ``Ti = 0``); 0 disables anti-windup.
     tf : float, optional
         Derivative filter time constant (s); default ``max(Td/10, 2 ts)``.
     name : str
