@@ -342,3 +342,31 @@ def test_table_size_limit_is_20_million_points(aerosonde):
         trim_table(aerosonde, speed=V, altitude=np.linspace(0.0, 3000.0, 4000), parallel=0)
     with pytest.raises(InputError, match="20,000,000 held in memory"):
         trim_table(aerosonde, speed=V, altitude=np.linspace(0.0, 3000.0, 4001), parallel=0)
+
+
+def test_jit_options_compile_into_a_private_temporary_folder(tmp_path, monkeypatch):
+    """``jit_options`` (the compiled baseline of benchmarks/closed_loop.py): a Function
+    built with them is C code compiled on its first call, written under its ``jit_name``
+    into a private (0700) temporary folder, never the working folder, with the numbers of
+    the interpreted Function."""
+    import os
+    import shutil
+    import stat
+
+    import casadi as ca
+
+    from trimopt.steady.problem import jit_options
+
+    if not (shutil.which("gcc") or shutil.which("cc")):
+        pytest.skip("no C compiler")
+    monkeypatch.chdir(tmp_path)
+    x = ca.SX.sym("x")
+    opts = jit_options("trimopt_test_jit_options")
+    folder = opts["jit_options"]["directory"]
+    f = ca.Function("f", [x], [ca.sin(x) * x], opts)
+    assert float(f(0.5)) == pytest.approx(math.sin(0.5) * 0.5, rel=1e-15)
+    assert any(n.startswith("trimopt_test_jit_options") and n.endswith(".c")
+               for n in os.listdir(folder))
+    assert stat.S_IMODE(os.stat(folder).st_mode) == 0o700
+    assert os.path.realpath(folder) != os.path.realpath(tmp_path)
+    assert list(tmp_path.iterdir()) == []
