@@ -234,3 +234,21 @@ def test_partial_span_flap_scales_the_profile_increment(adaptive):
     del none_data.sections["thin_airfoil_flap"]
     assert drag.flap_profile_increment(none_data, 0.4, math.radians(6.0)) == \
         pytest.approx(full, rel=1e-14)
+
+
+def test_drag_build_ups_have_no_mach_term_unless_given():
+    """Eqs. 2.7 and 2.8 written out by hand at CL 0.5, elevator -0.03, flap 0.1 rad,
+    M 0.3: the CDM M term is there only when CDM is given (default 0)."""
+    CL, de, df, M = 0.5, -0.03, 0.1, 0.3
+    e7 = dict(CDmin=0.02, CLmind=0.1, osw=0.8, AR=12.0, CDdf=0.05, CDde=0.04)
+    ref7 = 0.02 + 0.4**2 / (math.pi * 0.8 * 12.0) + 0.05 * 0.1 + 0.04 * 0.03
+    assert drag.drag_aerosim(CL, de, df, mach=M, **e7) == pytest.approx(ref7, rel=1e-14)
+    assert drag.drag_aerosim(CL, de, df, mach=M, CDM=0.2, **e7) == pytest.approx(
+        ref7 + 0.2 * M, rel=1e-14)
+    e8 = dict(CD0=0.01, CD_fus=0.004, K2D=0.03, k_induced=0.02, CL_ideal0=0.2,
+              theta_f=0.7, CDde=0.04)
+    ref8 = (0.01 + 0.03 * (0.5 - 0.2 - 2 * math.sin(0.7) * 0.1) ** 2 + 0.02 * 0.25 + 0.004
+            + 0.04 * 0.03)
+    assert drag.drag_flap_polar(CL, de, df, mach=M, **e8) == pytest.approx(ref8, rel=1e-14)
+    assert drag.drag_flap_polar(CL, de, df, mach=M, CDM=0.2, **e8) == pytest.approx(
+        ref8 + 0.2 * M, rel=1e-14)

@@ -91,6 +91,18 @@ def test_bucket_fit_recovers_a_parabola():
     assert (clb, cdb, k) == pytest.approx((0.55, 0.009, 0.012), abs=1e-12)
 
 
+def test_bucket_fit_takes_at_least_the_three_points_around_the_minimum():
+    """A coarse polar whose 1.5 x min(Cd) band holds only the two points either side of
+    the vertex (Cd = 0.01 + 0.5 (Cl - 0.45)^2 at Cl = 0, 0.3, ..., 1.2): the fit takes the
+    three around the minimum, which an exact parabola passes through, so the bucket is
+    recovered exactly (two points do not determine a parabola)."""
+    cl = np.linspace(0.0, 1.2, 5)
+    cd = 0.01 + 0.5 * (cl - 0.45) ** 2
+    assert np.sum(cd <= 1.5 * cd.min()) == 2
+    assert bucket_fit(cl, cd, np.ones(5, bool)) == pytest.approx((0.45, 0.01, 0.5),
+                                                                 abs=1e-12)
+
+
 # --- NeuralFoil against published data and against thin-airfoil theory ----------------
 
 def test_neuralfoil_e387_matches_the_langley_ltpt_polar_at_re_3e5():
