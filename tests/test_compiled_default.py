@@ -175,11 +175,17 @@ def test_a_compiler_killed_by_a_signal_is_an_interrupt(tmp_path, monkeypatch):
     # command stops with the interrupt, it does not log "compilation failed" and go on
     import os
     import signal
+    import sys
 
     import trimopt.interrupts as interrupts
 
     cc = tmp_path / "cc"
-    cc.write_text("#!/bin/sh\nkill -INT $$\n")
+    # a compiler that dies of SIGINT: Python resets the disposition first, as a shell
+    # cannot when it starts with SIGINT ignored (a test worker or a background job may
+    # hand that on)
+    cc.write_text(f"#!{sys.executable}\nimport os, signal\n"
+                  "signal.signal(signal.SIGINT, signal.SIG_DFL)\n"
+                  "os.kill(os.getpid(), signal.SIGINT)\n")
     os.chmod(cc, 0o755)
     monkeypatch.setenv("CC", str(cc))
     monkeypatch.setenv("TRIMOPT_CACHE_DIR", str(tmp_path / "c"))
