@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from trimopt.plots.common import pyplot, save_figure
+from trimopt.plots.common import grid_slice, pyplot, save_figure
 from trimopt.results import RAD_TO_DEG
 
 __all__ = ["plot_step", "plot_roots", "plot_modes_vs_speed", "tracked_branches", "scatter_roots",
@@ -224,31 +224,19 @@ def plot_linear_table(lt: Any, path: str | Path) -> Path:
         raise InputError("plot_linear_table needs speed as an axis of the grid")
     plt = pyplot()
     cols = table.columns
-    other = [k for k in table.axes if k != "speed"]
-    curves = other[0] if other else None
-    sel = np.ones(table.n, bool)
-    held = []
-
-    def shown(k, v):
-        unit = table.units.get(k, "")
-        return f"{k} = {v * RAD_TO_DEG if unit == 'rad' else v:g} " \
-               f"{'deg' if unit == 'rad' else unit}".rstrip()
-
-    for k in other[1:]:
-        sel &= cols[k] == table.axes[k][0]
-        held.append(shown(k, table.axes[k][0]) + f" (1 of {len(table.axes[k])})")
-    values = table.axes[curves] if curves else [None]
+    gs = grid_slice(table.axes, cols, table.units, table.n)
+    curves, values, held = gs.curves, gs.values, gs.held
     cmap = plt.get_cmap("viridis")
     fig, ax = plt.subplots(2, 2, figsize=(10.0, 6.5), sharex=True)
     for j, val in enumerate(values):
-        m = sel if val is None else sel & (cols[curves] == val)
+        m = gs.rows(val)
         V = cols["speed"][m]
         color = cmap(j / max(1, len(values) - 1))
         for c, name in enumerate(("short_period", "phugoid")):
             for r, (key, label) in enumerate(((f"{name}_wn_rad_s", "wn [rad/s]"),
                                               (f"{name}_zeta", "damping ratio [-]"))):
                 ax[r, c].plot(V, lt.modes[key][m], "o-", ms=3, color=color,
-                              label=shown(curves, val) if curves and r == 0 else None)
+                              label=gs.label(curves, val) if curves and r == 0 else None)
                 ax[r, c].set_ylabel(label)
                 ax[r, c].grid(True, alpha=0.3)
         ax[0, 0].set_title("short period")

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from trimopt.errors import InputError
-from trimopt.plots.common import pyplot, save_figure
+from trimopt.plots.common import grid_slice, pyplot, save_figure
 from trimopt.results import RAD_TO_DEG
 from trimopt.steady.statics import StaticStability
 from trimopt.steady.tables import TrimTable
@@ -51,8 +51,6 @@ def plot_trim_table(table: TrimTable, path: str | Path, *, curves: str | None = 
     plt = pyplot()
     if "speed" not in table.axes:
         raise InputError("plot_trim_table needs speed as an axis of the table")
-    other = [k for k in table.axes if k != "speed"]
-    curves = curves or (other[0] if other else None)
     cols = table.columns
     power = "thrust" if "thrust" in table.inputs else "throttle"
     panels = [("alpha", "alpha [deg]", _deg), ("elevator", "elevator [deg]", _deg),
@@ -61,28 +59,14 @@ def plot_trim_table(table: TrimTable, path: str | Path, *, curves: str | None = 
     fig, axs = plt.subplots(2, 2, figsize=(10, 7), sharex=True)
     # other axes than speed and `curves` are held at their first value: the title names
     # that slice (the other values are in the CSV, or plot with curves=...)
-    sel = np.ones(table.n, bool)
-    held = []
-    for k in other:
-        if k != curves:
-            v0 = table.axes[k][0]
-            sel &= cols[k] == v0
-            if len(table.axes[k]) > 1:
-                unit = table.units.get(k, "")
-                shown = _deg(v0) if unit == "rad" else v0
-                held.append(f"{k} = {shown:g} {'deg' if unit == 'rad' else unit}".rstrip()
-                            + f" (1 of {len(table.axes[k])})")
-    values = table.axes[curves] if curves else [None]
+    gs = grid_slice(table.axes, cols, table.units, table.n, curves)
+    values, held = gs.values, gs.held
     cmap = plt.get_cmap("viridis")
     for j, val in enumerate(values):
-        m = sel if val is None else sel & (cols[curves] == val)
+        m = gs.rows(val)
         V = cols["speed"][m]
         ok = table.converged[m]
-        label = None
-        if curves:
-            unit = table.units.get(curves, "")
-            shown = _deg(val) if unit == "rad" else val
-            label = f"{curves} = {shown:g} {'deg' if unit == 'rad' else unit}"
+        label = gs.label(gs.curves, val) if gs.curves else None
         color = cmap(j / max(1, len(values) - 1))
         for ax, (name, ylabel, tf) in zip(axs.flat, panels):
             y = tf(cols[name][m])
@@ -93,7 +77,7 @@ def plot_trim_table(table: TrimTable, path: str | Path, *, curves: str | None = 
             ax.grid(True, alpha=0.3)
     for ax in axs[1]:
         ax.set_xlabel("airspeed [m/s]")
-    if curves:
+    if gs.curves:
         axs[0, 0].legend(fontsize=7)
     title = f"Trim table, {table.model} (x: outside a bound or not converged)"
     if held:
