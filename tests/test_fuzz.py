@@ -160,15 +160,24 @@ def trim_is_invalid(values: dict) -> str | None:
     return edge
 
 
-def assert_result(code: int, out: str, err: str, argv, why: str | None) -> None:
-    """The oracle: a known-invalid command line exits 2; a valid one exits 0 or 1 with a
-    result that parses (strict JSON, a status) and a message on stderr when 1."""
+def refused_or_edge(code: int, out: str, err: str, argv, why: str | None) -> bool:
+    """The oracle's shared half: no traceback; a known-invalid input (``why`` names what
+    is wrong) exits 2 with nothing on stdout; True when nothing more is to be checked
+    (refused, or a value on a declared bound's edge, where either answer is right)."""
     assert_clean(code, out, err, argv)
     if why == EDGE:
-        return
+        return True
     if why is not None:
         assert code == 2, (argv, why, code, err)
         assert not out.strip(), (argv, "a result printed for bad input")
+        return True
+    return False
+
+
+def assert_result(code: int, out: str, err: str, argv, why: str | None) -> None:
+    """The oracle: a known-invalid command line exits 2; a valid one exits 0 or 1 with a
+    result that parses (strict JSON, a status) and a message on stderr when 1."""
+    if refused_or_edge(code, out, err, argv, why):
         return
     assert code in (0, 1), (argv, code, err)
     doc = json.loads(out)
@@ -564,12 +573,7 @@ def assert_step_result(code: int, out: str, err: str, argv, why: str | None,
     """The step's oracle: known invalid exits 2 with nothing on stdout; valid exits 0 (or
     1 when the run left the model's validity, ``diverged``, without ``--continue-outside``)
     with strict JSON whose ``outside_validity`` matches."""
-    assert_clean(code, out, err, argv)
-    if why == EDGE:
-        return
-    if why is not None:
-        assert code == 2, (argv, why, code, err)
-        assert not out.strip(), (argv, "a result printed for bad input")
+    if refused_or_edge(code, out, err, argv, why):
         return
     assert code in ((0,) if cont else (0, 1)), (argv, code, err)
     doc = json.loads(out)
