@@ -188,7 +188,7 @@ def section(outdir: Path) -> Any:
     """
     from trimopt.closed_loop.scenarios import run_scenario
     from trimopt.io.problems.closed_loop import read_scenario
-    from trimopt.report.common import Section
+    from trimopt.report.common import Section, active_bounds_cell
 
     fig = Path(outdir) / "figures"
     figs, lines = [], []
@@ -225,11 +225,7 @@ def section(outdir: Path) -> Any:
                   "| case | profile [N] | induced [N] | trim [N] | other [N] | total [%] | "
                   "fuel saved [g] | active bounds |", "|---|---|---|---|---|---|---|---|"]
         for lab, sb in sav.items():
-            act = "; ".join(f"{m}: " + (", ".join(f"{n} {format_number(100 * f)} %"
-                                                  for n, f in a.items())
-                                       or "none") for m, a in sb["active_bounds"].items())
-            if sb["bound_relief"]:
-                act += " (bound relief: " + "; ".join(sb["bound_relief"]) + ")"
+            act = active_bounds_cell(sb)
             lines.append(f"| {lab} | " + " | ".join(format_signed(sb['N'][k]) for k in
                                                    ("profile", "induced", "trim", "other"))
                          + f" | {format_signed(sb['pct']['total'])} | "

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-__all__ = ["Section", "bound_caption"]
+__all__ = ["Section", "active_bounds_cell", "bound_caption"]
 
 
 @dataclass
@@ -56,3 +56,28 @@ def bound_caption(on_bound: dict) -> str:
         return ""
     return ("*On a bound: " + "; ".join(parts) + ". There the bound, not the objective's "
             "minimum, sets the result (a saving there is bound relief).*")
+
+
+def active_bounds_cell(breakdown: dict) -> str:
+    """A table cell naming the bounds each flap mode rides, and any bound relief.
+
+    Parameters
+    ----------
+    breakdown : dict
+        One saving breakdown with ``"active_bounds"`` (mode -> bound -> share of the time
+        on it) and ``"bound_relief"`` (sentences), as the schedules, OCPs and closed-loop
+        cases give (:func:`trimopt.optimal.flap_benefit.active_bounds`).
+
+    Returns
+    -------
+    str
+        For example ``"free: flap:upper 40 %; zero: none (bound relief: ...)"``.
+    """
+    from trimopt.results import format_number
+
+    cell = "; ".join(f"{m}: " + (", ".join(f"{n} {format_number(100 * f)} %"
+                                           for n, f in a.items()) or "none")
+                     for m, a in breakdown["active_bounds"].items())
+    if breakdown["bound_relief"]:
+        cell += " (bound relief: " + "; ".join(breakdown["bound_relief"]) + ")"
+    return cell

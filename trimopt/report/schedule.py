@@ -18,7 +18,7 @@ from trimopt.optimal.ocp_solver import compare_flap_modes
 from trimopt.optimal.schedule import flap_schedule
 from trimopt.optimal.schedule_result import FlapSchedule
 from trimopt.plots.optimal import plot_ocp, plot_schedule
-from trimopt.report.common import Section, bound_caption
+from trimopt.report.common import Section, active_bounds_cell, bound_caption
 from trimopt.results import RAD_TO_DEG, format_number, format_signed
 
 __all__ = ["breakdown_table", "savings_table", "section"]
@@ -180,11 +180,7 @@ def _ocp_part(outdir: Path, figs: list) -> str:
                   "active bounds |",
                   "|---|---|---|---|---|---|---|"]
         for lab, b in sb.items():
-            act = "; ".join(f"{m}: " + (", ".join(f"{n} {format_number(100 * f)} %"
-                                                  for n, f in a.items())
-                                       or "none") for m, a in b["active_bounds"].items())
-            if b["bound_relief"]:
-                act += " (bound relief: " + "; ".join(b["bound_relief"]) + ")"
+            act = active_bounds_cell(b)
             lines.append(f"| {lab} | " + " | ".join(
                 format_signed(b['N'][k]) for k in ("profile", "induced", "trim", "other"))
                 + f" | {format_signed(b['N']['total'])} ({format_signed(b['pct']['total'])} %)"
