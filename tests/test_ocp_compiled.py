@@ -80,9 +80,9 @@ def test_shooting_step_compiled_as_calls_equals_the_inlined_vm_step():
     plain = solve_ocp(replace(prob, compiled=False), model)
     fast = solve_ocp(replace(prob, compiled=True), model)
     assert plain.ok and fast.ok and fast.iterations == plain.iterations
-    # Ipopt's iterates amplify last-bit differences of the derivatives; 1e-12 relative is
-    # 1e4 ulp on the objective
-    assert fast.objective_value == pytest.approx(plain.objective_value, rel=1e-12)
+    # measured: objective 7.2e-16 relative, histories 7.5e-14 relative (h 1.5e-11 m): the
+    # tolerances are 10x that (the two forms round differently only in the last bits)
+    assert fast.objective_value == pytest.approx(plain.objective_value, rel=7e-15)
     for name in ("V", "h", "x"):
-        np.testing.assert_allclose(fast.states[name], plain.states[name], rtol=1e-9,
-                                   atol=1e-9)
+        np.testing.assert_allclose(fast.states[name], plain.states[name], rtol=7.5e-13,
+                                   atol=1.5e-10)
